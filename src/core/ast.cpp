@@ -1,0 +1,43 @@
+#include "core/ast.h"
+
+namespace peabody {
+
+std::string QualifiedName::str() const {
+    std::string s;
+    for (size_t i = 0; i < parts.size(); ++i) {
+        if (i) s += '.';
+        s += parts[i];
+    }
+    return s;
+}
+
+const char* cast_kind_name(CastKind k) {
+    switch (k) {
+        case CastKind::Site: return "site";
+        case CastKind::Segment: return "segment";
+        case CastKind::Figure: return "figure";
+        case CastKind::Joint: return "joint";
+        case CastKind::Node: return "node";
+        case CastKind::Face: return "face";
+    }
+    return "?";
+}
+
+const char* block_kind_name(BlockKind k) {
+    switch (k) {
+        case BlockKind::Figure: return "figure";
+        case BlockKind::Segment: return "segment";
+        case BlockKind::Site: return "site";
+        case BlockKind::Joint: return "joint";
+        case BlockKind::Light: return "light";
+        case BlockKind::Attribute: return "attribute";
+        case BlockKind::Constraint: return "constraint";
+        case BlockKind::Motion: return "motion";
+        case BlockKind::MotionGroup: return "motiongroup";
+        case BlockKind::Posture: return "posture";
+        case BlockKind::PostureRef: return "postureref";
+    }
+    return "?";
+}
+
+}  // namespace peabody

@@ -1,0 +1,68 @@
+#include "core/diagnostics.h"
+
+#include <fmt/format.h>
+
+namespace peabody {
+
+void DiagnosticSink::add(Diagnostic d) {
+    if (d.severity == Severity::Error)
+        ++errors_;
+    else
+        ++warnings_;
+    if (diagnostics_.size() >= kMaxStored) {
+        ++dropped_;
+        return;
+    }
+    diagnostics_.push_back(std::move(d));
+}
+
+std::string format_location(SourceLoc loc, const SourceManager& sources) {
+    LineCol lc = sources.line_col(loc);
+    return fmt::format("{}:{}:{}", sources.file_of(loc).path, lc.line, lc.col);
+}
+
+static const char* inclusion_phrase(InclusionKind kind) {
+    switch (kind) {
+        case InclusionKind::Include: return "in file included from";
+        case InclusionKind::FigureFile: return "in figure file instantiated from";
+        case InclusionKind::PostureFile: return "in posture file instantiated from";
+        case InclusionKind::MotionGroupFile: return "in motion group file instantiated from";
+        case InclusionKind::Psurf: return "in psurf named from";
+        case InclusionKind::Root: break;
+    }
+    return "from";
+}
+
+std::string format_diagnostic(const Diagnostic& d, const SourceManager& sources) {
+    const char* severity = d.severity == Severity::Error ? "error" : "warning";
+    if (!d.loc.valid()) {
+        if (d.path.empty()) return fmt::format("peabody: {}: {}\n", severity, d.message);
+        return fmt::format("{}: {}: {}\n", d.path, severity, d.message);
+    }
+    std::string out;
+    // The chain of reads that led here, nearest first, as compilers print it.
+    for (uint32_t inc = d.loc.inclusion; sources.inclusion(inc).from.valid();
+         inc = sources.inclusion(inc).from.inclusion) {
+        const Inclusion& link = sources.inclusion(inc);
+        out += fmt::format("{} {}:\n", inclusion_phrase(link.kind), format_location(link.from, sources));
+    }
+    out += fmt::format("{}: {}: {}\n", format_location(d.loc, sources), severity, d.message);
+    std::string_view line = sources.line_text(d.loc);
+    uint32_t col = sources.line_col(d.loc).col;
+    out += fmt::format("{}\n", line);
+    std::string caret;
+    for (uint32_t i = 0; i + 1 < col && i < line.size(); ++i) caret += line[i] == '\t' ? '\t' : ' ';
+    caret += '^';
+    out += caret + "\n";
+    return out;
+}
+
+std::string format_diagnostics(const DiagnosticSink& sink, const SourceManager& sources) {
+    std::string out;
+    for (const Diagnostic& d : sink.diagnostics()) out += format_diagnostic(d, sources);
+    if (sink.dropped_count() > 0)
+        out += fmt::format("peabody: note: {} further diagnostics not shown\n", sink.dropped_count());
+    return out;
+}
+
+}  // namespace peabody

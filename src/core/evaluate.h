@@ -1,0 +1,61 @@
+// Expression evaluation and conversion of values to what a field expects.
+//
+// Errors are thrown as EvalError and caught by the loader at the statement,
+// which reports them and goes on with the next statement.
+#pragma once
+
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "core/ast.h"
+#include "core/diagnostics.h"
+#include "core/value.h"
+
+namespace peabody {
+
+struct EvalError {
+    SourceLoc loc;
+    std::string message;
+};
+
+// Variables (A.2.1): `name = expr;` anywhere. A figure, posture or motion
+// group file gets its own scope holding its parameters, inside the scope of
+// the file that instantiated it.
+struct Scope {
+    std::unordered_map<std::string, Value> variables;
+    Scope* parent = nullptr;
+
+    const Value* find(const std::string& name) const;
+    // Assigns in the innermost scope that has the name, else in this one.
+    void assign(const std::string& name, Value v);
+};
+
+class Evaluator {
+public:
+    explicit Evaluator(DiagnosticSink& sink) : sink_(sink) {}
+    Value eval(const Expr& e, const Scope& scope);
+
+private:
+    Value eval_name(const Expr& e, const Scope& scope);
+    Value eval_call(const Expr& e, const Scope& scope);
+    Value eval_cast(const Expr& e, const Scope& scope);
+    Value eval_binary(const Expr& e, const Scope& scope);
+    DiagnosticSink& sink_;
+};
+
+// Conversions. A bare number takes the default unit of the place (cm, deg, sec).
+double to_distance(const Value& v);
+double to_angle(const Value& v);
+double to_time(const Value& v);
+double to_scalar(const Value& v);  // a dimensionless number
+Transform to_transform(const Value& v);
+std::string to_string_value(const Value& v, const char* what);
+// A vector of values; a single non-vector value is a vector of one (NOTES.md).
+std::vector<Value> to_list(const Value& v);
+// A triplet of dimensionless numbers (colours).
+Imath::V3d to_triplet(const Value& v, const char* what);
+// A joint type: a product of R/T primitives.
+std::vector<JointPrimitive> to_joint_type(const Value& v);
+
+}  // namespace peabody

@@ -1,0 +1,22 @@
+// Reading whole files, with errors as messages rather than exceptions.
+#pragma once
+
+#include <string>
+#include <variant>
+
+namespace peabody {
+
+struct FileReadError {
+    std::string message;  // e.g. "No such file or directory", "is a directory"
+};
+
+// Reads the whole file in binary mode. A directory, a missing or unreadable
+// file gives an error message fit to follow "cannot read 'path': ".
+std::variant<std::string, FileReadError> read_file(const std::string& path);
+
+// Writes atomically: a temporary file in the same folder, then rename, so a
+// crash never leaves a truncated file under the final name. Returns an empty
+// string on success, else the error message.
+std::string write_file_atomic(const std::string& path, std::string_view bytes);
+
+}  // namespace peabody

@@ -1,0 +1,61 @@
+// Finding and reading the files an environment names (NOTES.md "Psurf
+// search"): the folder of the file that names it, then each -I folder, then
+// each folder of PEABODY_PATH.
+#pragma once
+
+#include <map>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "core/file_io.h"
+
+namespace peabody {
+
+// Where files come from: the disk, or memory (tests and fuzzing serve
+// includes from memory).
+class FileProvider {
+public:
+    virtual ~FileProvider() = default;
+    virtual bool is_file(const std::string& path) const = 0;
+    virtual std::variant<std::string, FileReadError> read(const std::string& path) const = 0;
+    // A key that is equal for two paths naming the same file (cycle checks).
+    virtual std::string identity(const std::string& path) const = 0;
+};
+
+class DiskFiles final : public FileProvider {
+public:
+    bool is_file(const std::string& path) const override;
+    std::variant<std::string, FileReadError> read(const std::string& path) const override;
+    std::string identity(const std::string& path) const override;
+};
+
+class MemoryFiles final : public FileProvider {
+public:
+    void add(std::string path, std::string text) { files_[std::move(path)] = std::move(text); }
+    bool is_file(const std::string& path) const override;
+    std::variant<std::string, FileReadError> read(const std::string& path) const override;
+    std::string identity(const std::string& path) const override;
+
+private:
+    std::map<std::string, std::string> files_;
+};
+
+struct SearchPath {
+    std::vector<std::string> include_dirs;  // -I, in order
+    std::vector<std::string> peabody_path;  // PEABODY_PATH, split at ':'
+};
+
+// Splits a PEABODY_PATH value (colon-separated, empty parts ignored).
+std::vector<std::string> split_search_path(const std::string& value);
+
+// Finds `name` as named from a file in folder `from_dir`. An absolute name is
+// taken as it is. Returns the path found, or nullopt with `tried` listing the
+// candidates in order.
+std::optional<std::string> find_file(const FileProvider& files, const std::string& name, const std::string& from_dir,
+                                     const SearchPath& search, std::vector<std::string>* tried);
+
+std::string folder_of(const std::string& path);
+
+}  // namespace peabody

@@ -1,0 +1,193 @@
+#include "core/inspect.h"
+
+#include <cmath>
+
+#include <fmt/format.h>
+
+namespace peabody {
+
+namespace {
+
+using json = nlohmann::ordered_json;
+
+// Rounding noise such as cos(90deg) = 6e-17 is shown as 0.
+double clean(double v) { return std::abs(v) < 1e-12 ? 0.0 : v; }
+
+json matrix_json(const Transform& m) {
+    json a = json::array();
+    for (int r = 0; r < 4; ++r)
+        for (int c = 0; c < 4; ++c) a.push_back(clean(m[r][c]));
+    return a;
+}
+
+json vec_json(const Imath::V3d& v) { return json::array({clean(v.x), clean(v.y), clean(v.z)}); }
+
+// A joint value in the units inspect reports: degrees and centimetres.
+double user_units(const JointPrimitive& p, double v) { return clean(p.translation ? v : v / kDegree); }
+
+json limits_json(const Joint& j, const std::vector<std::optional<double>>& limits) {
+    json a = json::array();
+    for (size_t i = 0; i < limits.size(); ++i)
+        a.push_back(limits[i] ? json(user_units(j.type[i], *limits[i])) : json(nullptr));
+    return a;
+}
+
+std::string site_name(const Figure& f, int segment, int site) {
+    if (segment < 0) return {};
+    const Segment& s = f.segments[static_cast<size_t>(segment)];
+    return site < 0 ? s.name : s.name + "." + s.sites[static_cast<size_t>(site)].name;
+}
+
+json material_json(const Material& m) {
+    return json{{"ambient", vec_json(m.ambient)},
+                {"diffuse", vec_json(m.diffuse)},
+                {"specular", vec_json(m.specular)},
+                {"glossiness", m.glossiness}};
+}
+
+}  // namespace
+
+json inspect_json(const Scene& scene, const PosedScene& posed) {
+    json out;
+    out["scene"] = scene.path;
+    json figures = json::array();
+    for (size_t fi = 0; fi < scene.figures.size(); ++fi) {
+        const Figure& f = scene.figures[fi];
+        const PosedFigure& pf = posed.figures[fi];
+        json jf;
+        jf["name"] = f.name;
+        jf["root"] = site_name(f, f.root_segment, f.root_site);
+        jf["location"] = matrix_json(f.location);
+        if (!f.figure_file.empty()) jf["figure_file"] = f.figure_file;
+        json segments = json::array();
+        for (size_t si = 0; si < f.segments.size(); ++si) {
+            const Segment& s = f.segments[si];
+            const PosedSegment& ps = pf.segments[si];
+            json js;
+            js["name"] = s.name;
+            js["psurf"] = s.psurf_file.empty() ? json(nullptr) : json(s.psurf_file);
+            if (!s.psurf_path.empty()) js["psurf_path"] = s.psurf_path;
+            js["global"] = matrix_json(ps.global);
+            json sites = json::array();
+            for (const PosedSite& site : ps.sites) sites.push_back(json{{"name", site.name}, {"global", matrix_json(site.global)}});
+            js["sites"] = std::move(sites);
+            json attrs = json::array();
+            for (size_t a = 0; a < s.attribute_names.size(); ++a) {
+                json ja = material_json(s.materials[a]);
+                ja["name"] = s.attribute_names[a].name;
+                attrs.push_back(std::move(ja));
+            }
+            js["attributes"] = std::move(attrs);
+            js["light"] = s.is_light;
+            js["reachable"] = si < f.reachable.size() && f.reachable[si] != 0;
+            if (s.path) {
+                json jp;
+                jp["method"] = s.path->method;
+                jp["samples"] = s.path->samples;
+                jp["point"] = s.path->point.str();
+                json pts = json::array();
+                for (const PathPoint& pp : s.path->points) pts.push_back(json{{"site", pp.site.str()}, {"t", pp.t}});
+                jp["points"] = std::move(pts);
+                js["path"] = std::move(jp);
+            }
+            segments.push_back(std::move(js));
+        }
+        jf["segments"] = std::move(segments);
+        json joints = json::array();
+        for (const Joint& j : f.joints) {
+            json jj;
+            jj["name"] = j.name;
+            jj["from"] = j.from.str();
+            jj["to"] = j.to.str();
+            if (j.has_type) {
+                jj["type"] = format_joint_type(j.type);
+                json d = json::array();
+                for (size_t i = 0; i < j.type.size(); ++i)
+                    d.push_back(user_units(j.type[i], i < j.values.size() ? j.values[i] : 0.0));
+                jj["displacement"] = std::move(d);
+                jj["ulimit"] = limits_json(j, j.upper);
+                jj["llimit"] = limits_json(j, j.lower);
+            } else {
+                jj["type"] = nullptr;
+                jj["displacement"] = matrix_json(j.free_transform);
+                jj["ulimit"] = json::array();
+                jj["llimit"] = json::array();
+            }
+            jj["transform"] = matrix_json(j.transform());
+            joints.push_back(std::move(jj));
+        }
+        jf["joints"] = std::move(joints);
+        json postures = json::array();
+        for (const PostureRecord& p : f.postures)
+            postures.push_back(json{{"name", p.name}, {"file", p.file}, {"instantiated", p.instantiated}});
+        jf["postures"] = std::move(postures);
+        figures.push_back(std::move(jf));
+    }
+    out["figures"] = std::move(figures);
+    json lights = json::array();
+    for (const PosedLight& l : posed.lights)
+        lights.push_back(json{{"figure", l.figure},
+                              {"segment", l.segment},
+                              {"position", vec_json(l.position)},
+                              {"color", vec_json(l.color)},
+                              {"ambient", vec_json(l.ambient)}});
+    out["lights"] = std::move(lights);
+    json psurfs = json::array();
+    for (const PsurfEntry& p : scene.psurfs)
+        psurfs.push_back(json{{"file", p.path}, {"nodes", p.psurf->nodes.size()}, {"faces", p.psurf->face_count()}});
+    out["psurfs"] = std::move(psurfs);
+    json motions = json::array();
+    for (const Motion& m : scene.motions)
+        motions.push_back(json{{"name", m.name},
+                               {"group", m.group},
+                               {"figure", m.figure ? json(m.figure->ref.str()) : json(nullptr)},
+                               {"type", m.type},
+                               {"starttime", m.starttime},
+                               {"duration", m.duration},
+                               {"off", m.off},
+                               {"velocitycontrol", m.velocity_control}});
+    out["motions"] = std::move(motions);
+    return out;
+}
+
+std::string inspect_text(const Scene& scene, const PosedScene& posed) {
+    auto matrix = [](const Transform& m) {
+        std::string s;
+        for (int r = 0; r < 4; ++r) {
+            s += r ? " | " : "";
+            s += fmt::format("{:.6f} {:.6f} {:.6f} {:.6f}", clean(m[r][0]), clean(m[r][1]), clean(m[r][2]), clean(m[r][3]));
+        }
+        return s;
+    };
+    std::string out;
+    for (size_t fi = 0; fi < scene.figures.size(); ++fi) {
+        const Figure& f = scene.figures[fi];
+        const PosedFigure& pf = posed.figures[fi];
+        out += fmt::format("figure {} root={}\n  location {}\n", f.name, site_name(f, f.root_segment, f.root_site),
+                           matrix(f.location));
+        for (size_t si = 0; si < f.segments.size(); ++si) {
+            const PosedSegment& ps = pf.segments[si];
+            out += fmt::format("  segment {}{}\n    global {}\n", ps.name, f.segments[si].is_light ? " (light)" : "",
+                               matrix(ps.global));
+            for (const PosedSite& site : ps.sites) out += fmt::format("    site {} {}\n", site.name, matrix(site.global));
+        }
+        for (const Joint& j : f.joints) {
+            out += fmt::format("  joint {} {} -> {}", j.name, j.from.str(), j.to.str());
+            if (j.has_type) {
+                out += " " + format_joint_type(j.type) + " (";
+                for (size_t i = 0; i < j.values.size(); ++i)
+                    out += fmt::format("{}{:.6f}", i ? ", " : "", user_units(j.type[i], j.values[i]));
+                out += ")\n";
+            } else {
+                out += " free " + matrix(j.free_transform) + "\n";
+            }
+        }
+    }
+    for (const PosedLight& l : posed.lights)
+        out += fmt::format("light {}.{} at ({:.6f}, {:.6f}, {:.6f}) color ({:g}, {:g}, {:g}) ambient ({:g}, {:g}, {:g})\n",
+                           l.figure, l.segment, clean(l.position.x), clean(l.position.y), clean(l.position.z), l.color.x,
+                           l.color.y, l.color.z, l.ambient.x, l.ambient.y, l.ambient.z);
+    return out;
+}
+
+}  // namespace peabody

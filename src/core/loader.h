@@ -1,0 +1,39 @@
+// Reading an environment: the syntax tree of each file is executed as the
+// reference describes, a sequential stream of assignments that create
+// constructs on first use and reset fields on repeated use (A.3, A.3.9).
+#pragma once
+
+#include <string>
+
+#include "core/diagnostics.h"
+#include "core/file_search.h"
+#include "core/scene.h"
+
+namespace peabody {
+
+struct LoadOptions {
+    SearchPath search;
+    const FileProvider* files = nullptr;  // null: the disk
+    bool load_psurfs = true;               // false: psurfs are found but not read
+};
+
+// Reads the environment at `path` with everything it names, then resolves it
+// (resolve_scene). Always returns a scene; it is complete only when `sink`
+// has no errors.
+Scene load_scene(const std::string& path, const LoadOptions& options, SourceManager& sources, DiagnosticSink& sink);
+
+// The same for an environment whose text is given (the path names it in
+// diagnostics and gives the folder relative names are found from).
+Scene load_scene_text(const std::string& path, std::string text, const LoadOptions& options, SourceManager& sources,
+                      DiagnosticSink& sink);
+
+// Binds references and plans posing; called by load_scene (resolve.cpp).
+void resolve_scene(Scene& scene, const LoadOptions& options, SourceManager& sources, DiagnosticSink& sink);
+
+// Table A.1 and the structural words: no construct or variable may be named so.
+bool is_keyword(std::string_view word);
+
+// Files may be nested to a level of 8 (A.3.12).
+inline constexpr int kMaxFileNesting = 8;
+
+}  // namespace peabody

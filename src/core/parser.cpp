@@ -1,0 +1,453 @@
+#include "core/parser.h"
+
+#include <fmt/format.h>
+
+#include "core/lexer.h"
+
+namespace peabody {
+
+namespace {
+
+// Thrown when nesting passes a limit: the rest of the file is not parsed.
+struct ParseAbort {};
+
+bool is_block_keyword(std::string_view s, BlockKind* kind) {
+    static const std::pair<std::string_view, BlockKind> kBlocks[] = {
+        {"figure", BlockKind::Figure},       {"segment", BlockKind::Segment},
+        {"site", BlockKind::Site},           {"joint", BlockKind::Joint},
+        {"light", BlockKind::Light},         {"attribute", BlockKind::Attribute},
+        {"constraint", BlockKind::Constraint}, {"motion", BlockKind::Motion},
+        {"motiongroup", BlockKind::MotionGroup}, {"posture", BlockKind::Posture},
+        {"postureref", BlockKind::PostureRef},
+    };
+    for (auto& [name, k] : kBlocks)
+        if (name == s) {
+            *kind = k;
+            return true;
+        }
+    return false;
+}
+
+bool is_cast_keyword(std::string_view s, CastKind* kind) {
+    static const std::pair<std::string_view, CastKind> kCasts[] = {
+        {"site", CastKind::Site},     {"segment", CastKind::Segment}, {"figure", CastKind::Figure},
+        {"joint", CastKind::Joint},   {"node", CastKind::Node},       {"face", CastKind::Face},
+    };
+    for (auto& [name, k] : kCasts)
+        if (name == s) {
+            *kind = k;
+            return true;
+        }
+    return false;
+}
+
+class Parser {
+public:
+    Parser(std::vector<Token> tokens, DiagnosticSink& sink) : tokens_(std::move(tokens)), sink_(sink) {}
+
+    ParsedFile run() {
+        ParsedFile file;
+        try {
+            while (!at(TokenKind::End)) {
+                if (at(TokenKind::RBrace)) {
+                    error(cur().loc, "unmatched '}'");
+                    advance();
+                    continue;
+                }
+                if (StmtPtr s = statement()) file.statements.push_back(std::move(s));
+            }
+        } catch (const ParseAbort&) {
+        }
+        return file;
+    }
+
+private:
+    // Thrown inside a statement on a syntax error; caught by statement().
+    struct SyntaxError {};
+
+    const Token& cur() const { return tokens_[pos_]; }
+    const Token& ahead(size_t n) const { return tokens_[std::min(pos_ + n, tokens_.size() - 1)]; }
+    bool at(TokenKind k) const { return cur().kind == k; }
+    bool at_word(std::string_view w) const { return at(TokenKind::Identifier) && cur().text == w; }
+    const Token& advance() {
+        const Token& t = tokens_[pos_];
+        if (pos_ + 1 < tokens_.size()) ++pos_;
+        return t;
+    }
+    void error(SourceLoc loc, std::string message) { sink_.error(loc, std::move(message)); }
+
+    std::string describe(const Token& t) const {
+        if (t.kind == TokenKind::End) return "end of file";
+        if (t.kind == TokenKind::String) return fmt::format("string \"{}\"", t.string_value);
+        return fmt::format("'{}'", t.text);
+    }
+
+    [[noreturn]] void fail(std::string message) {
+        error(cur().loc, std::move(message));
+        throw SyntaxError{};
+    }
+
+    const Token& expect(TokenKind k, std::string_view context) {
+        if (!at(k)) fail(fmt::format("expected {} {}, found {}", token_kind_name(k), context, describe(cur())));
+        return advance();
+    }
+
+    // Skips to just after the next ';' at this nesting level, or to a '}' that
+    // closes the enclosing block (left for the caller), skipping nested blocks.
+    void synchronize() {
+        int depth = 0;
+        while (!at(TokenKind::End)) {
+            if (at(TokenKind::LBrace)) ++depth;
+            if (at(TokenKind::RBrace)) {
+                if (depth == 0) return;
+                --depth;
+                advance();
+                if (depth == 0) return;
+                continue;
+            }
+            if (at(TokenKind::Semicolon) && depth == 0) {
+                advance();
+                return;
+            }
+            advance();
+        }
+    }
+
+    StmtPtr statement() {
+        size_t start = pos_;
+        try {
+            return statement_inner();
+        } catch (const SyntaxError&) {
+            if (pos_ == start) advance();  // always make progress
+            synchronize();
+            return nullptr;
+        }
+    }
+
+    StmtPtr statement_inner() {
+        if (at(TokenKind::Semicolon)) {  // an empty statement
+            advance();
+            return nullptr;
+        }
+        if (!at(TokenKind::Identifier)) fail(fmt::format("expected a statement, found {}", describe(cur())));
+        auto s = std::make_unique<Stmt>();
+        s->loc = cur().loc;
+        if (ahead(1).kind == TokenKind::Equals) {
+            s->kind = StmtKind::Assign;
+            s->field = std::string(cur().text);
+            s->field_loc = cur().loc;
+            advance();
+            advance();
+            s->value = expression();
+            // `attributes = a, b;` is accepted without parentheses (NOTES.md).
+            while (s->field == "attributes" && at(TokenKind::Comma)) {
+                advance();
+                s->values.push_back(expression());
+            }
+            expect(TokenKind::Semicolon, "after the assignment");
+            return s;
+        }
+        if (at_word("include")) {
+            s->kind = StmtKind::Include;
+            advance();
+            const Token& f = expect(TokenKind::String, "(the file name) after 'include'");
+            s->file = f.string_value;
+            s->file_loc = f.loc;
+            expect(TokenKind::Semicolon, "after the include statement");
+            return s;
+        }
+        if (at_word("connect")) {
+            s->kind = StmtKind::Connect;
+            advance();
+            s->connect_from = qualified_name("the first site after 'connect'");
+            if (!at_word("to")) fail(fmt::format("expected 'to' between the two sites of 'connect', found {}", describe(cur())));
+            advance();
+            s->connect_to = qualified_name("the second site after 'to'");
+            expect(TokenKind::Semicolon, "after the connect statement");
+            return s;
+        }
+        BlockKind kind;
+        if (!is_block_keyword(cur().text, &kind)) {
+            if (ahead(1).kind == TokenKind::Arrow || ahead(1).kind == TokenKind::LBrace)
+                fail(fmt::format("unknown construct '{}' (known: figure segment site joint light attribute "
+                                 "constraint motion motiongroup posture postureref)",
+                                 cur().text));
+            fail(fmt::format("expected a statement, found {}", describe(cur())));
+        }
+        s->block = kind;
+        advance();
+        if (at(TokenKind::LBracket)) return instantiation(std::move(s));
+        if (at(TokenKind::LParen) || at(TokenKind::LBrace)) return file_header(std::move(s));
+        s->name = qualified_name(fmt::format("(the {} name)", block_kind_name(kind)));
+        // `motion arm4 arm1 {` (A.3.11): a motion's name may be several words.
+        while (kind == BlockKind::Motion && s->name.parts.size() == 1 && at(TokenKind::Identifier)) {
+            s->name.parts[0] += " ";
+            s->name.parts[0] += advance().text;
+        }
+        if (at(TokenKind::Arrow)) {
+            advance();
+            s->kind = StmtKind::Arrow;
+            const Token& f = expect(TokenKind::Identifier, "(a field name) after '->'");
+            s->field = std::string(f.text);
+            s->field_loc = f.loc;
+            expect(TokenKind::Equals, fmt::format("after '{}'", s->field));
+            s->value = expression();
+            expect(TokenKind::Semicolon, "after the assignment");
+            return s;
+        }
+        s->kind = StmtKind::Block;
+        if (at(TokenKind::Semicolon)) {
+            advance();
+            return s;
+        }
+        if (!at(TokenKind::LBrace))
+            fail(fmt::format("expected '{{', '->' or ';' after {} {}, found {}", block_kind_name(kind), s->name.str(),
+                             describe(cur())));
+        block_body(*s);
+        return s;
+    }
+
+    void block_body(Stmt& s) {
+        SourceLoc open = cur().loc;
+        advance();  // '{'
+        if (++block_depth_ > kMaxBlockDepth) {
+            error(open, fmt::format("blocks nested more than {} deep", kMaxBlockDepth));
+            throw ParseAbort{};
+        }
+        s.has_body = true;
+        while (!at(TokenKind::RBrace)) {
+            if (at(TokenKind::End)) {
+                error(open, "this '{' has no matching '}'");
+                --block_depth_;
+                return;
+            }
+            if (StmtPtr inner = statement()) s.body.push_back(std::move(inner));
+        }
+        advance();  // '}'
+        --block_depth_;
+        if (at(TokenKind::Semicolon)) advance();  // a ';' after '}' is harmless
+    }
+
+    StmtPtr instantiation(StmtPtr s) {
+        if (s->block != BlockKind::Figure && s->block != BlockKind::Posture && s->block != BlockKind::PostureRef &&
+            s->block != BlockKind::MotionGroup)
+            fail(fmt::format("a {} cannot be read from a file; only figure, posture, postureref and motiongroup can",
+                             block_kind_name(s->block)));
+        s->kind = StmtKind::Instantiate;
+        advance();  // '['
+        const Token& f = expect(TokenKind::String, "(the file name in double quotes) after '['");
+        s->file = f.string_value;
+        s->file_loc = f.loc;
+        expect(TokenKind::RBracket, "after the file name");
+        if (at(TokenKind::LParen)) s->args = argument_list();
+        s->name = qualified_name(fmt::format("(the name of the {})", block_kind_name(s->block)));
+        if (at(TokenKind::LBrace)) {
+            block_body(*s);
+            return s;
+        }
+        expect(TokenKind::Semicolon, fmt::format("after {} {}", block_kind_name(s->block), s->name.str()));
+        return s;
+    }
+
+    StmtPtr file_header(StmtPtr s) {
+        s->kind = StmtKind::FileHeader;
+        if (at(TokenKind::LParen)) {
+            advance();
+            while (!at(TokenKind::RParen)) {
+                const Token& p = expect(TokenKind::Identifier, "(a parameter name)");
+                s->params.emplace_back(p.text);
+                s->param_locs.push_back(p.loc);
+                if (!at(TokenKind::Comma)) break;
+                advance();
+            }
+            expect(TokenKind::RParen, "after the parameters");
+        }
+        if (!at(TokenKind::LBrace)) fail(fmt::format("expected '{{' to open the {} body, found {}", block_kind_name(s->block), describe(cur())));
+        block_body(*s);
+        return s;
+    }
+
+    QualifiedName qualified_name(std::string_view what) {
+        QualifiedName n;
+        const Token& first = expect(TokenKind::Identifier, what);
+        n.parts.emplace_back(first.text);
+        n.locs.push_back(first.loc);
+        while (at(TokenKind::Dot)) {
+            advance();
+            const Token& part = expect(TokenKind::Identifier, "after '.'");
+            n.parts.emplace_back(part.text);
+            n.locs.push_back(part.loc);
+        }
+        return n;
+    }
+
+    std::vector<ExprPtr> argument_list() {
+        std::vector<ExprPtr> args;
+        expect(TokenKind::LParen, "");
+        if (at(TokenKind::RParen)) {
+            advance();
+            return args;
+        }
+        for (;;) {
+            args.push_back(expression());
+            if (at(TokenKind::Comma)) {
+                advance();
+                continue;
+            }
+            expect(TokenKind::RParen, "or ',' in the argument list");
+            return args;
+        }
+    }
+
+    // ---- expressions, loosest first: +, -, *, /, ^, unary -, primary ----
+
+    struct DepthGuard {
+        Parser& p;
+        explicit DepthGuard(Parser& parser) : p(parser) {
+            if (++p.expr_depth_ > kMaxExpressionDepth) {
+                p.error(p.cur().loc, fmt::format("expression nested more than {} deep", kMaxExpressionDepth));
+                throw ParseAbort{};
+            }
+        }
+        ~DepthGuard() { --p.expr_depth_; }
+    };
+
+    ExprPtr binary(BinaryOp op, SourceLoc loc, ExprPtr lhs, ExprPtr rhs) {
+        auto e = std::make_unique<Expr>();
+        e->kind = ExprKind::Binary;
+        e->op = op;
+        e->loc = loc;
+        e->items.push_back(std::move(lhs));
+        e->items.push_back(std::move(rhs));
+        return e;
+    }
+
+    ExprPtr expression() {
+        DepthGuard guard(*this);
+        ExprPtr lhs = subtraction();
+        while (at(TokenKind::Plus)) {
+            SourceLoc loc = advance().loc;
+            lhs = binary(BinaryOp::Add, loc, std::move(lhs), subtraction());
+        }
+        return lhs;
+    }
+    ExprPtr subtraction() {
+        ExprPtr lhs = multiplication();
+        while (at(TokenKind::Minus)) {
+            SourceLoc loc = advance().loc;
+            lhs = binary(BinaryOp::Sub, loc, std::move(lhs), multiplication());
+        }
+        return lhs;
+    }
+    ExprPtr multiplication() {
+        ExprPtr lhs = division();
+        while (at(TokenKind::Star)) {
+            SourceLoc loc = advance().loc;
+            lhs = binary(BinaryOp::Mul, loc, std::move(lhs), division());
+        }
+        return lhs;
+    }
+    ExprPtr division() {
+        ExprPtr lhs = power();
+        while (at(TokenKind::Slash)) {
+            SourceLoc loc = advance().loc;
+            lhs = binary(BinaryOp::Div, loc, std::move(lhs), power());
+        }
+        return lhs;
+    }
+    ExprPtr power() {
+        DepthGuard guard(*this);
+        ExprPtr base = unary();
+        if (at(TokenKind::Caret)) {
+            SourceLoc loc = advance().loc;
+            return binary(BinaryOp::Pow, loc, std::move(base), power());
+        }
+        return base;
+    }
+    ExprPtr unary() {
+        DepthGuard guard(*this);
+        if (at(TokenKind::Minus)) {
+            auto e = std::make_unique<Expr>();
+            e->kind = ExprKind::Negate;
+            e->loc = advance().loc;
+            e->items.push_back(unary());
+            return e;
+        }
+        return primary();
+    }
+
+    ExprPtr primary() {
+        auto e = std::make_unique<Expr>();
+        e->loc = cur().loc;
+        switch (cur().kind) {
+            case TokenKind::Number: {
+                const Token& t = advance();
+                e->kind = ExprKind::Number;
+                e->number = t.number;
+                e->dim = t.dim;
+                e->has_unit = t.has_unit;
+                return e;
+            }
+            case TokenKind::String:
+                e->kind = ExprKind::String;
+                e->text = advance().string_value;
+                return e;
+            case TokenKind::Identifier: {
+                if (ahead(1).kind == TokenKind::LParen) {
+                    e->kind = ExprKind::Call;
+                    e->text = std::string(advance().text);
+                    e->items = argument_list();
+                    return e;
+                }
+                e->kind = ExprKind::Name;
+                e->name = qualified_name("");
+                return e;
+            }
+            case TokenKind::LParen: {
+                CastKind cast;
+                if (ahead(1).kind == TokenKind::Identifier && is_cast_keyword(ahead(1).text, &cast) &&
+                    ahead(2).kind == TokenKind::RParen) {
+                    advance();
+                    advance();
+                    advance();
+                    e->kind = ExprKind::Cast;
+                    e->cast = cast;
+                    e->items.push_back(unary());
+                    return e;
+                }
+                advance();
+                if (at(TokenKind::RParen)) {  // () is the empty vector
+                    advance();
+                    e->kind = ExprKind::Vector;
+                    return e;
+                }
+                e->items.push_back(expression());
+                bool comma = false;
+                while (at(TokenKind::Comma)) {
+                    comma = true;
+                    advance();
+                    e->items.push_back(expression());
+                }
+                expect(TokenKind::RParen, comma ? "or ',' in the vector" : "to close '('");
+                e->kind = comma ? ExprKind::Vector : ExprKind::Paren;
+                return e;
+            }
+            default:
+                fail(fmt::format("expected a value, found {}", describe(cur())));
+        }
+    }
+
+    std::vector<Token> tokens_;
+    DiagnosticSink& sink_;
+    size_t pos_ = 0;
+    int expr_depth_ = 0;
+    int block_depth_ = 0;
+};
+
+}  // namespace
+
+ParsedFile parse_file(std::string_view text, uint32_t inclusion, DiagnosticSink& sink) {
+    return Parser(tokenize(text, inclusion, sink), sink).run();
+}
+
+}  // namespace peabody

@@ -1,0 +1,204 @@
+#include "core/psurf_checks.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+namespace peabody {
+
+namespace {
+
+// One traversal of an edge by a face, filed under the edge's lower node.
+struct EdgeUse {
+    uint32_t other;  // the edge's higher node
+    uint32_t face;
+    bool forward;  // the face walks lower -> higher
+};
+
+bool use_less(const EdgeUse& a, const EdgeUse& b) {
+    return a.other != b.other ? a.other < b.other : a.face < b.face;
+}
+
+// A rule broken at one edge, with the faces to name (0-based here).
+struct Violation {
+    uint32_t from, to;  // the edge as the named faces walk it (rule 2), or lower-higher
+    uint32_t first_face, second_face;
+    std::vector<uint32_t> faces;  // rule 1: every face on the edge, in order
+};
+
+// Reports the violation whose faces come earliest in the file first: that is
+// where a reader going down the file meets the problem.
+bool earlier(const Violation& a, const Violation& b) {
+    if (a.second_face != b.second_face) return a.second_face < b.second_face;
+    return a.first_face < b.first_face;
+}
+
+constexpr size_t kFacesShown = 4;
+
+// "faces 2, 5 and 9", or "faces 2, 5, 9, 11 and 3 more" when `total` exceeds
+// the faces given (0-based in, 1-based out).
+std::string face_list(const std::vector<uint32_t>& faces, size_t total) {
+    std::string out = "faces ";
+    size_t shown = std::min(faces.size(), kFacesShown);
+    for (size_t i = 0; i < shown; ++i) {
+        if (i > 0) out += (i + 1 == shown && total <= shown) ? " and " : ", ";
+        out += std::to_string(faces[i] + 1);
+    }
+    if (total > shown) out += fmt::format(" and {} more", total - shown);
+    return out;
+}
+
+std::string more_edges(size_t total, size_t shown) {
+    if (total <= shown) return {};
+    size_t more = total - shown;
+    return fmt::format(" (and {} more edge{})", more, more == 1 ? "" : "s");
+}
+
+// Zero when the polygon's vector area vanishes relative to its size: all
+// vertices on one line, or repeated so the polygon encloses nothing.
+bool zero_area(const Psurf& psurf, uint32_t begin, uint32_t end) {
+    const Imath::V3d& p0 = psurf.nodes[psurf.face_vertices[begin]];
+    Imath::V3d area(0.0, 0.0, 0.0);
+    double scale = 0.0;
+    // Relative to the first vertex, so coordinates far from the origin do not
+    // cancel the way the textbook Newell sum does.
+    Imath::V3d prev = psurf.nodes[psurf.face_vertices[begin + 1]] - p0;
+    scale = prev.length2();
+    for (uint32_t i = begin + 2; i < end; ++i) {
+        Imath::V3d cur = psurf.nodes[psurf.face_vertices[i]] - p0;
+        area += prev.cross(cur);
+        scale = std::max(scale, cur.length2());
+        prev = cur;
+    }
+    // Decimal coordinates of collinear points leave a residue of a few ulps
+    // of `scale`; a real face, however thin, is far above 1e-10 of it.
+    constexpr double kRelative = 1e-10;
+    return area.length() <= kRelative * scale;
+}
+
+}  // namespace
+
+void check_psurf_orientation(const Psurf& psurf, SourceLoc where, DiagnosticSink& sink) {
+    const size_t node_count = psurf.nodes.size();
+    const size_t face_count = psurf.face_count();
+    const std::vector<uint32_t>& verts = psurf.face_vertices;
+
+    // Calls fn(a, b, face) for each edge a->b of each rendered face, skipping
+    // the zero-length edges of repeated consecutive vertices.
+    auto for_each_edge = [&](auto&& fn) {
+        for (size_t f = 0; f < face_count; ++f) {
+            uint32_t begin = psurf.face_start[f], end = psurf.face_start[f + 1];
+            if (end - begin < 3) continue;
+            uint32_t prev = verts[end - 1];
+            for (uint32_t i = begin; i < end; ++i) {
+                uint32_t cur = verts[i];
+                if (prev != cur && prev < node_count && cur < node_count) fn(prev, cur, static_cast<uint32_t>(f));
+                prev = cur;
+            }
+        }
+    };
+
+    // Edges grouped by their lower node with a counting sort (two linear
+    // passes), then sorted within each node's few edges: far cheaper than one
+    // global sort or a map on a million faces.
+    std::vector<uint32_t> bucket(node_count + 1, 0);
+    for_each_edge([&](uint32_t a, uint32_t b, uint32_t) { ++bucket[std::min(a, b) + 1]; });
+    for (size_t n = 0; n < node_count; ++n) bucket[n + 1] += bucket[n];
+    std::vector<EdgeUse> uses(bucket[node_count]);
+    {
+        std::vector<uint32_t> fill(bucket.begin(), bucket.end() - 1);
+        for_each_edge([&](uint32_t a, uint32_t b, uint32_t f) {
+            uint32_t lo = std::min(a, b);
+            uses[fill[lo]++] = EdgeUse{std::max(a, b), f, a < b};
+        });
+    }
+
+    std::vector<Violation> shared;    // rule 1: more than two faces on an edge
+    std::vector<Violation> same_dir;  // rule 2: two faces walk an edge the same way
+    for (size_t n = 0; n < node_count; ++n) {
+        EdgeUse* first = uses.data() + bucket[n];
+        EdgeUse* last = uses.data() + bucket[n + 1];
+        if (last - first <= 16) {
+            for (EdgeUse* i = first + 1; i < last; ++i)
+                for (EdgeUse* j = i; j > first && use_less(*j, j[-1]); --j) std::swap(*j, j[-1]);
+        } else {
+            std::sort(first, last, use_less);  // a hub node, e.g. the centre of a fan
+        }
+        for (EdgeUse* g = first; g < last;) {
+            EdgeUse* e = g + 1;
+            while (e < last && e->other == g->other) ++e;
+            size_t count = static_cast<size_t>(e - g);
+            const auto lo = static_cast<uint32_t>(n);
+            if (count > 2) {
+                Violation v{lo, g->other, g[0].face, g[1].face, {}};
+                for (EdgeUse* u = g; u < e; ++u) v.faces.push_back(u->face);
+                shared.push_back(std::move(v));
+            } else if (count == 2 && g[0].forward == g[1].forward) {
+                // An over-shared edge is reported by rule 1 only: its
+                // orientation means nothing until it has two faces.
+                uint32_t from = g[0].forward ? lo : g->other;
+                uint32_t to = g[0].forward ? g->other : lo;
+                same_dir.push_back(Violation{from, to, g[0].face, g[1].face, {}});
+            }
+            g = e;
+        }
+    }
+
+    constexpr size_t kEdgesShown = 3;
+    if (!same_dir.empty()) {
+        size_t shown = std::min(same_dir.size(), kEdgesShown);
+        std::partial_sort(same_dir.begin(), same_dir.begin() + static_cast<ptrdiff_t>(shown), same_dir.end(), earlier);
+        std::string message;
+        for (size_t i = 0; i < shown; ++i) {
+            const Violation& v = same_dir[i];
+            message += i == 0 ? fmt::format("edge {}-{} is used in the same direction by faces {} and {}", v.from + 1,
+                                            v.to + 1, v.first_face + 1, v.second_face + 1)
+                              : fmt::format(", edge {}-{} by faces {} and {}", v.from + 1, v.to + 1,
+                                            v.first_face + 1, v.second_face + 1);
+        }
+        message += more_edges(same_dir.size(), shown);
+        message += "; faces must be oriented consistently (A.4.5), so one of each pair is likely flipped";
+        sink.warning(where, std::move(message));
+    }
+    if (!shared.empty()) {
+        size_t shown = std::min(shared.size(), kEdgesShown);
+        std::partial_sort(shared.begin(), shared.begin() + static_cast<ptrdiff_t>(shown), shared.end(), earlier);
+        std::string message;
+        for (size_t i = 0; i < shown; ++i) {
+            const Violation& v = shared[i];
+            message += i == 0 ? fmt::format("edge {}-{} is used by more than two faces ({})", v.from + 1, v.to + 1,
+                                            face_list(v.faces, v.faces.size()))
+                              : fmt::format(", edge {}-{} ({})", v.from + 1, v.to + 1, face_list(v.faces, v.faces.size()));
+        }
+        message += more_edges(shared.size(), shown);
+        message += "; an edge should be in at most two faces (A.4.5)";
+        sink.warning(where, std::move(message));
+    }
+
+    std::vector<uint32_t> flat;  // the first few, to name
+    size_t flat_count = 0;
+    for (size_t f = 0; f < face_count; ++f) {
+        uint32_t begin = psurf.face_start[f], end = psurf.face_start[f + 1];
+        if (end - begin < 3) continue;
+        bool in_range = true;
+        for (uint32_t i = begin; i < end; ++i) in_range &= verts[i] < node_count;
+        if (!in_range || !zero_area(psurf, begin, end)) continue;
+        if (flat.size() < kFacesShown) flat.push_back(static_cast<uint32_t>(f));
+        ++flat_count;
+    }
+    if (flat_count == 1) {
+        sink.warning(where, fmt::format("face {} has zero area (collinear or repeated vertices); its normal is "
+                                        "undefined",
+                                        flat[0] + 1));
+    } else if (flat_count > 1) {
+        std::string list = face_list(flat, flat_count);
+        sink.warning(where, fmt::format("{} faces have zero area (collinear or repeated vertices): {}; their normals "
+                                        "are undefined",
+                                        flat_count, list));
+    }
+}
+
+}  // namespace peabody

@@ -1,0 +1,198 @@
+#include "core/psurf_file.h"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <fmt/format.h>
+
+#include <cctype>
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <variant>
+
+#include "core/file_io.h"
+#include "core/psurf_bps.h"
+#include "core/psurf_text.h"
+
+namespace peabody {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+bool has_extension(const std::string& path, std::string_view ext) {
+    std::string e = fs::path(path).extension().string();
+    if (e.size() != ext.size()) return false;
+    for (size_t i = 0; i < e.size(); ++i)
+        if (std::tolower(static_cast<unsigned char>(e[i])) != ext[i]) return false;
+    return true;
+}
+
+// A whole binary file in a buffer that is not zero-filled first: a bps is
+// tens of megabytes and only copied out of, so the fill would cost as much as
+// the decoding. Falls back to read_file for anything but a plain regular file.
+struct Bytes {
+    std::unique_ptr<char[]> data;
+    size_t size = 0;
+    std::string fallback;  // used when data is null
+    std::string_view view() const { return data ? std::string_view(data.get(), size) : std::string_view(fallback); }
+};
+
+std::variant<Bytes, FileReadError> read_bytes(const std::string& path) {
+    int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    struct stat st {};
+    if (fd >= 0 && ::fstat(fd, &st) == 0 && S_ISREG(st.st_mode)) {
+        Bytes b;
+        // One byte of slack detects a file that grew while being read.
+        size_t capacity = static_cast<size_t>(st.st_size) + 1;
+        b.data.reset(new char[capacity]);
+        bool ok = true;
+        while (b.size < capacity) {
+            ssize_t n = ::read(fd, b.data.get() + b.size, capacity - b.size);
+            if (n < 0 && errno == EINTR) continue;
+            if (n <= 0) {
+                ok = n == 0;
+                break;
+            }
+            b.size += static_cast<size_t>(n);
+        }
+        ::close(fd);
+        if (ok && b.size < capacity) return b;
+    } else if (fd >= 0) {
+        ::close(fd);
+    }
+    // Directories, missing files, pipes, a file that changed under us: the
+    // general reader gives the right message or the whole contents.
+    auto r = read_file(path);
+    if (auto* e = std::get_if<FileReadError>(&r)) return *e;
+    Bytes b;
+    b.fallback = std::move(std::get<std::string>(r));
+    return b;
+}
+
+class Loader {
+public:
+    Loader(SourceManager& sources, DiagnosticSink& sink, SourceLoc named_at)
+        : sources_(sources), sink_(sink), named_at_(named_at) {}
+
+    void read_error(const std::string& path, const std::string& why) {
+        std::string message = fmt::format("cannot read '{}': {}", path, why);
+        if (named_at_.valid())
+            sink_.error(named_at_, std::move(message));
+        else
+            sink_.file_error(path, std::move(message));
+    }
+
+    void warning(const std::string& path, std::string message) {
+        if (named_at_.valid())
+            sink_.warning(named_at_, std::move(message));
+        else
+            sink_.add(Diagnostic{Severity::Warning, {}, path, std::move(message)});
+    }
+
+    std::shared_ptr<const Psurf> bps(const std::string& path, DiagnosticSink& into) {
+        auto r = read_bytes(path);
+        if (auto* e = std::get_if<FileReadError>(&r)) {
+            read_error(path, e->message);
+            return nullptr;
+        }
+        std::optional<Psurf> p = decode_bps(std::get<Bytes>(r).view(), path, into);
+        if (!p) return nullptr;
+        return std::make_shared<const Psurf>(std::move(*p));
+    }
+
+    // Text, or a bps under another extension (found by its magic).
+    std::shared_ptr<const Psurf> text(const std::string& path) {
+        auto r = read_file(path);
+        if (auto* e = std::get_if<FileReadError>(&r)) {
+            read_error(path, e->message);
+            return nullptr;
+        }
+        std::string& bytes = std::get<std::string>(r);
+        if (has_bps_magic(bytes)) {
+            std::optional<Psurf> p = decode_bps(bytes, path, sink_);
+            return p ? std::make_shared<const Psurf>(std::move(*p)) : nullptr;
+        }
+        uint32_t file = sources_.add_file(path, std::move(bytes));
+        uint32_t inclusion = sources_.add_inclusion(file, InclusionKind::Psurf, named_at_);
+        std::optional<Psurf> p = parse_psurf_text(sources_.file(file).text, inclusion, sink_);
+        return p ? std::make_shared<const Psurf>(std::move(*p)) : nullptr;
+    }
+
+    std::shared_ptr<const Psurf> pss(const std::string& path) {
+        std::string bps_path = default_bps_path(path);
+        std::error_code ec;
+        fs::file_status pss_status = fs::status(path, ec);
+        fs::file_status bps_status = fs::status(bps_path, ec);
+        if (!fs::is_regular_file(bps_status)) return text(path);
+        if (!fs::exists(pss_status)) return bps(bps_path, sink_);  // shipped without its source
+        if (!fs::is_regular_file(pss_status)) return text(path);   // reports "is a directory" etc.
+
+        std::error_code pss_ec, bps_ec;
+        fs::file_time_type pss_time = fs::last_write_time(path, pss_ec);
+        fs::file_time_type bps_time = fs::last_write_time(bps_path, bps_ec);
+        if (pss_ec || bps_ec || bps_time < pss_time) return text(path);  // stale: the text is the truth
+
+        // A broken cache must not break a scene whose source is at hand.
+        DiagnosticSink scratch;
+        if (auto p = bps(bps_path, scratch)) return p;
+        std::string why = scratch.diagnostics().empty() ? std::string("it cannot be decoded")
+                                                        : scratch.diagnostics().front().message;
+        warning(path, fmt::format("ignoring '{}' ({}); reading '{}' instead", bps_path, why, path));
+        return text(path);
+    }
+
+private:
+    SourceManager& sources_;
+    DiagnosticSink& sink_;
+    SourceLoc named_at_;
+};
+
+}  // namespace
+
+std::string default_bps_path(const std::string& pss_path) {
+    return fs::path(pss_path).replace_extension(".bps").string();
+}
+
+std::shared_ptr<const Psurf> load_psurf_file(const std::string& path, SourceManager& sources, DiagnosticSink& sink,
+                                             SourceLoc named_at) {
+    Loader loader(sources, sink, named_at);
+    if (has_extension(path, ".bps")) return loader.bps(path, sink);
+    if (has_extension(path, ".pss")) return loader.pss(path);
+    return loader.text(path);
+}
+
+bool write_bps_file(const std::string& pss_path, const std::string& bps_path, SourceManager& sources,
+                    DiagnosticSink& sink) {
+    std::error_code ec;
+    if (pss_path == bps_path || fs::equivalent(pss_path, bps_path, ec)) {
+        sink.file_error(bps_path, fmt::format("refusing to overwrite the text psurf '{}' with its bps", pss_path));
+        return false;
+    }
+    auto r = read_file(pss_path);
+    if (auto* e = std::get_if<FileReadError>(&r)) {
+        sink.file_error(pss_path, fmt::format("cannot read '{}': {}", pss_path, e->message));
+        return false;
+    }
+    std::string& text = std::get<std::string>(r);
+    if (has_bps_magic(text)) {
+        sink.file_error(pss_path, fmt::format("'{}' is already a bps file, not a text psurf", pss_path));
+        return false;
+    }
+    uint32_t file = sources.add_file(pss_path, std::move(text));
+    uint32_t inclusion = sources.add_inclusion(file, InclusionKind::Root, SourceLoc{});
+    std::optional<Psurf> p = parse_psurf_text(sources.file(file).text, inclusion, sink);
+    if (!p) return false;
+    std::string message = write_file_atomic(bps_path, encode_bps(*p));
+    if (!message.empty()) {
+        sink.file_error(bps_path, fmt::format("cannot write '{}': {}", bps_path, message));
+        return false;
+    }
+    return true;
+}
+
+}  // namespace peabody

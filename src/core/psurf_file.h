@@ -1,0 +1,36 @@
+// Loading psurf files from disk: text (.pss) or binary (.bps), preferring an
+// up-to-date .bps beside a .pss (reference A.4.6), and writing .bps files.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "core/diagnostics.h"
+#include "core/psurf.h"
+#include "core/source.h"
+
+namespace peabody {
+
+// Loads the psurf at `path` (already resolved by the caller's search rules).
+//  - "*.bps", or any name whose bytes start with the bps magic: decoded as bps.
+//  - "*.pss" (and any other name): text, unless the sibling default_bps_path()
+//    exists and its modification time is not older than the .pss, or the .pss
+//    is missing and the .bps exists; then that .bps is loaded instead. A .bps
+//    that fails to decode is ignored with a warning when the .pss is readable.
+// The text goes into `sources` with an inclusion of kind Psurf from
+// `named_at`, so its diagnostics print "in psurf named from scene.env:4:12:".
+// A file that cannot be read is an error at `named_at` when it is valid, else
+// a file_error on the path. Returns null after any error.
+std::shared_ptr<const Psurf> load_psurf_file(const std::string& path, SourceManager& sources, DiagnosticSink& sink,
+                                             SourceLoc named_at);
+
+// Parses the text psurf at `pss_path` (never a .bps beside it) and writes its
+// bps encoding to `bps_path` atomically. On any error writes nothing and
+// returns false; warnings (e.g. degenerate faces) still go to `sink`.
+bool write_bps_file(const std::string& pss_path, const std::string& bps_path, SourceManager& sources,
+                    DiagnosticSink& sink);
+
+// `pss_path` with its extension replaced by ".bps" (added when it has none).
+std::string default_bps_path(const std::string& pss_path);
+
+}  // namespace peabody

@@ -1,0 +1,22 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Test data (scenes and inputs) are found through this definition, never
+# through ../shared: everything a test reads lives in the project.
+set(PEABODY_TEST_DATA ${PROJECT_SOURCE_DIR}/tests/data)
+set(PEABODY_SCENES ${PROJECT_SOURCE_DIR}/scenes)
+
+# One executable per tests/*_test.cpp; each test case becomes a ctest entry.
+file(GLOB PEABODY_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+foreach(source ${PEABODY_TEST_SOURCES})
+  get_filename_component(name ${source} NAME_WE)
+  add_executable(${name} ${source} ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE
+    PEABODY_TEST_DATA="${PEABODY_TEST_DATA}"
+    PEABODY_SCENES="${PEABODY_SCENES}"
+    PEABODY_EXE="$<TARGET_FILE:peabody>")
+  target_link_libraries(${name} PRIVATE peabody_core GTest::gtest GTest::gtest_main GTest::gmock peabody_warnings)
+  add_dependencies(${name} peabody)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+endforeach()
