@@ -738,12 +738,16 @@ private:
             return static_cast<size_t>(std::find(kMotionFieldOrder.begin(), kMotionFieldOrder.end(), f) -
                                        kMotionFieldOrder.begin());
         };
-        for (const auto& [seen, seen_loc] : m.fields) {
+        for (const auto& [seen, seen_loc] : m.fields)
             if (seen == field) fail(loc, fmt::format("motion field '{}' is given twice", field));
-            if (order(seen) > order(field))
-                fail(loc, fmt::format("motion field '{}' must come before '{}' (A.3.11 order: {})", field, seen,
-                                      join(kMotionFieldOrder, ", ")));
-        }
+        // Out of order is an error, but the value is still kept so that the
+        // motion is not also reported as missing the field.
+        for (const auto& [seen, seen_loc] : m.fields)
+            if (order(seen) > order(field)) {
+                sink_.error(loc, fmt::format("motion field '{}' must come before '{}' (A.3.11 order: {})", field, seen,
+                                             join(kMotionFieldOrder, ", ")));
+                break;
+            }
         m.fields.emplace_back(field, loc);
         if (field == "figure") {
             if (v.kind == ValueKind::String) {

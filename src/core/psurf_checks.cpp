@@ -33,7 +33,8 @@ struct Violation {
 // where a reader going down the file meets the problem.
 bool earlier(const Violation& a, const Violation& b) {
     if (a.second_face != b.second_face) return a.second_face < b.second_face;
-    return a.first_face < b.first_face;
+    if (a.first_face != b.first_face) return a.first_face < b.first_face;
+    return a.from != b.from ? a.from < b.from : a.to < b.to;  // a total order: the message is deterministic
 }
 
 constexpr size_t kFacesShown = 4;

@@ -416,7 +416,8 @@ void PsurfParser::parse_faces(uint32_t component, size_t first_node) {
                 fail(index_begin, fmt::format("face index {} is not a whole number", describe(index_begin)));
             if (index == 0 || index > node_count) {
                 std::string why = index == 0 ? std::string("indices start at 1")
-                                             : fmt::format("{} has {} nodes", component_name(component), node_count);
+                                             : fmt::format("{} has {} node{}", component_name(component), node_count,
+                                                           node_count == 1 ? "" : "s");
                 fail(index_begin, fmt::format("face index {} is out of range: {}", token_at(index_begin), why));
             }
             // Past the limit keep counting, so the error can say how many.

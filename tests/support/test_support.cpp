@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -67,6 +68,57 @@ RunResult run_peabody(const std::vector<std::string>& args, const std::string& c
     r.out = read_text(out_path);
     r.err = read_text(err_path);
     return r;
+}
+
+}  // namespace peabody::test
+
+namespace peabody::test {
+
+std::vector<std::string> Loaded::messages() const {
+    std::vector<std::string> out;
+    for (const Diagnostic& d : sink.diagnostics()) {
+        std::string text = format_diagnostic(d, sources);
+        // Skip "in file included from" lines: the diagnostic's own line is the
+        // first that does not start with "in ".
+        std::istringstream lines(text);
+        std::string line;
+        while (std::getline(lines, line))
+            if (line.rfind("in ", 0) != 0) break;
+        out.push_back(line);
+    }
+    return out;
+}
+
+const Figure& Loaded::figure(const std::string& name) const {
+    const Figure* f = scene.find_figure(name);
+    if (!f) throw std::runtime_error("no figure " + name);
+    return *f;
+}
+
+std::unique_ptr<Loaded> load_text(const std::string& text, const std::map<std::string, std::string>& files) {
+    auto loaded = std::make_unique<Loaded>();
+    MemoryFiles memory;
+    for (const auto& [path, body] : files) memory.add(path, body);
+    LoadOptions options;
+    options.files = &memory;
+    options.load_psurfs = false;
+    loaded->scene = load_scene_text("main.env", text, options, loaded->sources, loaded->sink);
+    return loaded;
+}
+
+::testing::AssertionResult matrix_near(const Transform& m, const std::vector<double>& expected, double tol) {
+    if (expected.size() != 16) return ::testing::AssertionFailure() << "expected 16 numbers";
+    for (int r = 0; r < 4; ++r)
+        for (int c = 0; c < 4; ++c)
+            if (std::abs(m[r][c] - expected[static_cast<size_t>(r * 4 + c)]) > tol) {
+                std::ostringstream os;
+                os << "entry [" << r << "][" << c << "] is " << m[r][c] << ", expected "
+                   << expected[static_cast<size_t>(r * 4 + c)] << "\nmatrix:\n";
+                for (int rr = 0; rr < 4; ++rr)
+                    os << "  " << m[rr][0] << " " << m[rr][1] << " " << m[rr][2] << " " << m[rr][3] << "\n";
+                return ::testing::AssertionFailure() << os.str();
+            }
+    return ::testing::AssertionSuccess();
 }
 
 }  // namespace peabody::test

@@ -36,3 +36,35 @@ RunResult run_peabody(const std::vector<std::string>& args, const std::string& c
 std::string read_text(const std::string& path);
 
 }  // namespace peabody::test
+
+#include <map>
+#include <memory>
+
+#include <gtest/gtest.h>
+
+#include "core/diagnostics.h"
+#include "core/file_search.h"
+#include "core/loader.h"
+#include "core/transform.h"
+
+namespace peabody::test {
+
+// An environment loaded from memory: "main.env" holds `text`, `files` any
+// other file it names (paths relative to the same folder).
+struct Loaded {
+    SourceManager sources;
+    DiagnosticSink sink;
+    Scene scene;
+    // Every diagnostic, formatted as the command line prints it.
+    std::string diagnostics() const { return format_diagnostics(sink, sources); }
+    // First line of each diagnostic: "main.env:3:5: error: message".
+    std::vector<std::string> messages() const;
+    const Figure& figure(const std::string& name) const;
+};
+
+std::unique_ptr<Loaded> load_text(const std::string& text, const std::map<std::string, std::string>& files = {});
+
+// Compares a transform with 16 numbers given row by row.
+::testing::AssertionResult matrix_near(const Transform& m, const std::vector<double>& expected, double tol = 1e-6);
+
+}  // namespace peabody::test

@@ -1,0 +1,83 @@
+// Transforms in the peabody convention, checked against NOTES.md's numbers.
+#include <gtest/gtest.h>
+
+#include "core/scene.h"
+#include "core/transform.h"
+#include "support/test_support.h"
+
+using namespace peabody;
+using peabody::test::matrix_near;
+
+namespace {
+constexpr double kDeg = kPi / 180.0;
+}
+
+TEST(Transform, XyzMatchesNotes) {
+    // NOTES.md: xyz(10deg,20deg,30deg).
+    EXPECT_TRUE(matrix_near(xyz(10 * kDeg, 20 * kDeg, 30 * kDeg),
+                            {0.813798, 0.543838, -0.204874, 0,  //
+                             -0.469846, 0.823173, 0.318796, 0,  //
+                             0.342020, -0.163176, 0.925417, 0,  //
+                             0, 0, 0, 1}));
+}
+
+TEST(Transform, RotationRowsAsNotesWriteThem) {
+    // Rx(a) = [1 0 0; 0 cos sin; 0 -sin cos] etc., at 90 degrees.
+    EXPECT_TRUE(matrix_near(rotate_x(90 * kDeg), {1, 0, 0, 0, 0, 0, 1, 0, 0, -1, 0, 0, 0, 0, 0, 1}));
+    EXPECT_TRUE(matrix_near(rotate_y(90 * kDeg), {0, 0, -1, 0, 0, 1, 0, 0, 1, 0, 0, 0, 0, 0, 0, 1}));
+    EXPECT_TRUE(matrix_near(rotate_z(90 * kDeg), {0, 1, 0, 0, -1, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}));
+}
+
+TEST(Transform, ProductOrderOfA231) {
+    // xyz(90deg,0,0) * trans(0,100cm,0) maps (0,0,10) to (0,90,0);
+    // trans(0,100cm,0) * xyz(90deg,0,0) maps it to (0,-10,100).
+    Imath::V3d p(0, 0, 10);
+    Imath::V3d a = transform_point(xyz(90 * kDeg, 0, 0) * translate(0, 100, 0), p);
+    Imath::V3d b = transform_point(translate(0, 100, 0) * xyz(90 * kDeg, 0, 0), p);
+    EXPECT_NEAR(a.x, 0, 1e-9);
+    EXPECT_NEAR(a.y, 90, 1e-9);
+    EXPECT_NEAR(a.z, 0, 1e-9);
+    EXPECT_NEAR(b.x, 0, 1e-9);
+    EXPECT_NEAR(b.y, -10, 1e-9);
+    EXPECT_NEAR(b.z, 100, 1e-9);
+}
+
+TEST(Transform, TranslationInBottomRow) {
+    EXPECT_TRUE(matrix_near(translate(1, 2, 3), {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 1, 2, 3, 1}));
+}
+
+TEST(Transform, JointTypePairsAnglesWithPrimitivesInOrder) {
+    // R(0,0,1) * R(0,1,0) * R(1,0,0) with (90deg,45deg,30deg) is
+    // Rz(90) Ry(45) Rx(30) = xyz(30deg,45deg,90deg) (NOTES.md).
+    std::vector<JointPrimitive> type{{false, 2, 1}, {false, 1, 1}, {false, 0, 1}};
+    Transform j = joint_transform(type, {90 * kDeg, 45 * kDeg, 30 * kDeg});
+    std::vector<double> expected{0, 0.866025, 0.5, 0,                //
+                                 -0.707107, -0.353553, 0.612372, 0,  //
+                                 0.707107, -0.353553, 0.612372, 0,   //
+                                 0, 0, 0, 1};
+    EXPECT_TRUE(matrix_near(j, expected));
+    EXPECT_TRUE(matrix_near(xyz(30 * kDeg, 45 * kDeg, 90 * kDeg), expected));
+}
+
+TEST(Transform, NegativeAxisRotatesTheOtherWay) {
+    std::vector<JointPrimitive> type{{false, 0, -1}};
+    EXPECT_TRUE(matrix_near(joint_transform(type, {90 * kDeg}), {1, 0, 0, 0, 0, 0, -1, 0, 0, 1, 0, 0, 0, 0, 0, 1}));
+}
+
+TEST(Transform, TranslationPrimitive) {
+    std::vector<JointPrimitive> type{{true, 1, -1}, {false, 2, 1}};
+    // T(0,-1,0) by 5cm then R(0,0,1) by 90deg: trans(0,-5,0) * Rz(90).
+    EXPECT_TRUE(matrix_near(joint_transform(type, {5, 90 * kDeg}), {0, 1, 0, 0, -1, 0, 0, 0, 0, 0, 1, 0, 5, 0, 0, 1}));
+}
+
+TEST(Transform, PowersAndInverse) {
+    Transform t;
+    ASSERT_TRUE(transform_power(translate(1, 2, 3), -1, &t));
+    EXPECT_TRUE(matrix_near(t, {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, -1, -2, -3, 1}));
+    ASSERT_TRUE(transform_power(rotate_z(30 * kDeg), 3, &t));
+    EXPECT_TRUE(matrix_near(t, {0, 1, 0, 0, -1, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}));
+    ASSERT_TRUE(transform_power(rotate_z(30 * kDeg), 0, &t));
+    EXPECT_TRUE(matrix_near(t, {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}));
+    Transform singular(0.0);
+    EXPECT_FALSE(transform_power(singular, -1, &t));
+}
