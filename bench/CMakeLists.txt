@@ -1,1 +1,15 @@
-# benchmarks are added by bench/*.cpp
+# Benchmarks (Google Benchmark): one executable per bench/*_bench.cpp, all
+# built by the `bench` target. Run them through scripts/bench, which builds a
+# Release tree and prints the ratios the targets are stated in.
+find_package(benchmark REQUIRED)
+# The reference loader the psurf text parser is measured against.
+find_package(tinyobjloader REQUIRED)
+
+add_custom_target(bench)
+file(GLOB PEABODY_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
+foreach(source ${PEABODY_BENCH_SOURCES})
+  get_filename_component(name ${source} NAME_WE)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE peabody_core benchmark::benchmark tinyobjloader::tinyobjloader peabody_warnings)
+  add_dependencies(bench ${name})
+endforeach()

@@ -21,7 +21,10 @@
 #include "support/test_support.h"
 
 // The largest single allocation since reset, to prove that a corrupt count is
-// rejected before anything is allocated for it.
+// rejected before anything is allocated for it. The replacement global
+// operator new/delete pair malloc with free, as the standard allows; GCC's
+// -Wmismatched-new-delete cannot see that the pair is replaced together.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 static std::atomic<size_t> g_largest_allocation{0};
 
 void* operator new(size_t size) {

@@ -11,6 +11,12 @@ std::string QualifiedName::str() const {
     return s;
 }
 
+SourceLoc expr_start(const Expr& e) {
+    const Expr* x = &e;
+    while (x->kind == ExprKind::Binary) x = x->items[0].get();
+    return x->loc;
+}
+
 const char* cast_kind_name(CastKind k) {
     switch (k) {
         case CastKind::Site: return "site";

@@ -43,6 +43,9 @@ struct Expr {
     std::vector<ExprPtr> items;  // Vector/Call: elements; Paren/Negate/Cast: [0]; Binary: [0],[1]
 };
 
+// Where an expression begins (a Binary's own loc is its operator).
+SourceLoc expr_start(const Expr& e);
+
 struct Stmt;
 using StmtPtr = std::unique_ptr<Stmt>;
 

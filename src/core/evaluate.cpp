@@ -197,7 +197,11 @@ Value Evaluator::eval(const Expr& e, const Scope& scope) {
 Value Evaluator::eval_binary(const Expr& e, const Scope& scope) {
     Value a = eval(*e.items[0], scope);
     Value b = eval(*e.items[1], scope);
-    return apply(e.op, a, b, e.loc);
+    // Errors in the operation point at the operator; the result, when a
+    // field later rejects it, points at the start of the whole expression.
+    Value r = apply(e.op, a, b, e.loc);
+    r.loc = a.loc;
+    return r;
 }
 
 Value Evaluator::eval_name(const Expr& e, const Scope& scope) {

@@ -13,6 +13,11 @@ bool DiskFiles::is_file(const std::string& path) const {
     return ::stat(path.c_str(), &st) == 0 && !S_ISDIR(st.st_mode);
 }
 
+bool DiskFiles::is_directory(const std::string& path) const {
+    struct stat st {};
+    return ::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode);
+}
+
 std::variant<std::string, FileReadError> DiskFiles::read(const std::string& path) const { return read_file(path); }
 
 std::string DiskFiles::identity(const std::string& path) const {
@@ -56,19 +61,21 @@ std::optional<std::string> find_file(const FileProvider& files, const std::strin
     fs::path n(name);
     if (n.is_absolute()) {
         if (tried) tried->push_back(name);
-        if (files.is_file(name)) return name;
+        if (files.is_file(name) || files.is_directory(name)) return name;
         return std::nullopt;
     }
     std::vector<std::string> dirs;
     dirs.push_back(from_dir.empty() ? std::string(".") : from_dir);
     dirs.insert(dirs.end(), search.include_dirs.begin(), search.include_dirs.end());
     dirs.insert(dirs.end(), search.peabody_path.begin(), search.peabody_path.end());
+    std::optional<std::string> folder;
     for (const std::string& dir : dirs) {
         std::string candidate = (fs::path(dir) / n).lexically_normal().string();
         if (tried) tried->push_back(candidate);
         if (files.is_file(candidate)) return candidate;
+        if (!folder && files.is_directory(candidate)) folder = candidate;
     }
-    return std::nullopt;
+    return folder;
 }
 
 }  // namespace peabody

@@ -19,6 +19,7 @@ class FileProvider {
 public:
     virtual ~FileProvider() = default;
     virtual bool is_file(const std::string& path) const = 0;
+    virtual bool is_directory(const std::string& path) const { return false; }
     virtual std::variant<std::string, FileReadError> read(const std::string& path) const = 0;
     // A key that is equal for two paths naming the same file (cycle checks).
     virtual std::string identity(const std::string& path) const = 0;
@@ -27,6 +28,7 @@ public:
 class DiskFiles final : public FileProvider {
 public:
     bool is_file(const std::string& path) const override;
+    bool is_directory(const std::string& path) const override;
     std::variant<std::string, FileReadError> read(const std::string& path) const override;
     std::string identity(const std::string& path) const override;
 };
@@ -52,7 +54,8 @@ std::vector<std::string> split_search_path(const std::string& value);
 
 // Finds `name` as named from a file in folder `from_dir`. An absolute name is
 // taken as it is. Returns the path found, or nullopt with `tried` listing the
-// candidates in order.
+// candidates in order. When only a folder of that name exists, it is
+// returned, so that reading it reports "is a directory".
 std::optional<std::string> find_file(const FileProvider& files, const std::string& name, const std::string& from_dir,
                                      const SearchPath& search, std::vector<std::string>* tried);
 

@@ -15,7 +15,7 @@ namespace peabody {
 bool is_keyword(std::string_view word) {
     // Table A.1 (without the scan's "sterture" and the doubled "texture"),
     // plus the words the grammar itself uses.
-    static constexpr std::array<std::string_view, 82> kKeywords{
+    static constexpr std::array<std::string_view, 81> kKeywords{
         "R", "T", "ambient", "archive", "asurf", "attribute", "attributes", "blur", "concentration", "connect",
         "constraint", "damp", "density", "diffuse", "displacement", "dullness", "edge", "face", "figure",
         "globalforce", "globalmoment", "glossiness", "hsv", "include", "inertia", "intensity", "joint", "light",
@@ -24,7 +24,7 @@ bool is_keyword(std::string_view word) {
         "scale", "segment", "shademode", "site", "specular", "sphere", "stiff", "stiffness", "texture", "to",
         "tolerance", "trans", "transexp", "transparency", "type", "ulimit", "vrpd", "xyz",
         // Used by the grammar though missing from the table.
-        "motion", "motiongroup", "posture", "postureref", "siteref", "segmentref", "jointref", "world",
+        "motion", "motiongroup", "posture", "postureref", "siteref", "segmentref", "jointref",
         "color", "startjoint", "velocitycontrol", "starttime", "duration", "off", "data",
     };
     return std::find(kKeywords.begin(), kKeywords.end(), word) != kKeywords.end();
@@ -319,9 +319,9 @@ private:
         } else if (n.parts.size() == own + 1) {
             return figure_index(n.parts[0], n.locs[0]);
         }
-        fail(n.loc(), fmt::format("{} name '{}' has {} parts; {} {} expects {}", what, n.str(), n.parts.size(), what,
-                                  ctx.fig >= 0 ? "inside a figure" : "at top level",
-                                  qualified_form(what, ctx.fig >= 0)));
+        fail(n.loc(), fmt::format("a {} {} is named {}, not '{}'", what,
+                                  ctx.fig >= 0 ? "inside a figure block" : "at top level",
+                                  qualified_form(what, ctx.fig >= 0), n.str()));
     }
 
     static std::string qualified_form(const char* what, bool in_figure) {
@@ -588,6 +588,7 @@ private:
 
     void set_field(Ctx& ctx, const std::string& field, SourceLoc field_loc, const Stmt& s) {
         const Expr& expr = *s.value;
+        const SourceLoc start = expr_start(expr);
         auto value = [&]() { return eval_.eval(expr, *ctx.scope); };
         switch (ctx.where) {
             case Where::Figure: {
@@ -598,7 +599,7 @@ private:
                     f.root = site_ref_in(expr);
                 } else if (field == "location") {
                     f.location = to_transform(value());
-                    f.location_loc = expr.loc;
+                    f.location_loc = start;
                 }
                 return;
             }
@@ -606,7 +607,7 @@ private:
                 Segment& sg = seg(ctx.fig, ctx.seg);
                 if (field == "psurf") {
                     sg.psurf_file = to_string_value(value(), "the psurf file name");
-                    sg.psurf_loc = expr.loc;
+                    sg.psurf_loc = start;
                     sg.psurf_dir = ctx.dir;
                 } else if (field == "attribute" || field == "attributes") {
                     std::vector<NamedRef> names = names_in(expr);
@@ -615,11 +616,11 @@ private:
                         names.insert(names.end(), extra.begin(), extra.end());
                     }
                     if (field == "attribute" && names.size() != 1)
-                        fail(expr.loc, "'attribute' takes one name; use 'attributes' for a list");
+                        fail(start, "'attribute' takes one name; use 'attributes' for a list");
                     sg.attribute_names = std::move(names);
-                    sg.attributes_loc = expr.loc;
+                    sg.attributes_loc = start;
                 } else if (field == "path") {
-                    sg.path = parse_path(value(), expr.loc);
+                    sg.path = parse_path(value(), start);
                 } else if (field == "color") {
                     sg.light_color = to_triplet(value(), "the light colour");
                 } else if (field == "ambient") {
@@ -639,10 +640,10 @@ private:
                 if (field == "type") {
                     std::vector<JointPrimitive> type = to_joint_type(value());
                     if (type.size() > 3)
-                        fail(expr.loc, fmt::format("a joint type has at most three primitives; this one has {}", type.size()));
+                        fail(start, fmt::format("a joint type has at most three primitives; this one has {}", type.size()));
                     j.type = std::move(type);
                     j.has_type = true;
-                    j.type_loc = expr.loc;
+                    j.type_loc = start;
                 } else if (field == "displacement") {
                     j.displacement = value();
                 } else if (field == "ulimit") {

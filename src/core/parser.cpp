@@ -168,7 +168,8 @@ private:
         }
         BlockKind kind;
         if (!is_block_keyword(cur().text, &kind)) {
-            if (ahead(1).kind == TokenKind::Arrow || ahead(1).kind == TokenKind::LBrace)
+            if (ahead(1).kind == TokenKind::Identifier || ahead(1).kind == TokenKind::Arrow ||
+                ahead(1).kind == TokenKind::LBrace)
                 fail(fmt::format("unknown construct '{}' (known: figure segment site joint light attribute "
                                  "constraint motion motiongroup posture postureref)",
                                  cur().text));
@@ -355,18 +356,20 @@ private:
         }
         return lhs;
     }
+    // Each level of nesting (a parenthesis, a unary minus, a right-nested ^)
+    // passes one DepthGuard, so the limit counts levels as a user sees them.
     ExprPtr power() {
-        DepthGuard guard(*this);
         ExprPtr base = unary();
         if (at(TokenKind::Caret)) {
             SourceLoc loc = advance().loc;
+            DepthGuard guard(*this);
             return binary(BinaryOp::Pow, loc, std::move(base), power());
         }
         return base;
     }
     ExprPtr unary() {
-        DepthGuard guard(*this);
         if (at(TokenKind::Minus)) {
+            DepthGuard guard(*this);
             auto e = std::make_unique<Expr>();
             e->kind = ExprKind::Negate;
             e->loc = advance().loc;

@@ -2,8 +2,13 @@
 
 #include <fmt/format.h>
 
+#include <unistd.h>
+
 #include <bit>
+#include <cerrno>
+#include <algorithm>
 #include <cstring>
+#include <memory>
 #include <type_traits>
 
 #include "core/psurf_text.h"
@@ -46,44 +51,31 @@ U byte_swap(U v) {
     return out;
 }
 
-// Copies `count` elements of T between the file's little-endian bytes and
-// memory. On a little-endian host this is one memcpy, which is why bps loads
-// at memory speed; elsewhere each element is swapped through its bits.
+// The file's arrays are little-endian. On a little-endian host the bytes are
+// the values, so an array is copied once, straight into its vector (which is
+// why bps loads at memory speed); elsewhere each element is then swapped in
+// place.
 template <typename T>
-void load_le(const char* src, size_t count, T* dst) {
-    if constexpr (kLittleHost) {
-        if (count > 0) std::memcpy(dst, src, count * sizeof(T));
-    } else {
-        using U = std::conditional_t<sizeof(T) == 8, uint64_t, std::conditional_t<sizeof(T) == 4, uint32_t, uint8_t>>;
+void swap_to_host(T* values, size_t count) {
+    if constexpr (!kLittleHost && sizeof(T) > 1) {
+        using U = std::conditional_t<sizeof(T) == 8, uint64_t, uint32_t>;
         for (size_t i = 0; i < count; ++i) {
             U bits;
-            std::memcpy(&bits, src + i * sizeof(T), sizeof(T));
-            if constexpr (sizeof(U) > 1) bits = byte_swap(bits);
-            std::memcpy(dst + i, &bits, sizeof(T));
+            std::memcpy(&bits, values + i, sizeof(T));
+            bits = byte_swap(bits);
+            std::memcpy(values + i, &bits, sizeof(T));
         }
+    } else {
+        (void)values;
+        (void)count;
     }
 }
 
 template <typename T>
 void store_le(const T* src, size_t count, char* dst) {
-    if constexpr (kLittleHost) {
-        if (count > 0) std::memcpy(dst, src, count * sizeof(T));
-    } else {
-        using U = std::conditional_t<sizeof(T) == 8, uint64_t, std::conditional_t<sizeof(T) == 4, uint32_t, uint8_t>>;
-        for (size_t i = 0; i < count; ++i) {
-            U bits;
-            std::memcpy(&bits, src + i, sizeof(T));
-            if constexpr (sizeof(U) > 1) bits = byte_swap(bits);
-            std::memcpy(dst + i * sizeof(T), &bits, sizeof(T));
-        }
-    }
-}
-
-template <typename T>
-T load_one(const char* src) {
-    T v;
-    load_le(src, 1, &v);
-    return v;
+    if (count == 0) return;
+    std::memcpy(dst, src, count * sizeof(T));
+    swap_to_host(reinterpret_cast<T*>(dst), count);  // the swap is its own inverse
 }
 
 template <typename T>
@@ -93,7 +85,7 @@ void store_one(T v, char* dst) {
 
 // An array's place in the file, found from the header's counts.
 struct Span {
-    size_t offset = 0;
+    uint64_t offset = 0;
     size_t count = 0;  // elements
 };
 
@@ -104,42 +96,116 @@ struct BpsFailure {
 
 [[noreturn]] void fail(std::string message) { throw BpsFailure{std::move(message)}; }
 
-bool finite_bits(uint64_t bits) { return ((bits >> 52) & 0x7ff) != 0x7ff; }
-bool finite_bits(uint32_t bits) { return ((bits >> 23) & 0xff) != 0xff; }
+// Where the bytes come from: a buffer, or an open file read with pread so the
+// arrays go from the page cache into the psurf's vectors in one copy, with no
+// file-sized buffer between (that buffer's page faults cost as much as the
+// rest of the decoding).
+class MemorySource {
+public:
+    explicit MemorySource(std::string_view bytes) : bytes_(bytes) {}
+    uint64_t size() const { return bytes_.size(); }
+    void read(uint64_t offset, size_t n, void* dst) const {
+        if (n > 0) std::memcpy(dst, bytes_.data() + offset, n);
+    }
 
-// Index of the first non-finite value, or count when all are finite. The
-// common all-finite case is one branch-free pass the compiler vectorises.
-template <typename F>
-size_t first_non_finite(const F* values, size_t count) {
-    using U = std::conditional_t<sizeof(F) == 8, uint64_t, uint32_t>;
-    bool bad = false;
-    for (size_t i = 0; i < count; ++i) bad |= !finite_bits(std::bit_cast<U>(values[i]));
-    if (!bad) return count;
-    for (size_t i = 0; i < count; ++i)
-        if (!finite_bits(std::bit_cast<U>(values[i]))) return i;
-    return count;
+private:
+    std::string_view bytes_;
+};
+
+class FileSource {
+public:
+    FileSource(int fd, uint64_t size) : fd_(fd), size_(size) {}
+    uint64_t size() const { return size_; }
+    void read(uint64_t offset, size_t n, void* dst) const {
+        auto* out = static_cast<char*>(dst);
+        size_t done = 0;
+        while (done < n) {
+            ssize_t got = ::pread(fd_, out + done, n - done, static_cast<off_t>(offset + done));
+            if (got < 0 && errno == EINTR) continue;
+            if (got < 0) fail(fmt::format("read error at byte {}: {}", offset + done, std::strerror(errno)));
+            if (got == 0)
+                fail(fmt::format("the file shrank while being read: it ends at byte {}, not {}", offset + done,
+                                 size_));
+            done += static_cast<size_t>(got);
+        }
+    }
+
+private:
+    int fd_;
+    uint64_t size_;
+};
+
+template <typename T, typename Source>
+T read_one(const Source& src, uint64_t offset) {
+    T v;
+    src.read(offset, sizeof(T), &v);
+    swap_to_host(&v, 1);
+    return v;
 }
 
-Psurf decode(std::string_view bytes) {
-    if (bytes.size() < kBpsMagic.size() || bytes.substr(0, kBpsMagic.size()) != kBpsMagic)
+// Arrays are read through a buffer of this many bytes: few enough reads that
+// their cost vanishes, and small enough to stay in cache while each chunk is
+// checked and then appended. Checking in the same pass as the copy saves a
+// second trip through tens of megabytes.
+constexpr size_t kChunkBytes = 256 * 1024;
+
+// Reads the `span` elements of T chunk by chunk, calling check(chunk, n,
+// first) then append(chunk, n, first), with `first` the array index of
+// chunk[0]. The check loops below are written as branch-free reductions (an
+// OR of values) so the compiler vectorises them; only when one fails is the
+// chunk searched for the first bad value, to name it.
+template <typename T, typename Source, typename Check, typename Append>
+void read_chunked(const Source& src, const Span& span, Check&& check, Append&& append) {
+    constexpr size_t kChunk = kChunkBytes / sizeof(T);
+    std::unique_ptr<T[]> buffer(new T[std::min(kChunk, std::max<size_t>(span.count, 1))]);
+    for (size_t first = 0; first < span.count; first += kChunk) {
+        size_t n = std::min(kChunk, span.count - first);
+        src.read(span.offset + first * sizeof(T), n * sizeof(T), buffer.get());
+        swap_to_host(buffer.get(), n);
+        check(buffer.get(), n, first);
+        append(buffer.get(), n, first);
+    }
+}
+
+// Appends to a vector reserved beforehand, so it is never zero-filled first.
+template <typename T>
+auto append_to(std::vector<T>& v) {
+    return [&v](const T* chunk, size_t n, size_t) { v.insert(v.end(), chunk, chunk + n); };
+}
+
+// True when a double or float has the all-ones exponent of inf and NaN:
+// (exponent + 1) carries into the bit above the exponent only then.
+constexpr uint64_t kDoubleNonFinite = 0x800;
+inline uint64_t non_finite_flag(double v) { return ((std::bit_cast<uint64_t>(v) >> 52) & 0x7ff) + 1; }
+constexpr uint32_t kFloatNonFinite = 0x100;
+inline uint32_t non_finite_flag(float v) { return ((std::bit_cast<uint32_t>(v) >> 23) & 0xff) + 1; }
+
+// An OR of values exceeds a limit of the form 2^k - 1 exactly when one value does.
+static_assert((kMaxPsurfAttribute & (kMaxPsurfAttribute + 1)) == 0);
+static_assert(((Psurf::kMaxFaceVertices - 1) & Psurf::kMaxFaceVertices) == 0);
+
+template <typename Source>
+Psurf decode(const Source& src) {
+    const uint64_t file_size = src.size();
+    char magic[8] = {};
+    if (file_size >= kBpsMagic.size()) src.read(0, kBpsMagic.size(), magic);
+    if (file_size < kBpsMagic.size() || std::string_view(magic, sizeof magic) != kBpsMagic)
         fail("not a bps file: wrong magic at byte 0");
-    if (bytes.size() < kBpsHeaderSize)
-        fail(fmt::format("truncated bps file: {} bytes, shorter than the {}-byte header", bytes.size(),
-                         kBpsHeaderSize));
-    const char* data = bytes.data();
-    uint32_t version = load_one<uint32_t>(data + kVersionAt);
+    if (file_size < kBpsHeaderSize)
+        fail(fmt::format("truncated bps file: {} bytes, shorter than the {}-byte header", file_size, kBpsHeaderSize));
+    uint32_t version = read_one<uint32_t>(src, kVersionAt);
     if (version != kBpsVersion)
         fail(fmt::format("unsupported bps version {} at byte {}: this peabody reads version {}; regenerate the file "
                          "with 'peabody bps'",
                          version, kVersionAt, kBpsVersion));
-    uint32_t flags = load_one<uint32_t>(data + kFlagsAt);
+    uint32_t flags = read_one<uint32_t>(src, kFlagsAt);
     if ((flags & ~kKnownFlags) != 0)
         fail(fmt::format("unknown bps flags 0x{:x} at byte {}", flags & ~kKnownFlags, kFlagsAt));
     const bool colored = (flags & kFlagNodeColored) != 0;
-    uint64_t node_count = load_one<uint64_t>(data + kNodeCountAt);
-    uint64_t face_count = load_one<uint64_t>(data + kFaceCountAt);
-    uint64_t vertex_count = load_one<uint64_t>(data + kVertexCountAt);
-    uint64_t component_count = load_one<uint64_t>(data + kComponentCountAt);
+    uint64_t node_count = read_one<uint64_t>(src, kNodeCountAt);
+    uint64_t face_count = read_one<uint64_t>(src, kFaceCountAt);
+    uint64_t vertex_count = read_one<uint64_t>(src, kVertexCountAt);
+    uint64_t component_count = read_one<uint64_t>(src, kComponentCountAt);
 
     // Indices are u32 in memory; larger counts cannot be a valid psurf.
     if (node_count == 0) fail(fmt::format("the bps psurf has no nodes (node count at byte {})", kNodeCountAt));
@@ -158,12 +224,12 @@ Psurf decode(std::string_view bytes) {
 
     // Place each array, checking it fits in the file before any allocation:
     // a header claiming 2^60 nodes fails here, not in operator new.
-    size_t at = kBpsHeaderSize;
-    auto place = [&](size_t count, size_t element_size, const char* what) {
-        size_t room = (bytes.size() - at) / element_size;
+    uint64_t at = kBpsHeaderSize;
+    auto place = [&](uint64_t count, size_t element_size, const char* what) {
+        uint64_t room = (file_size - at) / element_size;
         if (count > room)
             fail(fmt::format("truncated bps file: the {} ({} x {} bytes) start at byte {} but the file ends at byte {}",
-                             what, count, element_size, at, bytes.size()));
+                             what, count, element_size, at, file_size));
         Span s{at, count};
         at += count * element_size;
         return s;
@@ -175,80 +241,115 @@ Psurf decode(std::string_view bytes) {
     Span attrs = place(face_count, sizeof(uint32_t), "face attributes");
     Span comps = place(component_count, sizeof(uint32_t), "component starts");
     Span smooth = place(face_count, sizeof(uint8_t), "face smooth flags");
-    if (at != bytes.size())
-        fail(fmt::format("{} trailing bytes after the end of the bps data at byte {}", bytes.size() - at, at));
+    if (at != file_size)
+        fail(fmt::format("{} trailing bytes after the end of the bps data at byte {}", file_size - at, at));
 
     Psurf p;
     p.big = (flags & kFlagBig) != 0;
+
+    // Imath vectors are not initialised by their default constructor, so this
+    // resize does not touch the memory the chunks are then copied into.
     p.nodes.resize(node_count);
-    load_le(data + nodes.offset, nodes.count, reinterpret_cast<double*>(p.nodes.data()));
-    if (size_t i = first_non_finite(reinterpret_cast<const double*>(p.nodes.data()), nodes.count); i < nodes.count)
-        fail(fmt::format("node {} has a non-finite coordinate at byte {}", i / 3 + 1, nodes.offset + i * 8));
+    read_chunked<double>(
+        src, nodes,
+        [&](const double* c, size_t n, size_t first) {
+            uint64_t flags_or = 0;
+            for (size_t i = 0; i < n; ++i) flags_or |= non_finite_flag(c[i]);
+            if ((flags_or & kDoubleNonFinite) == 0) return;
+            for (size_t i = 0; i < n; ++i)
+                if (non_finite_flag(c[i]) & kDoubleNonFinite)
+                    fail(fmt::format("node {} has a non-finite coordinate at byte {}", (first + i) / 3 + 1,
+                                     nodes.offset + (first + i) * 8));
+        },
+        [&](const double* c, size_t n, size_t first) {
+            std::memcpy(reinterpret_cast<char*>(p.nodes.data()) + first * sizeof(double), c, n * sizeof(double));
+        });
     if (colored) {
         p.node_colors.resize(node_count);
-        load_le(data + colors.offset, colors.count, reinterpret_cast<float*>(p.node_colors.data()));
-        if (size_t i = first_non_finite(reinterpret_cast<const float*>(p.node_colors.data()), colors.count);
-            i < colors.count)
-            fail(fmt::format("node {} has a non-finite colour at byte {}", i / 3 + 1, colors.offset + i * 4));
+        read_chunked<float>(
+            src, colors,
+            [&](const float* c, size_t n, size_t first) {
+                uint32_t flags_or = 0;
+                for (size_t i = 0; i < n; ++i) flags_or |= non_finite_flag(c[i]);
+                if ((flags_or & kFloatNonFinite) == 0) return;
+                for (size_t i = 0; i < n; ++i)
+                    if (non_finite_flag(c[i]) & kFloatNonFinite)
+                        fail(fmt::format("node {} has a non-finite colour at byte {}", (first + i) / 3 + 1,
+                                         colors.offset + (first + i) * 4));
+            },
+            [&](const float* c, size_t n, size_t first) {
+                std::memcpy(reinterpret_cast<char*>(p.node_colors.data()) + first * sizeof(float), c,
+                            n * sizeof(float));
+            });
     }
 
-    p.face_start.resize(starts.count);
-    load_le(data + starts.offset, starts.count, p.face_start.data());
-    if (p.face_start[0] != 0)
-        fail(fmt::format("the first face starts at vertex {}, not 0, at byte {}", p.face_start[0], starts.offset));
-    {
-        // size - 1 as unsigned is >= the limit both for an empty or backwards
-        // face (wraps) and for one over the limit: one vectorisable test.
-        bool bad = false;
-        for (size_t f = 0; f < face_count; ++f)
-            bad |= p.face_start[f + 1] - p.face_start[f] - 1 >= Psurf::kMaxFaceVertices;
-        if (bad) {
-            for (size_t f = 0; f < face_count; ++f) {
-                uint32_t a = p.face_start[f], b = p.face_start[f + 1];
-                size_t byte = starts.offset + (f + 1) * 4;
-                if (b <= a)
-                    fail(fmt::format("face starts are not increasing: face {} starts at vertex {} and ends at {}, at "
-                                     "byte {}",
-                                     f + 1, a, b, byte));
-                if (b - a > Psurf::kMaxFaceVertices)
-                    fail(fmt::format("face {} has {} vertices; the limit is {} (face starts at byte {})", f + 1, b - a,
-                                     Psurf::kMaxFaceVertices, byte));
+    // Face starts: 0 first, then each face 1 to 256 vertices long. As an
+    // unsigned number, size - 1 is over 255 both for an empty or backwards
+    // face (it wraps) and for one over the limit.
+    p.face_start.clear();
+    p.face_start.reserve(starts.count);
+    uint32_t previous_start = 0;
+    read_chunked<uint32_t>(
+        src, starts,
+        [&](const uint32_t* c, size_t n, size_t first) {
+            if (first == 0 && c[0] != 0)
+                fail(fmt::format("the first face starts at vertex {}, not 0, at byte {}", c[0], starts.offset));
+            uint32_t sizes_or = first == 0 ? 0 : c[0] - previous_start - 1;
+            for (size_t i = 1; i < n; ++i) sizes_or |= c[i] - c[i - 1] - 1;
+            if (sizes_or >= Psurf::kMaxFaceVertices) {
+                for (size_t i = first == 0 ? 1 : 0; i < n; ++i) {
+                    uint32_t a = i == 0 ? previous_start : c[i - 1], b = c[i];
+                    size_t face = first + i;  // 1-based number of the face ending here
+                    uint64_t byte = starts.offset + (first + i) * 4;
+                    if (b <= a)
+                        fail(fmt::format("face starts are not increasing: face {} starts at vertex {} and ends at "
+                                         "{}, at byte {}",
+                                         face, a, b, byte));
+                    if (b - a > Psurf::kMaxFaceVertices)
+                        fail(fmt::format("face {} has {} vertices; the limit is {} (face starts at byte {})", face,
+                                         b - a, Psurf::kMaxFaceVertices, byte));
+                }
             }
-        }
-    }
+            previous_start = c[n - 1];
+        },
+        append_to(p.face_start));
     if (p.face_start.back() != vertex_count)
         fail(fmt::format("the face starts end at vertex {} but the file has {} face vertices, at byte {}",
                          p.face_start.back(), vertex_count, starts.offset + face_count * 4));
 
-    p.face_vertices.resize(verts.count);
-    load_le(data + verts.offset, verts.count, p.face_vertices.data());
-    {
-        uint32_t highest = 0;
-        for (uint32_t v : p.face_vertices) highest = v > highest ? v : highest;
-        if (!p.face_vertices.empty() && highest >= node_count) {
-            for (size_t i = 0; i < verts.count; ++i)
-                if (p.face_vertices[i] >= node_count)
+    p.face_vertices.reserve(verts.count);
+    const auto nodes32 = static_cast<uint32_t>(node_count);
+    read_chunked<uint32_t>(
+        src, verts,
+        [&](const uint32_t* c, size_t n, size_t first) {
+            uint32_t out_of_range = 0;
+            for (size_t i = 0; i < n; ++i) out_of_range |= c[i] >= nodes32;
+            if (out_of_range == 0) return;
+            for (size_t i = 0; i < n; ++i)
+                if (c[i] >= nodes32)
                     fail(fmt::format("face vertex {} at byte {} is node index {} (0-based), out of range: the psurf "
                                      "has {} nodes",
-                                     i + 1, verts.offset + i * 4, p.face_vertices[i], node_count));
-        }
-    }
+                                     first + i + 1, verts.offset + (first + i) * 4, c[i], node_count));
+        },
+        append_to(p.face_vertices));
 
-    p.face_attribute.resize(attrs.count);
-    load_le(data + attrs.offset, attrs.count, p.face_attribute.data());
-    {
-        uint32_t highest = 0;
-        for (uint32_t a : p.face_attribute) highest = a > highest ? a : highest;
-        if (highest > kMaxPsurfAttribute) {
-            for (size_t f = 0; f < face_count; ++f)
-                if (p.face_attribute[f] > kMaxPsurfAttribute)
-                    fail(fmt::format("face {} has attribute index {} at byte {}; the limit is {}", f + 1,
-                                     p.face_attribute[f], attrs.offset + f * 4, kMaxPsurfAttribute));
-        }
-    }
+    p.face_attribute.reserve(attrs.count);
+    read_chunked<uint32_t>(
+        src, attrs,
+        [&](const uint32_t* c, size_t n, size_t first) {
+            uint32_t attributes_or = 0;
+            for (size_t i = 0; i < n; ++i) attributes_or |= c[i];
+            if (attributes_or <= kMaxPsurfAttribute) return;
+            for (size_t i = 0; i < n; ++i)
+                if (c[i] > kMaxPsurfAttribute)
+                    fail(fmt::format("face {} has attribute index {} at byte {}; the limit is {}", first + i + 1, c[i],
+                                     attrs.offset + (first + i) * 4, kMaxPsurfAttribute));
+        },
+        append_to(p.face_attribute));
 
-    p.component_first_face.resize(comps.count);
-    load_le(data + comps.offset, comps.count, p.component_first_face.data());
+    p.component_first_face.reserve(comps.count);
+    read_chunked<uint32_t>(
+        src, comps, [](const uint32_t*, size_t, size_t) {}, append_to(p.component_first_face));
     if (p.component_first_face[0] != 0)
         fail(fmt::format("the first component starts at face {}, not 0, at byte {}", p.component_first_face[0],
                          comps.offset));
@@ -259,18 +360,19 @@ Psurf decode(std::string_view bytes) {
                              b, a, face_count, comps.offset + c * 4));
     }
 
-    p.face_smooth.resize(smooth.count);
-    load_le(data + smooth.offset, smooth.count, p.face_smooth.data());
-    {
-        uint8_t any = 0;
-        for (uint8_t s : p.face_smooth) any |= s;
-        if ((any & ~1u) != 0) {
-            for (size_t f = 0; f < face_count; ++f)
-                if (p.face_smooth[f] > 1)
-                    fail(fmt::format("face {} has smooth flag {} at byte {}; it must be 0 or 1", f + 1,
-                                     p.face_smooth[f], smooth.offset + f));
-        }
-    }
+    p.face_smooth.reserve(smooth.count);
+    read_chunked<uint8_t>(
+        src, smooth,
+        [&](const uint8_t* c, size_t n, size_t first) {
+            unsigned flags_or = 0;
+            for (size_t i = 0; i < n; ++i) flags_or |= c[i];
+            if (flags_or <= 1) return;
+            for (size_t i = 0; i < n; ++i)
+                if (c[i] > 1)
+                    fail(fmt::format("face {} has smooth flag {} at byte {}; it must be 0 or 1", first + i + 1, c[i],
+                                     smooth.offset + first + i));
+        },
+        append_to(p.face_smooth));
     return p;
 }
 
@@ -314,7 +416,16 @@ std::string encode_bps(const Psurf& p) {
 
 std::optional<Psurf> decode_bps(std::string_view bytes, const std::string& path, DiagnosticSink& sink) {
     try {
-        return decode(bytes);
+        return decode(MemorySource(bytes));
+    } catch (BpsFailure& failure) {
+        sink.file_error(path, std::move(failure.message));
+        return std::nullopt;
+    }
+}
+
+std::optional<Psurf> decode_bps_file(int fd, uint64_t size, const std::string& path, DiagnosticSink& sink) {
+    try {
+        return decode(FileSource(fd, size));
     } catch (BpsFailure& failure) {
         sink.file_error(path, std::move(failure.message));
         return std::nullopt;

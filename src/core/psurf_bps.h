@@ -32,6 +32,12 @@ std::string encode_bps(const Psurf& psurf);
 // anything is allocated, so a corrupt count cannot exhaust memory.
 std::optional<Psurf> decode_bps(std::string_view bytes, const std::string& path, DiagnosticSink& sink);
 
+// decode_bps over an open file: reads each array with pread straight into the
+// psurf's vectors, so a large file is copied once and never buffered whole.
+// `size` is the file's size (fstat); a file that shrinks while being read, or
+// a read error, is reported like a corrupt file.
+std::optional<Psurf> decode_bps_file(int fd, uint64_t size, const std::string& path, DiagnosticSink& sink);
+
 // True when `bytes` starts with kBpsMagic.
 bool has_bps_magic(std::string_view bytes);
 

@@ -10,7 +10,6 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
-#include <memory>
 #include <optional>
 #include <variant>
 
@@ -30,48 +29,6 @@ bool has_extension(const std::string& path, std::string_view ext) {
     for (size_t i = 0; i < e.size(); ++i)
         if (std::tolower(static_cast<unsigned char>(e[i])) != ext[i]) return false;
     return true;
-}
-
-// A whole binary file in a buffer that is not zero-filled first: a bps is
-// tens of megabytes and only copied out of, so the fill would cost as much as
-// the decoding. Falls back to read_file for anything but a plain regular file.
-struct Bytes {
-    std::unique_ptr<char[]> data;
-    size_t size = 0;
-    std::string fallback;  // used when data is null
-    std::string_view view() const { return data ? std::string_view(data.get(), size) : std::string_view(fallback); }
-};
-
-std::variant<Bytes, FileReadError> read_bytes(const std::string& path) {
-    int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-    struct stat st {};
-    if (fd >= 0 && ::fstat(fd, &st) == 0 && S_ISREG(st.st_mode)) {
-        Bytes b;
-        // One byte of slack detects a file that grew while being read.
-        size_t capacity = static_cast<size_t>(st.st_size) + 1;
-        b.data.reset(new char[capacity]);
-        bool ok = true;
-        while (b.size < capacity) {
-            ssize_t n = ::read(fd, b.data.get() + b.size, capacity - b.size);
-            if (n < 0 && errno == EINTR) continue;
-            if (n <= 0) {
-                ok = n == 0;
-                break;
-            }
-            b.size += static_cast<size_t>(n);
-        }
-        ::close(fd);
-        if (ok && b.size < capacity) return b;
-    } else if (fd >= 0) {
-        ::close(fd);
-    }
-    // Directories, missing files, pipes, a file that changed under us: the
-    // general reader gives the right message or the whole contents.
-    auto r = read_file(path);
-    if (auto* e = std::get_if<FileReadError>(&r)) return *e;
-    Bytes b;
-    b.fallback = std::move(std::get<std::string>(r));
-    return b;
 }
 
 class Loader {
@@ -95,12 +52,24 @@ public:
     }
 
     std::shared_ptr<const Psurf> bps(const std::string& path, DiagnosticSink& into) {
-        auto r = read_bytes(path);
-        if (auto* e = std::get_if<FileReadError>(&r)) {
-            read_error(path, e->message);
-            return nullptr;
+        std::optional<Psurf> p;
+        int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+        struct stat st {};
+        if (fd >= 0 && ::fstat(fd, &st) == 0 && S_ISREG(st.st_mode)) {
+            // A regular file: the arrays are read straight into the psurf.
+            p = decode_bps_file(fd, static_cast<uint64_t>(st.st_size), path, into);
+            ::close(fd);
+        } else {
+            if (fd >= 0) ::close(fd);
+            // Missing, a directory, a pipe: the general reader gives the
+            // right message, or the whole contents.
+            auto r = read_file(path);
+            if (auto* e = std::get_if<FileReadError>(&r)) {
+                read_error(path, e->message);
+                return nullptr;
+            }
+            p = decode_bps(std::get<std::string>(r), path, into);
         }
-        std::optional<Psurf> p = decode_bps(std::get<Bytes>(r).view(), path, into);
         if (!p) return nullptr;
         return std::make_shared<const Psurf>(std::move(*p));
     }
