@@ -46,6 +46,8 @@ public:
 
     std::vector<Token> run() {
         std::vector<Token> tokens;
+        // A UTF-8 byte order mark, as some editors write, is not text.
+        if (text_.substr(0, 3) == "\xEF\xBB\xBF") pos_ = 3;
         for (;;) {
             skip_space_and_comments();
             Token t;

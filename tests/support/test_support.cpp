@@ -50,12 +50,17 @@ static std::string shell_quote(const std::string& s) {
     return q + "'";
 }
 
-RunResult run_peabody(const std::vector<std::string>& args, const std::string& cwd) {
+RunResult run_peabody(const std::vector<std::string>& args, const std::string& cwd, const std::vector<std::string>& env) {
     TempDir capture;
     std::string out_path = (capture.path() / "out").string();
     std::string err_path = (capture.path() / "err").string();
     std::string command;
     if (!cwd.empty()) command += "cd " + shell_quote(cwd) + " && ";
+    if (!env.empty()) {
+        command += "env";
+        for (const std::string& e : env) command += " " + shell_quote(e);
+        command += " ";
+    }
     command += shell_quote(PEABODY_EXE);
     for (const std::string& a : args) command += " " + shell_quote(a);
     command += " </dev/null >" + shell_quote(out_path) + " 2>" + shell_quote(err_path);

@@ -30,8 +30,9 @@ struct RunResult {
 };
 
 // Runs the built peabody executable with `args` in folder `cwd` (empty: the
-// current one), capturing both streams.
-RunResult run_peabody(const std::vector<std::string>& args, const std::string& cwd = {});
+// current one), capturing both streams; `env` holds extra "NAME=value"s.
+RunResult run_peabody(const std::vector<std::string>& args, const std::string& cwd = {},
+                      const std::vector<std::string>& env = {});
 
 std::string read_text(const std::string& path);
 

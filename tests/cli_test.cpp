@@ -1,0 +1,156 @@
+// The command line as a user meets it: subcommands, exit statuses, output.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "support/test_support.h"
+
+using peabody::test::read_text;
+using peabody::test::run_peabody;
+using peabody::test::TempDir;
+
+namespace {
+
+const char* kElbow = R"(figure arm {
+    segment upper_arm { site proximal->location = trans(0,0,0); site distal->location = trans(0,0,30); }
+    segment lower_arm { site proximal->location = trans(0,0,0); }
+    joint elbow { connect upper_arm.distal to lower_arm.proximal; type = R(1,0,0); displacement = (90deg); }
+    location = trans(0,100,0);
+}
+)";
+
+const char* kCube = R"({ a cube }
+0 0 0  0 100 0  100 100 0  100 0 0
+0 0 100  0 100 100  100 100 100  100 0 100
+;;
+1 2 3 4; 1 4 8 5; 3 7 8 4; 1 5 6 2; 5 8 7 6; 2 6 7 3;
+;;
+)";
+
+}  // namespace
+
+TEST(Cli, Version) {
+    auto r = run_peabody({"--version"});
+    EXPECT_EQ(r.exit_code, 0);
+    EXPECT_EQ(r.out.rfind("peabody ", 0), 0u) << r.out;
+}
+
+TEST(Cli, UsageErrorsExitTwo) {
+    EXPECT_EQ(run_peabody({}).exit_code, 2);
+    EXPECT_EQ(run_peabody({"frobnicate"}).exit_code, 2);
+    EXPECT_EQ(run_peabody({"check"}).exit_code, 2);
+    EXPECT_EQ(run_peabody({"inspect", "x.env", "--no-such-flag"}).exit_code, 2);
+}
+
+TEST(Cli, InspectTextGolden) {
+    TempDir dir;
+    dir.write("elbow.env", kElbow);
+    auto r = run_peabody({"inspect", "elbow.env"}, dir.path().string());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    // By hand: the upper arm hangs from its proximal site at the location;
+    // the lower arm is Rx(90) * trans(0,0,30) * trans(0,100,0).
+    const std::string I0 = "1.000000 0.000000 0.000000 0.000000 | 0.000000 1.000000 0.000000 0.000000 | 0.000000 0.000000 1.000000 0.000000 | ";
+    const std::string expected =
+        "figure arm root=upper_arm.proximal\n"
+        "  location " + I0 + "0.000000 100.000000 0.000000 1.000000\n"
+        "  segment upper_arm\n"
+        "    global " + I0 + "0.000000 100.000000 0.000000 1.000000\n"
+        "    site proximal " + I0 + "0.000000 100.000000 0.000000 1.000000\n"
+        "    site distal " + I0 + "0.000000 100.000000 30.000000 1.000000\n"
+        "  segment lower_arm\n"
+        "    global 1.000000 0.000000 0.000000 0.000000 | 0.000000 0.000000 1.000000 0.000000 | 0.000000 -1.000000 0.000000 0.000000 | 0.000000 100.000000 30.000000 1.000000\n"
+        "    site proximal 1.000000 0.000000 0.000000 0.000000 | 0.000000 0.000000 1.000000 0.000000 | 0.000000 -1.000000 0.000000 0.000000 | 0.000000 100.000000 30.000000 1.000000\n"
+        "  joint elbow upper_arm.distal -> lower_arm.proximal R(1,0,0) (90.000000)\n";
+    EXPECT_EQ(r.out, expected);
+}
+
+TEST(Cli, InspectJsonSchema) {
+    TempDir dir;
+    dir.write("elbow.env", std::string(kElbow) + "figure lamp { light bulb { site base->location = trans(0,0,0); color = (1, 0.9, 0.8); } location = trans(1,2,3); }\n");
+    auto r = run_peabody({"inspect", "elbow.env", "--json"}, dir.path().string());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    nlohmann::json j = nlohmann::json::parse(r.out);
+    const auto& arm = j.at("figures")[0];
+    EXPECT_EQ(arm.at("name"), "arm");
+    EXPECT_EQ(arm.at("root"), "upper_arm.proximal");
+    EXPECT_EQ(arm.at("location").size(), 16u);
+    EXPECT_EQ(arm.at("location")[13], 100.0);  // translation at indices 12-14
+    const auto& seg = arm.at("segments")[1];
+    for (const char* key : {"name", "psurf", "global", "sites"}) EXPECT_TRUE(seg.contains(key)) << key;
+    EXPECT_EQ(seg.at("sites")[0].at("global").size(), 16u);
+    const auto& joint = arm.at("joints")[0];
+    for (const char* key : {"name", "from", "to", "type", "displacement", "ulimit", "llimit"}) EXPECT_TRUE(joint.contains(key)) << key;
+    EXPECT_EQ(joint.at("displacement"), nlohmann::json::array({90.0}));
+    ASSERT_EQ(j.at("lights").size(), 1u);
+    EXPECT_EQ(j.at("lights")[0].at("position"), nlohmann::json::array({1.0, 2.0, 3.0}));
+    EXPECT_TRUE(j.at("psurfs").is_array());
+}
+
+TEST(Cli, InspectPrintsNothingOnError) {
+    TempDir dir;
+    dir.write("bad.env", "figure f { location = 5; }\n");
+    auto r = run_peabody({"inspect", "bad.env", "--json"}, dir.path().string());
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_TRUE(r.out.empty()) << r.out;
+    EXPECT_NE(r.err.find("bad.env:1:23: error:"), std::string::npos) << r.err;
+}
+
+TEST(Cli, CheckWarningsExitZero) {
+    TempDir dir;
+    dir.write("w.env", "x = y + 1;\n");
+    auto r = run_peabody({"check", "w.env"}, dir.path().string());
+    EXPECT_EQ(r.exit_code, 0);
+    EXPECT_NE(r.err.find("w.env:1:5: warning: variable 'y' is used before it is assigned a value; taken as 0"), std::string::npos) << r.err;
+    EXPECT_NE(r.out.find("0 errors, 1 warning"), std::string::npos) << r.out;
+}
+
+TEST(Cli, SearchFoldersFromFlagsAndEnvironment) {
+    TempDir dir;
+    dir.write("scene/main.env", "include \"parts.env\";\nfigure f { segment s { psurf = \"cube.pss\"; } }\n");
+    dir.write("lib/parts.env", "x = 1;\n");
+    dir.write("shapes/cube.pss", kCube);
+    auto missing = run_peabody({"check", "scene/main.env"}, dir.path().string());
+    EXPECT_EQ(missing.exit_code, 2);
+    auto with_flags = run_peabody({"check", "scene/main.env", "-I", "lib", "-I", "shapes"}, dir.path().string());
+    EXPECT_EQ(with_flags.exit_code, 0) << with_flags.err;
+    auto with_env = run_peabody({"check", "scene/main.env"}, dir.path().string(), {"PEABODY_PATH=" + (dir.path() / "lib").string() + ":" + (dir.path() / "shapes").string()});
+    EXPECT_EQ(with_env.exit_code, 0) << with_env.err;
+}
+
+TEST(Cli, BpsConvertsAndIsPreferred) {
+    TempDir dir;
+    dir.write("cube.pss", kCube);
+    dir.write("scene.env", "figure f { segment s { psurf = \"cube.pss\"; site base->location = trans(0,0,0); } }\n");
+    auto r = run_peabody({"bps", "cube.pss"}, dir.path().string());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    ASSERT_TRUE(std::filesystem::exists(dir.path() / "cube.bps"));
+    // With the text gone, the environment still loads from the binary form.
+    std::filesystem::remove(dir.path() / "cube.pss");
+    auto j = run_peabody({"inspect", "scene.env", "--json"}, dir.path().string());
+    ASSERT_EQ(j.exit_code, 0) << j.err;
+    auto parsed = nlohmann::json::parse(j.out);
+    EXPECT_EQ(parsed.at("psurfs")[0].at("nodes"), 8);
+    EXPECT_EQ(parsed.at("psurfs")[0].at("faces"), 6);
+    // An explicit output name.
+    dir.write("cube.pss", kCube);
+    EXPECT_EQ(run_peabody({"bps", "cube.pss", "other.bps"}, dir.path().string()).exit_code, 0);
+    EXPECT_TRUE(std::filesystem::exists(dir.path() / "other.bps"));
+}
+
+TEST(Cli, BpsOfBrokenPsurfWritesNothing) {
+    TempDir dir;
+    dir.write("bad.pss", "0 0 0\n1 0 0\n;;\n1 2 3;\n;;\n");
+    auto r = run_peabody({"bps", "bad.pss"}, dir.path().string());
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.err.find("bad.pss:4:5: error: face index 3 is out of range: the psurf has 2 nodes"), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(dir.path() / "bad.bps"));
+    for (const auto& entry : std::filesystem::directory_iterator(dir.path()))
+        EXPECT_EQ(entry.path().filename().string().find(".tmp"), std::string::npos) << entry.path();
+}
+
+TEST(Cli, ByteOrderMarkIsIgnored) {
+    TempDir dir;
+    dir.write("bom.env", "\xEF\xBB\xBFx = 1;\n");
+    EXPECT_EQ(run_peabody({"check", "bom.env"}, dir.path().string()).exit_code, 0);
+}
