@@ -16,6 +16,7 @@
 #include <benchmark/benchmark.h>
 #include <fmt/format.h>
 #include <tiny_obj_loader.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -189,6 +190,8 @@ BENCHMARK(BM_orientation_check)->Apply(configure);
 // The console reporter, also keeping each benchmark's median for the summary.
 class SummaryReporter : public benchmark::ConsoleReporter {
 public:
+    // Colour only on a terminal: a replaced reporter does not see --benchmark_color.
+    SummaryReporter() : ConsoleReporter(::isatty(1) ? OO_Color : OO_None) {}
     void ReportRuns(const std::vector<Run>& runs) override {
         for (const Run& run : runs)
             if (run.aggregate_name == "median" && !run.error_occurred)

@@ -41,6 +41,7 @@ const Case kCases[] = {
     {"unknown_unit", {{"main.env", "site f.s.b->location = trans(\n    10furlongs, 0, 0);\n"}},
      "main.env:2:7: error: unknown unit 'furlongs' (known: mm cm m in ft yd deg rad sec s ms)"},
     {"stray_character", {{"main.env", "@\n"}}, "main.env:1:1: error: unexpected character '@'"},
+    {"lone_quote", {{"main.env", "x = 'a';\n"}}, "main.env:1:5: error: unexpected character '''"},
     {"missing_semicolon", {{"main.env", "figure f {\n    location = trans(0,0,0)\n}\n"}},
      "main.env:3:1: error: expected ';' after the assignment, found '}'"},
     {"unmatched_brace", {{"main.env", "}\n"}}, "main.env:1:1: error: unmatched '}'"},

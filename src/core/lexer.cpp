@@ -132,7 +132,9 @@ private:
                 return single(TokenKind::Minus);
             default: break;
         }
-        // Report a run of unexpected bytes once, not byte by byte.
+        // Report a run of unexpected bytes once, not byte by byte; the
+        // first is always consumed (a lone ' is a token start but no token).
+        ++pos_;
         while (pos_ < text_.size() && !is_expected_start(text_[pos_])) ++pos_;
         unsigned char uc = static_cast<unsigned char>(c);
         if (uc >= 0x20 && uc < 0x7f)
