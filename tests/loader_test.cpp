@@ -474,3 +474,10 @@ TEST(Loader, NearMissOfAFieldWarns) {
             warned = true;
     EXPECT_TRUE(warned) << l->diagnostics();
 }
+
+TEST(Loader, ArchiveIsKeptWithAWarning) {
+    auto l = load_text("figure f {\n    archive = \"parts.ar\";\n}\n");
+    EXPECT_EQ(l->figure("f").archive, "parts.ar");
+    ASSERT_EQ(l->messages().size(), 1u);
+    EXPECT_EQ(l->messages()[0], "main.env:2:15: warning: archive files are not read; the psurfs of figure 'f' are looked for in folders only");
+}

@@ -595,6 +595,11 @@ private:
                 Figure& f = fig(ctx.fig);
                 if (field == "archive") {
                     f.archive = to_string_value(value(), "the archive file name");
+                    // The archive format is not documented anywhere we have;
+                    // say so rather than silently look elsewhere.
+                    sink_.warning(start, fmt::format("archive files are not read; the psurfs of figure '{}' are looked "
+                                                     "for in folders only",
+                                                     f.name));
                 } else if (field == "root") {
                     f.root = site_ref_in(expr);
                 } else if (field == "location") {

@@ -63,7 +63,7 @@ private:
     std::string option_text(const char* open) const;
     void expect_close(const char* open, std::string_view what);
 
-    void parse_prelude(uint32_t component);
+    void parse_prelude();
     void parse_nodes(uint32_t component);
     double parse_real(const char* context);
     void parse_rgb(const char* open);
@@ -163,7 +163,7 @@ Psurf PsurfParser::parse() {
 
     for (uint32_t component = 0;; ++component) {
         size_t first_node = out_.nodes.size();
-        parse_prelude(component);
+        parse_prelude();
         parse_nodes(component);
         parse_faces(component, first_node);
         skip_space();
@@ -194,7 +194,7 @@ Psurf PsurfParser::parse() {
 
 // `[big]` (A.4.4), allowed before the first node of each component: after
 // concatenation, each original file's first line comes before its nodes.
-void PsurfParser::parse_prelude(uint32_t component) {
+void PsurfParser::parse_prelude() {
     for (;;) {
         skip_space();
         if (p_ == end_ || *p_ != '[') return;
