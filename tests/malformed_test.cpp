@@ -19,8 +19,6 @@ struct Case {
     const char* source_line = nullptr;          // the line printed under it, when worth checking
 };
 
-std::string expand(const std::string& s) { return s; }
-
 class Malformed : public ::testing::TestWithParam<Case> {};
 
 std::string deep_expression(int depth) {
@@ -173,18 +171,20 @@ const Case kCases[] = {
 };
 
 INSTANTIATE_TEST_SUITE_P(Inputs, Malformed, ::testing::ValuesIn(kCases),
-                         [](const ::testing::TestParamInfo<Case>& info) { return std::string(info.param.name); });
+                         [](const ::testing::TestParamInfo<Case>& param_info) { return std::string(param_info.param.name); });
 
 TEST_P(Malformed, ReportsPreciselyAndExitsTwo) {
     const Case& c = GetParam();
     TempDir dir;
-    for (const auto& [path, text] : c.files) dir.write(path, expand(text));
+    for (const auto& [path, text] : c.files) dir.write(path, text);
     peabody::test::RunResult r = run_peabody({"check", "main.env"}, dir.path().string());
     EXPECT_EQ(r.exit_code, 2) << r.err;
     EXPECT_NE(r.err.find(std::string(c.diagnostic) + "\n"), std::string::npos)
         << "expected: " << c.diagnostic << "\nstderr:\n"
         << r.err;
-    if (c.source_line) EXPECT_NE(r.err.find(std::string(c.diagnostic) + "\n" + c.source_line + "\n"), std::string::npos) << r.err;
+    if (c.source_line) {
+        EXPECT_NE(r.err.find(std::string(c.diagnostic) + "\n" + c.source_line + "\n"), std::string::npos) << r.err;
+    }
 }
 
 TEST(MalformedFiles, MissingEnvironment) {

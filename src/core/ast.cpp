@@ -2,7 +2,7 @@
 
 namespace peabody {
 
-std::string QualifiedName::str() const {
+std::string join_dotted(const std::vector<std::string>& parts) {
     std::string s;
     for (size_t i = 0; i < parts.size(); ++i) {
         if (i) s += '.';
@@ -10,6 +10,8 @@ std::string QualifiedName::str() const {
     }
     return s;
 }
+
+std::string QualifiedName::str() const { return join_dotted(parts); }
 
 SourceLoc expr_start(const Expr& e) {
     const Expr* x = &e;

@@ -13,6 +13,9 @@
 
 namespace peabody {
 
+// {"fred", "arm"} -> "fred.arm".
+std::string join_dotted(const std::vector<std::string>& parts);
+
 // A dotted name such as `fred.arm.base`, each part with its position.
 struct QualifiedName {
     std::vector<std::string> parts;

@@ -139,17 +139,6 @@ Value apply(BinaryOp op, const Value& a, const Value& b, SourceLoc loc) {
     fail(loc, op_phrase(op, a, b));
 }
 
-std::vector<std::string> split_dots(const std::string& s) {
-    std::vector<std::string> parts;
-    size_t start = 0;
-    for (;;) {
-        size_t dot = s.find('.', start);
-        parts.push_back(s.substr(start, dot == std::string::npos ? std::string::npos : dot - start));
-        if (dot == std::string::npos) return parts;
-        start = dot + 1;
-    }
-}
-
 Value make_reference(CastKind kind, std::vector<std::string> path, SourceLoc loc) {
     Value v;
     v.kind = ValueKind::Reference;
@@ -160,6 +149,17 @@ Value make_reference(CastKind kind, std::vector<std::string> path, SourceLoc loc
 }
 
 }  // namespace
+
+std::vector<std::string> split_dots(const std::string& s) {
+    std::vector<std::string> parts;
+    size_t start = 0;
+    for (;;) {
+        size_t dot = s.find('.', start);
+        parts.push_back(s.substr(start, dot == std::string::npos ? std::string::npos : dot - start));
+        if (dot == std::string::npos) return parts;
+        start = dot + 1;
+    }
+}
 
 Value Evaluator::eval(const Expr& e, const Scope& scope) {
     switch (e.kind) {

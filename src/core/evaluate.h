@@ -44,6 +44,9 @@ private:
     DiagnosticSink& sink_;
 };
 
+// "a.b.c" -> {"a", "b", "c"}: names given as strings ("seg.site").
+std::vector<std::string> split_dots(const std::string& s);
+
 // Conversions. A bare number takes the default unit of the place (cm, deg, sec).
 double to_distance(const Value& v);
 double to_angle(const Value& v);

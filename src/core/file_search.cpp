@@ -56,6 +56,12 @@ std::string folder_of(const std::string& path) {
     return p.has_parent_path() ? p.parent_path().string() : std::string(".");
 }
 
+std::string not_found_message(const char* what, const std::string& name, const std::vector<std::string>& tried) {
+    std::string looked;
+    for (const std::string& t : tried) looked += (looked.empty() ? "" : ", ") + t;
+    return "cannot find " + std::string(what) + " '" + name + "' (looked for " + looked + ")";
+}
+
 std::optional<std::string> find_file(const FileProvider& files, const std::string& name, const std::string& from_dir,
                                      const SearchPath& search, std::vector<std::string>* tried) {
     fs::path n(name);

@@ -61,4 +61,7 @@ std::optional<std::string> find_file(const FileProvider& files, const std::strin
 
 std::string folder_of(const std::string& path);
 
+// "cannot find psurf 'x.pss' (looked for a/x.pss, b/x.pss)".
+std::string not_found_message(const char* what, const std::string& name, const std::vector<std::string>& tried);
+
 }  // namespace peabody

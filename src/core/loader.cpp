@@ -172,9 +172,7 @@ private:
         std::vector<std::string> tried;
         std::optional<std::string> path = find_file(files_, name, ctx.dir, options_.search, &tried);
         if (!path) {
-            std::string looked;
-            for (const std::string& t : tried) looked += (looked.empty() ? "" : ", ") + t;
-            sink_.error(named_at, fmt::format("cannot find {} '{}' (looked for {})", what, name, looked));
+            sink_.error(named_at, not_found_message(what, name, tried));
             return std::nullopt;
         }
         std::string id = files_.identity(*path);
@@ -562,27 +560,12 @@ private:
         return names;
     }
 
-    SiteRef site_ref_in(const Expr& e) {
+    SiteRef site_ref_in(const Expr& e, const Scope& scope) {
         const Expr* x = &e;
         while (x->kind == ExprKind::Paren) x = x->items[0].get();
         if (x->kind == ExprKind::Name) return SiteRef{x->name.parts, x->loc};
-        if (x->kind == ExprKind::Cast && x->cast == CastKind::Site) {
-            Value v = eval_.eval(*x, globals_);
-            return SiteRef{v.ref.path, x->loc};
-        }
-        if (x->kind == ExprKind::String) {
-            Value v = Value::make_string(x->text, x->loc);
-            SiteRef r;
-            r.loc = x->loc;
-            size_t start = 0;
-            for (;;) {
-                size_t dot = x->text.find('.', start);
-                r.path.push_back(x->text.substr(start, dot == std::string::npos ? std::string::npos : dot - start));
-                if (dot == std::string::npos) break;
-                start = dot + 1;
-            }
-            return r;
-        }
+        if (x->kind == ExprKind::Cast && x->cast == CastKind::Site) return SiteRef{eval_.eval(*x, scope).ref.path, x->loc};
+        if (x->kind == ExprKind::String) return SiteRef{split_dots(x->text), x->loc};
         fail(e.loc, "expected the name of a site, such as segment.site");
     }
 
@@ -601,7 +584,7 @@ private:
                                                      "for in folders only",
                                                      f.name));
                 } else if (field == "root") {
-                    f.root = site_ref_in(expr);
+                    f.root = site_ref_in(expr, *ctx.scope);
                 } else if (field == "location") {
                     f.location = to_transform(value());
                     f.location_loc = start;

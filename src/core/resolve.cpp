@@ -269,9 +269,7 @@ private:
             path = find_file(files_, bps, s.psurf_dir, options_.search, &tried);
         }
         if (!path) {
-            std::string looked;
-            for (const std::string& t : tried) looked += (looked.empty() ? "" : ", ") + t;
-            sink_.error(s.psurf_loc, fmt::format("cannot find psurf '{}' (looked for {})", s.psurf_file, looked));
+            sink_.error(s.psurf_loc, not_found_message("psurf", s.psurf_file, tried));
             return;
         }
         s.psurf_path = *path;

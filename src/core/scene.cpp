@@ -2,14 +2,7 @@
 
 namespace peabody {
 
-std::string SiteRef::str() const {
-    std::string s;
-    for (size_t i = 0; i < path.size(); ++i) {
-        if (i) s += '.';
-        s += path[i];
-    }
-    return s;
-}
+std::string SiteRef::str() const { return join_dotted(path); }
 
 Material material_of(const Attribute& a) {
     // Defaults (docs/language.md): rgb white; diffuse 0.8 x rgb; ambient a

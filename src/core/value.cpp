@@ -4,14 +4,7 @@
 
 namespace peabody {
 
-std::string Reference::str() const {
-    std::string s;
-    for (size_t i = 0; i < path.size(); ++i) {
-        if (i) s += '.';
-        s += path[i];
-    }
-    return s;
-}
+std::string Reference::str() const { return join_dotted(path); }
 
 std::string value_phrase(const Value& v) {
     switch (v.kind) {
