@@ -242,6 +242,15 @@ figure {
     EXPECT_TRUE(matrix_near(posed.figures[1].segments[1].global, translation(100, 100, 100)));
 }
 
+TEST(FigureFiles, VariablesStayInTheirFile) {
+    std::map<std::string, std::string> files{{"t.fig", "figure (w) { tmp = w * 2; segment x { site p->location = trans(tmp, len, 0); } }"}};
+    auto l = load_text("tmp = 7;\nlen = 3;\nfigure [\"t.fig\"] (5) a;\nsite b.y.p->location = trans(tmp, 0, 0);\n", files);
+    ASSERT_FALSE(l->sink.has_errors()) << l->diagnostics();
+    // The file sees the caller's len; its own tmp does not replace the caller's.
+    EXPECT_TRUE(matrix_near(site_of(*l, "a", "x", "p").location, translation(10, 3, 0)));
+    EXPECT_TRUE(matrix_near(site_of(*l, "b", "y", "p").location, translation(7, 0, 0)));
+}
+
 TEST(FigureFiles, ParameterCountMustMatch) {
     std::map<std::string, std::string> files{{"thing.fig", "figure (height,width) { segment x { site base->location = trans(0,0,0); } }"}};
     auto l = load_text("figure [\"thing.fig\"] (50cm) a;", files);
@@ -463,6 +472,10 @@ figure f {
     EXPECT_EQ(c.end->ref.str(), "a.tip");
     EXPECT_EQ(c.goal->kind, ValueKind::Matrix);
     EXPECT_FALSE(c.startjoint.has_value());
+    nlohmann::ordered_json j = inspect_json(l->scene, pose_scene(l->scene));
+    EXPECT_EQ(j["constraints"][0]["end"], "(site)a.tip");
+    EXPECT_EQ(j["constraints"][0]["figure"], "f");
+    EXPECT_TRUE(j["constraints"][0]["startjoint"].is_null());
 }
 
 TEST(Loader, NearMissOfAFieldWarns) {

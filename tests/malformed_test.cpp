@@ -84,6 +84,16 @@ const Case kCases[] = {
     {"unknown_segment_in_connect",
      {{"main.env", "figure f {\n    segment a { site p->location = trans(0,0,0); }\n    joint j { connect a.p to ghost.p; }\n}\n"}},
      "main.env:3:30: error: joint 'j' names a site of unknown segment 'ghost' in figure 'f'"},
+    {"unknown_segment_misspelt",
+     {{"main.env", "figure f {\n    segment upper_arm { site p->location = trans(0,0,0); }\n"
+                   "    segment lower_arm { site p->location = trans(0,0,0); }\n"
+                   "    joint j { connect uper_arm.p to lower_arm.p; }\n}\n"}},
+     "main.env:4:23: error: joint 'j' names a site of unknown segment 'uper_arm' in figure 'f' (did you mean 'upper_arm'?)"},
+    {"unknown_attribute_misspelt",
+     {{"main.env", "attribute skin { rgb = (1,0.8,0.7); }\nsite f.s.p->location = trans(0,0,0);\nsegment f.s->attribute = skni;\n"}},
+     "main.env:3:26: error: unknown attribute 'skni' (segment 's' of figure 'f') (did you mean 'skin'?)"},
+    {"unit_after_space", {{"main.env", "x = 10 cm;\n"}},
+     "main.env:1:8: error: a unit follows its number without a space: write 10cm"},
     {"root_not_a_site",
      {{"main.env", "figure f {\n    segment a { site p->location = trans(0,0,0); }\n    root = a.q;\n}\n"}},
      "main.env:3:12: error: the root of figure 'f' names unknown site 'q' of segment 'a'"},

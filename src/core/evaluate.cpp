@@ -14,16 +14,7 @@ const Value* Scope::find(const std::string& name) const {
     return nullptr;
 }
 
-void Scope::assign(const std::string& name, Value v) {
-    for (Scope* s = this; s; s = s->parent) {
-        auto it = s->variables.find(name);
-        if (it != s->variables.end()) {
-            it->second = std::move(v);
-            return;
-        }
-    }
-    variables[name] = std::move(v);
-}
+void Scope::assign(const std::string& name, Value v) { variables[name] = std::move(v); }
 
 namespace {
 

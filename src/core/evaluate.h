@@ -26,8 +26,10 @@ struct Scope {
     std::unordered_map<std::string, Value> variables;
     Scope* parent = nullptr;
 
+    // Looks the name up here, then in the enclosing scopes.
     const Value* find(const std::string& name) const;
-    // Assigns in the innermost scope that has the name, else in this one.
+    // Assigns here: a figure file's variables never change the variables of
+    // the file that instantiated it.
     void assign(const std::string& name, Value v);
 };
 

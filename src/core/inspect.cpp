@@ -147,6 +147,15 @@ json inspect_json(const Scene& scene, const PosedScene& posed) {
                                {"off", m.off},
                                {"velocitycontrol", m.velocity_control}});
     out["motions"] = std::move(motions);
+    json constraints = json::array();
+    for (const Constraint& c : scene.constraints) {
+        json jc{{"name", c.name}, {"figure", c.figure.empty() ? json(nullptr) : json(c.figure)}};
+        for (const auto& [field, value] : {std::pair{"type", &c.type}, std::pair{"end", &c.end}, std::pair{"goal", &c.goal},
+                                           std::pair{"startjoint", &c.startjoint}, std::pair{"weight", &c.weight}})
+            jc[field] = *value ? json(format_value(**value)) : json(nullptr);
+        constraints.push_back(std::move(jc));
+    }
+    out["constraints"] = std::move(constraints);
     return out;
 }
 

@@ -9,6 +9,7 @@
 
 #include "core/evaluate.h"
 #include "core/parser.h"
+#include "core/suggest.h"
 
 namespace peabody {
 
@@ -67,30 +68,10 @@ const std::vector<std::string_view> kMotionTypes{"joint", "figure",      "camera
                                                  "path",  "figure path", "command", "hand control"};
 const std::vector<std::string_view> kVelocityControls{"constant", "accelerate", "decelerate", "ease in/ease out"};
 
-size_t edit_distance(std::string_view a, std::string_view b) {
-    std::vector<size_t> prev(b.size() + 1), cur(b.size() + 1);
-    for (size_t j = 0; j <= b.size(); ++j) prev[j] = j;
-    for (size_t i = 1; i <= a.size(); ++i) {
-        cur[0] = i;
-        for (size_t j = 1; j <= b.size(); ++j)
-            cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
-        std::swap(prev, cur);
-    }
-    return prev[b.size()];
-}
-
 std::string did_you_mean(std::string_view word, const FieldSet& fields) {
-    std::string_view best;
-    size_t best_d = 3;
-    for (const auto* list : {&fields.used, &fields.kept})
-        for (std::string_view f : *list) {
-            size_t d = edit_distance(word, f);
-            if (d < best_d) {
-                best_d = d;
-                best = f;
-            }
-        }
-    return best.empty() ? std::string() : fmt::format(" (did you mean '{}'?)", best);
+    std::vector<std::string_view> all = fields.used;
+    all.insert(all.end(), fields.kept.begin(), fields.kept.end());
+    return peabody::did_you_mean(word, all);
 }
 
 std::string join(const std::vector<std::string_view>& words, std::string_view sep) {

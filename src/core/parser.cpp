@@ -385,6 +385,9 @@ private:
         switch (cur().kind) {
             case TokenKind::Number: {
                 const Token& t = advance();
+                // `10 cm`: the unit must touch its number (NOTES.md).
+                if (!t.has_unit && at(TokenKind::Identifier) && find_unit(cur().text))
+                    fail(fmt::format("a unit follows its number without a space: write {}{}", t.text, cur().text));
                 e->kind = ExprKind::Number;
                 e->number = t.number;
                 e->dim = t.dim;

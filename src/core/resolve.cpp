@@ -12,6 +12,7 @@
 #include "core/loader.h"
 #include "core/psurf_checks.h"
 #include "core/psurf_file.h"
+#include "core/suggest.h"
 
 namespace peabody {
 
@@ -61,13 +62,19 @@ private:
         const std::string& site_name = p.back();
         auto seg = f.segment_index.find(seg_name);
         if (seg == f.segment_index.end()) {
-            sink_.error(ref.loc, fmt::format("{} names a site of unknown segment '{}' in figure '{}'", what, seg_name, f.name));
+            std::vector<std::string_view> names;
+            for (const Segment& s : f.segments) names.push_back(s.name);
+            sink_.error(ref.loc, fmt::format("{} names a site of unknown segment '{}' in figure '{}'{}", what, seg_name,
+                                             f.name, did_you_mean(seg_name, names)));
             return std::nullopt;
         }
         const Segment& s = f.segments[seg->second];
         auto site = s.site_index.find(site_name);
         if (site == s.site_index.end()) {
-            sink_.error(ref.loc, fmt::format("{} names unknown site '{}' of segment '{}'", what, site_name, seg_name));
+            std::vector<std::string_view> names;
+            for (const Site& st : s.sites) names.push_back(st.name);
+            sink_.error(ref.loc, fmt::format("{} names unknown site '{}' of segment '{}'{}", what, site_name, seg_name,
+                                             did_you_mean(site_name, names)));
             return std::nullopt;
         }
         return SiteIndex{static_cast<int>(seg->second), static_cast<int>(site->second)};
@@ -250,10 +257,15 @@ private:
     void resolve_attributes(const Figure& f, Segment& s) {
         s.materials.clear();
         for (const NamedRef& n : s.attribute_names) {
-            if (const Attribute* a = find_attribute(f, s, n.name)) {
-                s.materials.push_back(material_of(*a));
+            if (const Attribute* found = find_attribute(f, s, n.name)) {
+                s.materials.push_back(material_of(*found));
             } else {
-                sink_.error(n.loc, fmt::format("unknown attribute '{}' (segment '{}' of figure '{}')", n.name, s.name, f.name));
+                std::vector<std::string_view> names;
+                for (const std::vector<Attribute>* list :
+                     std::initializer_list<const std::vector<Attribute>*>{&s.attributes, &f.attributes, &scene_.attributes})
+                    for (const Attribute& a : *list) names.push_back(a.name);
+                sink_.error(n.loc, fmt::format("unknown attribute '{}' (segment '{}' of figure '{}'){}", n.name, s.name,
+                                               f.name, did_you_mean(n.name, names)));
                 s.materials.push_back(Material{});
             }
         }
