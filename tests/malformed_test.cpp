@@ -49,6 +49,8 @@ const Case kCases[] = {
      "motion motiongroup posture postureref)"},
     {"keyword_as_name", {{"main.env", "figure location { }\n"}},
      "main.env:1:8: error: 'location' is a keyword and cannot name a figure"},
+    {"keyword_as_variable", {{"main.env", "\nscale = 2;\n"}},
+     "main.env:2:1: error: 'scale' is a keyword and cannot name a variable"},
     {"unknown_field_arrow", {{"main.env", "figure f->locaton = trans(0,0,0);\n"}},
      "main.env:1:11: error: 'locaton' is not a field of a figure (did you mean 'location'?)"},
     {"field_of_another_construct", {{"main.env", "figure f {\n    psurf = \"x.pss\";\n}\n"}},

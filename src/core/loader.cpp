@@ -251,8 +251,8 @@ private:
             return;
         }
         if (is_keyword(s.field)) {
-            std::string hint = fields ? did_you_mean(s.field, *fields) : std::string();
-            fail(s.field_loc, fmt::format("'{}' is not a field of {}{}", s.field, where_name(ctx), hint));
+            if (!fields) fail(s.field_loc, fmt::format("'{}' is a keyword and cannot name a variable", s.field));
+            fail(s.field_loc, fmt::format("'{}' is not a field of {}{}", s.field, where_name(ctx), did_you_mean(s.field, *fields)));
         }
         // Anything else is a variable (A.2.1), but a near miss of a field is
         // far more likely a typo than a new variable.
