@@ -251,3 +251,17 @@ TEST(Posing, ErrorsOfStructure) {
         EXPECT_EQ(l->messages()[0], c.message) << l->diagnostics();
     }
 }
+
+TEST(Posing, ABadDisplacementIsOneErrorNotACascade) {
+    auto l = load_text(R"(
+figure f {
+    segment a { site base->location = trans(0,0,0); site p->location = trans(0,5,0); }
+    segment b { site base->location = trans(0,0,0); }
+    joint j { connect a.p to b.base; type = R(1,0,0); displacement = (1cm); }
+}
+)");
+    ASSERT_EQ(l->messages().size(), 1u) << l->diagnostics();
+    EXPECT_EQ(l->messages()[0], "main.env:5:70: error: expected an angle, found a distance");
+    // b still hangs from a, at the joint's zero.
+    EXPECT_TRUE(l->figure("f").reachable[1]);
+}

@@ -101,10 +101,14 @@ private:
         j.to_site = to->site;
         try {
             resolve_joint_values(j, what);
-            j.valid = true;
         } catch (const EvalError& e) {
+            // Reported; the joint still connects its segments (at zero), so
+            // the figure is not also reported as falling apart.
             sink_.error(e.loc, e.message);
+            j.values.assign(j.type.size(), 0.0);
+            j.free_transform = Transform();
         }
+        j.valid = true;
     }
 
     static double dof_value(const JointPrimitive& p, const Value& v) {

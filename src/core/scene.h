@@ -128,7 +128,7 @@ struct Joint {
     std::vector<double> values;  // one per primitive (rad or cm) when typed
     Transform free_transform;    // the displacement of a joint without type
     std::vector<std::optional<double>> upper, lower;  // per primitive; nullopt: unbounded
-    bool valid = false;          // resolved without error; invalid joints are not posed
+    bool valid = false;          // connects two known sites; only valid joints are posed
 
     Transform transform() const;  // J: from-site frame to to-site frame
 };
