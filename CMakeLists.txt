@@ -38,10 +38,11 @@ endif()
 file(GLOB PEABODY_CORE_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/core/*.cpp)
 add_library(peabody_core STATIC ${PEABODY_CORE_SOURCES})
 target_include_directories(peabody_core PUBLIC ${PROJECT_SOURCE_DIR}/src ${PROJECT_BINARY_DIR}/generated)
+# The sanitizer flags are PUBLIC so that everything linking the core is
+# instrumented alike.
 target_link_libraries(peabody_core
-  PUBLIC Imath::Imath fmt::fmt nlohmann_json::nlohmann_json
-  PRIVATE fast_float peabody_warnings peabody_sanitize)
-target_link_libraries(peabody_core PUBLIC peabody_sanitize)
+  PUBLIC Imath::Imath fmt::fmt nlohmann_json::nlohmann_json peabody_sanitize
+  PRIVATE fast_float peabody_warnings)
 configure_file(${PROJECT_SOURCE_DIR}/src/core/version.h.in ${PROJECT_BINARY_DIR}/generated/core/version.h @ONLY)
 
 add_executable(peabody ${PROJECT_SOURCE_DIR}/apps/peabody/main.cpp)
