@@ -387,7 +387,11 @@ motiongroup (fig, start, durate) {
 }
 )"}};
     auto l = load_text(R"(
-figure chain { segment a { site base->location = trans(0,0,0); } }
+figure chain {
+    segment a { site base->location = trans(0,0,0); site p->location = trans(0,30,0); }
+    segment b { site base->location = trans(0,0,0); }
+    joint joint4 { connect a.p to b.base; type = R(0,0,1) * R(1,0,0); }
+}
 motiongroup ["move.mgp"] ((figure)chain, 1sec, 1.50sec) move;
 motion hand {
     figure = (figure)chain;
@@ -409,6 +413,11 @@ motion hand {
     EXPECT_DOUBLE_EQ(m.duration, 0.67 * 1.5);
     EXPECT_EQ(m.data->items[1].ref.str(), "chain.joint4");
     EXPECT_EQ(m.data->items[1].ref.kind, CastKind::Joint);
+    // The data read by the motion's type: one goal for joint4, in radians.
+    ASSERT_EQ(m.joint_goals.size(), 1u);
+    EXPECT_EQ(m.joint_goals[0].joint, 0);
+    EXPECT_NEAR(m.joint_goals[0].values[1], 20 * kDeg, 1e-12);
+    EXPECT_TRUE(matrix_near(l->scene.motions[1].goal, translation(5.62, 0, -202.27)));
     EXPECT_DOUBLE_EQ(l->scene.motions[1].starttime, 1.0 + 0.33 * 1.5);
     const Motion& hand = l->scene.motions[2];
     EXPECT_EQ(hand.group, "default");
@@ -493,4 +502,65 @@ TEST(Loader, ArchiveIsKeptWithAWarning) {
     EXPECT_EQ(l->figure("f").archive, "parts.ar");
     ASSERT_EQ(l->messages().size(), 1u);
     EXPECT_EQ(l->messages()[0], "main.env:2:15: warning: archive files are not read; the psurfs of figure 'f' are looked for in folders only");
+}
+
+TEST(Motions, DataIsReadByType) {
+    const std::string figure = R"(
+figure chain {
+    segment a { site base->location = trans(0,0,0); site p->location = trans(0,30,0); }
+    segment b { site base->location = trans(0,0,0); }
+    joint joint1 { connect a.p to b.base; type = R(0,0,1) * R(1,0,0); }
+}
+figure bulb { light lamp { site base->location = trans(0,0,0); } }
+figure track { segment route { site point->location = trans(0,0,0); site p0->location = trans(0,0,0);
+                               site p1->location = trans(9,0,0);
+                               path = ("spline", (site)point, (site)p0, 0, (site)p1, 1); } }
+)";
+    struct Case {
+        const char* motion;
+        const char* first_message;  // "" when the motion is good
+    };
+    const Case cases[] = {
+        {"motion m { figure = (figure)nochain; type = \"figure\"; starttime = 0; duration = 1; data = (trans(0,0,0)); }",
+         "main.env:11:21: error: motion 'm' names unknown figure 'nochain' (did you mean 'chain'?)"},
+        {"motion m { figure = (figure)chain; type = \"joint\"; starttime = 0; duration = 1; data = (1, jointref(\"chain\",\"nosuch\"), (10deg,0deg)); }",
+         "main.env:11:92: error: motion 'm' names unknown joint 'nosuch' of figure 'chain'"},
+        {"motion m { figure = (figure)chain; type = \"joint\"; starttime = 0; duration = 1; data = (2, jointref(\"chain\",\"joint1\"), (10deg,0deg)); }",
+         "main.env:11:88: error: a \"joint\" motion for 2 joints has 5 data values (n, then a joint and a displacement each); this one has 3"},
+        {"motion m { figure = (figure)chain; type = \"joint\"; starttime = 0; duration = 1; data = (1, jointref(\"chain\",\"joint1\"), (10deg)); }",
+         "main.env:11:120: error: joint 'joint1' has 2 degrees of freedom (R(0,0,1) * R(1,0,0)), but the goal has 1 value"},
+        {"motion m { figure = (figure)chain; type = \"figure\"; starttime = 0; duration = 1; data = (5); }",
+         "main.env:11:89: error: expected a transform such as trans(x,y,z) or xyz(a,b,c), found a number"},
+        {"motion m { figure = (figure)chain; type = \"light\"; starttime = 0; duration = 1; data = (segmentref(chain, \"b\"), (-1,-1,-1), (1,0,0)); }",
+         "main.env:11:100: error: segmentref needs a figure name or figure reference first, not a number"},
+        {"motion m { figure = (figure)chain; type = \"light\"; starttime = 0; duration = 1; data = (segmentref(\"chain\", \"b\"), (-1,-1,-1), (1,0,0)); }",
+         "main.env:11:89: error: motion 'm': segment 'b' is not a light"},
+        {"motion m { figure = (figure)chain; type = \"light\"; starttime = 0; duration = 1; data = (segmentref(\"bulb\", \"lamp\"), (-1,-1,-1), (1,0,0)); }", ""},
+        {"motion m { figure = (figure)chain; type = \"path\"; starttime = 0; duration = 1; data = (segmentref(\"chain\", \"a\"), \"forward\"); }",
+         "main.env:11:88: error: motion 'm': segment 'a' has no path (A.3.3)"},
+        {"motion m { figure = (figure)chain; type = \"path\"; starttime = 0; duration = 1; data = (segmentref(\"track\", \"route\"), \"sideways\"); }",
+         "main.env:11:118: error: the traversal is \"forward\" or \"reverse\", not \"sideways\""},
+        {"motion m { figure = (figure)chain; type = \"figure path\"; starttime = 0; duration = 1; data = (segmentref(\"track\", \"route\"), \"reverse\", (figure)chain); }", ""},
+        {"motion m { figure = (figure)chain; type = \"camera\"; starttime = 0; duration = 1; data = (trans(0,0,500), \"main\", 500cm); }", ""},
+    };
+    for (const Case& c : cases) {
+        auto l = load_text(figure + c.motion + "\n");
+        std::vector<std::string> m = l->messages();
+        if (std::string(c.first_message).empty()) {
+            EXPECT_FALSE(l->sink.has_errors()) << c.motion << "\n" << l->diagnostics();
+        } else {
+            EXPECT_NE(std::find(m.begin(), m.end(), c.first_message), m.end()) << "expected: " << c.first_message << "\n"
+                                                                                << l->diagnostics();
+        }
+    }
+    auto ok = load_text(figure + "motion m { figure = (figure)chain; type = \"light\"; starttime = 0; duration = 1; data = (segmentref(\"bulb\", \"lamp\"), (-1,-1,-1), (1,0,0)); }\n");
+    EXPECT_TRUE(ok->scene.motions[0].start_from_current);
+    EXPECT_EQ(ok->scene.motions[0].end_color, Imath::V3d(1, 0, 0));
+    auto cam = load_text(figure + "motion m { figure = (figure)chain; type = \"camera\"; starttime = 0; duration = 1; data = (trans(0,0,500), \"main\", 5m); }\n");
+    EXPECT_EQ(cam->scene.motions[0].window, "main");
+    EXPECT_DOUBLE_EQ(cam->scene.motions[0].vrpd, 500);
+    auto cmd = load_text(figure + "motion m { figure = (figure)chain; type = \"command\"; starttime = 0; duration = 1; data = (\"a\", \"b\", \"c\"); }\n");
+    ASSERT_EQ(cmd->messages().size(), 1u);
+    EXPECT_EQ(cmd->messages()[0], "main.env:11:1: warning: motion 'm': JCL commands are kept but not executed");
+    EXPECT_EQ(cmd->scene.motions[0].commands, (std::vector<std::string>{"a", "b", "c"}));
 }

@@ -29,8 +29,10 @@ struct SceneOptions {
 
 void add_scene_options(CLI::App* cmd, SceneOptions& opts) {
     cmd->add_option("scene", opts.scene, "The environment file (.env)")->required();
+    // One folder per -I, so that `-I lib scene.env` leaves the scene alone.
     cmd->add_option("-I,--include-dir", opts.include_dirs,
-                    "A folder to search for named files after the naming file's own folder (repeatable)");
+                    "A folder to search for named files after the naming file's own folder (repeatable)")
+        ->allow_extra_args(false);
 }
 
 LoadOptions load_options(const SceneOptions& opts) {
@@ -42,7 +44,7 @@ LoadOptions load_options(const SceneOptions& opts) {
 
 void print_diagnostics(const DiagnosticSink& sink, const SourceManager& sources) {
     std::string text = format_diagnostics(sink, sources);
-    std::fputs(text.c_str(), stderr);
+    std::fwrite(text.data(), 1, text.size(), stderr);
 }
 
 int run_check(const SceneOptions& opts) {

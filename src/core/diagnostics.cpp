@@ -1,5 +1,7 @@
 #include "core/diagnostics.h"
 
+#include <algorithm>
+
 #include <fmt/format.h>
 
 namespace peabody {
@@ -33,11 +35,22 @@ static const char* inclusion_phrase(InclusionKind kind) {
     return "from";
 }
 
+// Control bytes (a NUL in a broken file) would cut or garble a terminal's
+// output; each becomes one '?' so the caret still lines up.
+static std::string printable(std::string_view s) {
+    std::string out(s);
+    for (char& c : out) {
+        unsigned char u = static_cast<unsigned char>(c);
+        if ((u < 0x20 && c != '\t') || u == 0x7f) c = '?';
+    }
+    return out;
+}
+
 std::string format_diagnostic(const Diagnostic& d, const SourceManager& sources) {
     const char* severity = d.severity == Severity::Error ? "error" : "warning";
     if (!d.loc.valid()) {
-        if (d.path.empty()) return fmt::format("peabody: {}: {}\n", severity, d.message);
-        return fmt::format("{}: {}: {}\n", d.path, severity, d.message);
+        if (d.path.empty()) return fmt::format("peabody: {}: {}\n", severity, printable(d.message));
+        return fmt::format("{}: {}: {}\n", d.path, severity, printable(d.message));
     }
     std::string out;
     // The chain of reads that led here, nearest first, as compilers print it.
@@ -46,8 +59,8 @@ std::string format_diagnostic(const Diagnostic& d, const SourceManager& sources)
         const Inclusion& link = sources.inclusion(inc);
         out += fmt::format("{} {}:\n", inclusion_phrase(link.kind), format_location(link.from, sources));
     }
-    out += fmt::format("{}: {}: {}\n", format_location(d.loc, sources), severity, d.message);
-    std::string_view line = sources.line_text(d.loc);
+    out += fmt::format("{}: {}: {}\n", format_location(d.loc, sources), severity, printable(d.message));
+    std::string line = printable(sources.line_text(d.loc));
     uint32_t col = sources.line_col(d.loc).col;
     out += fmt::format("{}\n", line);
     std::string caret;
@@ -57,9 +70,26 @@ std::string format_diagnostic(const Diagnostic& d, const SourceManager& sources)
     return out;
 }
 
+// Where a diagnostic stands in reading order: the offsets of each include
+// (or figure file, psurf, ...) statement from the root file down, then its
+// own. Loading reports in several passes; printing follows the text.
+static std::vector<uint32_t> reading_order(const Diagnostic& d, const SourceManager& sources) {
+    std::vector<uint32_t> key;
+    if (!d.loc.valid()) return key;
+    key.push_back(d.loc.offset);
+    for (SourceLoc from = sources.inclusion(d.loc.inclusion).from; from.valid();
+         from = sources.inclusion(from.inclusion).from)
+        key.push_back(from.offset);
+    std::reverse(key.begin(), key.end());
+    return key;
+}
+
 std::string format_diagnostics(const DiagnosticSink& sink, const SourceManager& sources) {
+    std::vector<std::pair<std::vector<uint32_t>, const Diagnostic*>> ordered;
+    for (const Diagnostic& d : sink.diagnostics()) ordered.emplace_back(reading_order(d, sources), &d);
+    std::stable_sort(ordered.begin(), ordered.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
     std::string out;
-    for (const Diagnostic& d : sink.diagnostics()) out += format_diagnostic(d, sources);
+    for (const auto& [key, d] : ordered) out += format_diagnostic(*d, sources);
     if (sink.dropped_count() > 0)
         out += fmt::format("peabody: note: {} further diagnostics not shown\n", sink.dropped_count());
     return out;

@@ -56,7 +56,8 @@ std::string format_diagnostic(const Diagnostic& d, const SourceManager& sources)
 // "path:line:col" of a location.
 std::string format_location(SourceLoc loc, const SourceManager& sources);
 
-// All diagnostics in order, followed by a count of dropped ones if any.
+// All diagnostics in the order of the text they point at (files by where
+// they were included), then a count of dropped ones if any.
 std::string format_diagnostics(const DiagnosticSink& sink, const SourceManager& sources);
 
 }  // namespace peabody

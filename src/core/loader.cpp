@@ -662,7 +662,12 @@ private:
                 else if (field == "weight") c.weight = v;
                 return;
             }
-            case Where::Motion: set_motion_field(scene_.motions[ctx.motion], field, field_loc, value()); return;
+            case Where::Motion:
+                // The field counts as given even when its value is bad, so a
+                // bad value is one error, not also a "missing field".
+                note_motion_field(scene_.motions[ctx.motion], field, field_loc);
+                set_motion_value(scene_.motions[ctx.motion], field, value());
+                return;
             case Where::Top:
             case Where::MotionGroup: break;
         }
@@ -678,11 +683,16 @@ private:
         p.method = to_string_value(items[0], "the path method");
         if (p.method != "spline")
             fail(items[0].loc, fmt::format("unknown path method \"{}\" (known: \"spline\")", p.method));
-        double n = to_scalar(items[1]);
-        if (n != std::floor(n) || n < 2 || n > 100000)
-            fail(items[1].loc, fmt::format("the number of path samples must be a whole number from 2 to 100000, not {}",
-                                           format_value(items[1])));
-        p.samples = static_cast<int>(n);
+        // The number of samples may be left out: "default 31" (A.3.3).
+        if (items[1].kind == ValueKind::Reference) {
+            items.insert(items.begin() + 1, Value::make_number(31, Dim{}, items[1].loc));
+        } else {
+            double n = to_scalar(items[1]);
+            if (n != std::floor(n) || n < 2 || n > 100000)
+                fail(items[1].loc, fmt::format("the number of path samples must be a whole number from 2 to 100000, not {}",
+                                               format_value(items[1])));
+            p.samples = static_cast<int>(n);
+        }
         auto site_of = [&](const Value& x) {
             if (x.kind != ValueKind::Reference || x.ref.kind != CastKind::Site)
                 fail(x.loc, fmt::format("expected a site reference such as (site)pnt0, found {}", value_phrase(x)));
@@ -703,7 +713,7 @@ private:
         return p;
     }
 
-    void set_motion_field(Motion& m, const std::string& field, SourceLoc loc, const Value& v) {
+    void note_motion_field(Motion& m, const std::string& field, SourceLoc loc) {
         auto order = [](std::string_view f) {
             return static_cast<size_t>(std::find(kMotionFieldOrder.begin(), kMotionFieldOrder.end(), f) -
                                        kMotionFieldOrder.begin());
@@ -719,6 +729,9 @@ private:
                 break;
             }
         m.fields.emplace_back(field, loc);
+    }
+
+    void set_motion_value(Motion& m, const std::string& field, const Value& v) {
         if (field == "figure") {
             if (v.kind == ValueKind::String) {
                 Value r;

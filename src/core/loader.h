@@ -30,6 +30,10 @@ Scene load_scene_text(const std::string& path, std::string text, const LoadOptio
 // Binds references and plans posing; called by load_scene (resolve.cpp).
 void resolve_scene(Scene& scene, const LoadOptions& options, SourceManager& sources, DiagnosticSink& sink);
 
+// Reads each motion's data by its type and binds its references; called by
+// resolve_scene once figures are resolved (resolve_motions.cpp).
+void resolve_motions(Scene& scene, DiagnosticSink& sink);
+
 // Table A.1 and the structural words: no construct or variable may be named so.
 bool is_keyword(std::string_view word);
 

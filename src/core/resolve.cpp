@@ -350,6 +350,7 @@ private:
 
 void resolve_scene(Scene& scene, const LoadOptions& options, SourceManager& sources, DiagnosticSink& sink) {
     Resolver(scene, options, sources, sink).run();
+    resolve_motions(scene, sink);
 }
 
 }  // namespace peabody

@@ -187,6 +187,13 @@ struct Figure {
     Joint& joint(const std::string& n, SourceLoc loc);
 };
 
+// A goal of a "joint" motion: the joint and its goal displacement.
+struct JointGoal {
+    int joint = -1;              // in the motion's figure
+    std::vector<double> values;  // per degree of freedom (rad or cm), typed joints
+    Transform transform;         // the goal of a joint without type
+};
+
 struct Motion {
     std::string name;
     std::string group;  // "default" for top-level motions
@@ -198,6 +205,19 @@ struct Motion {
     std::string velocity_control = "constant";
     std::optional<Value> data;
     std::vector<std::pair<std::string, SourceLoc>> fields;  // in the order written
+
+    // resolved: the data field read by the motion's type (A.3.11)
+    int figure_index = -1;
+    std::vector<JointGoal> joint_goals;  // "joint"
+    Transform goal;                      // "figure", "camera": the goal global transform
+    std::string window;                  // "camera"
+    double vrpd = 0;                     // "camera" (cm)
+    int segment_figure = -1, segment = -1;  // "light", "path", "figure path": the segment named
+    bool start_from_current = false;     // "light": start colour (-1,-1,-1)
+    Imath::V3d start_color, end_color;   // "light"
+    bool reverse = false;                // "path", "figure path"
+    int path_figure = -1;                // "figure path": the figure moved along the path
+    std::vector<std::string> commands;   // "command": pre-action, apply, post-action JCL
 };
 
 struct MotionGroup {
