@@ -149,6 +149,50 @@ TEST(Cli, BpsOfBrokenPsurfWritesNothing) {
         EXPECT_EQ(entry.path().filename().string().find(".tmp"), std::string::npos) << entry.path();
 }
 
+TEST(Cli, IncludeFolderBeforeTheScene) {
+    TempDir dir;
+    dir.write("scene.env", "include \"parts.env\";\n");
+    dir.write("lib/parts.env", "site f.s.base->location = trans(0,0,0);\n");
+    auto r = run_peabody({"inspect", "-I", "lib", "scene.env", "--json"}, dir.path().string());
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(run_peabody({"check", "-I", "lib", "-I", "other", "scene.env"}, dir.path().string()).exit_code, 0);
+}
+
+TEST(Cli, ControlBytesDoNotCutDiagnostics) {
+    TempDir dir;
+    dir.write("nul.env", std::string("x = 1 +\0 2;\ny = 1deg + 1cm;\n", 28));
+    auto r = run_peabody({"check", "nul.env"}, dir.path().string());
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.err.find("nul.env:1:8: error: unexpected byte 0x00\nx = 1 +? 2;\n       ^\n"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("nul.env:2:10: error: cannot add an angle and a distance\n"), std::string::npos) << r.err;
+}
+
+TEST(Cli, DiagnosticsInReadingOrder) {
+    TempDir dir;
+    // The resolver's error (line 1) is found after the loader's (line 2), but printed first.
+    dir.write("order.env", "figure f { segment s { attribute = nothere; } }\nx = 1 / 0;\n");
+    auto r = run_peabody({"check", "order.env"}, dir.path().string());
+    size_t first = r.err.find("order.env:1:");
+    size_t second = r.err.find("order.env:2:");
+    ASSERT_NE(first, std::string::npos) << r.err;
+    ASSERT_NE(second, std::string::npos) << r.err;
+    EXPECT_LT(first, second);
+}
+
+TEST(Cli, JsonWithoutRoundingNoise) {
+    TempDir dir;
+    dir.write("j.env", "figure f { segment a { site p->location = trans(0,0,0); } segment b { site p->location = trans(0,0,0); }\n"
+                       "joint j { connect a.p to b.p; type = R(0,0,1); displacement = (30deg); ulimit = (60deg); } }\n");
+    auto r = run_peabody({"inspect", "j.env", "--json"}, dir.path().string());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    auto j = nlohmann::json::parse(r.out);
+    const auto& joint = j.at("figures")[0].at("joints")[0];
+    EXPECT_EQ(joint.at("displacement")[0].get<double>(), 30.0);  // exactly, not 29.999999999999996
+    EXPECT_EQ(joint.at("ulimit")[0].get<double>(), 60.0);
+    // cos 30 keeps its digits.
+    EXPECT_EQ(j.at("figures")[0].at("segments")[1].at("global")[0].get<double>(), std::cos(30 * M_PI / 180));
+}
+
 TEST(Cli, ByteOrderMarkIsIgnored) {
     TempDir dir;
     dir.write("bom.env", "\xEF\xBB\xBFx = 1;\n");

@@ -37,7 +37,16 @@ const Case kCases[] = {
     {"unterminated_comment", {{"main.env", "x = 1;\n/* never closed\n"}},
      "main.env:2:1: error: unterminated comment: '/*' has no matching '*/'"},
     {"unknown_unit", {{"main.env", "site f.s.b->location = trans(\n    10furlongs, 0, 0);\n"}},
-     "main.env:2:7: error: unknown unit 'furlongs' (known: mm cm m in ft yd deg rad sec s ms)"},
+     "main.env:2:7: error: unknown unit 'furlongs' after 10 (known: mm cm m in ft yd deg rad sec s ms; a name cannot "
+     "start with a digit)"},
+    {"missing_semicolon_at_end_of_file", {{"main.env", "x = 1;\ninclude \"a.env\"\n\n"}, {"a.env", ""}},
+     "main.env:2:16: error: expected ';' after the include statement, found end of file",
+     "include \"a.env\""},
+    {"joint_name_misspelt_in_posture",
+     {{"main.env", "figure f {\n    segment a { site p->location = trans(0,0,0); }\n    segment b { site p->location = trans(0,0,0); }\n"
+                   "    joint left_shoulder { connect a.p to b.p; type = R(1,0,0); }\n    posture [\"p.post\"] up;\n}\n"},
+      {"p.post", "posture {\n    joint left_shoulder->displacement = (10deg);\n    joint left_shouldr->displacement = (20deg);\n}\n"}},
+     "p.post:3:11: error: joint 'left_shouldr' has no 'connect' statement (did you mean 'left_shoulder'?)"},
     {"stray_character", {{"main.env", "@\n"}}, "main.env:1:1: error: unexpected character '@'"},
     {"lone_quote", {{"main.env", "x = 'a';\n"}}, "main.env:1:5: error: unexpected character '''"},
     {"missing_semicolon", {{"main.env", "figure f {\n    location = trans(0,0,0)\n}\n"}},

@@ -1,5 +1,6 @@
 #include "core/inspect.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -10,8 +11,14 @@ namespace {
 
 using json = nlohmann::ordered_json;
 
-// Rounding noise such as cos(90deg) = 6e-17 is shown as 0.
-double clean(double v) { return std::abs(v) < 1e-12 ? 0.0 : v; }
+// Rounding noise is not shown: cos(90deg) = 6e-17 is 0, and 30deg taken to
+// radians and back (29.999999999999996) is 30. A value within 1e-10 of a
+// number of nine decimals is that number; anything else is kept exactly.
+double clean(double v) {
+    if (std::abs(v) < 1e-12) return 0.0;
+    double r = std::round(v * 1e9) / 1e9;
+    return std::abs(r - v) <= 1e-10 * std::max(1.0, std::abs(v)) ? r : v;
+}
 
 json matrix_json(const Transform& m) {
     json a = json::array();

@@ -180,7 +180,9 @@ private:
                 t.has_unit = true;
             } else {
                 sink_.error(loc(unit_start),
-                            fmt::format("unknown unit '{}' (known: mm cm m in ft yd deg rad sec s ms)", name));
+                            fmt::format("unknown unit '{}' after {} (known: mm cm m in ft yd deg rad sec s ms; a name "
+                                        "cannot start with a digit)",
+                                        name, text_.substr(start, unit_start - start)));
             }
         }
         t.number = value;

@@ -82,8 +82,16 @@ private:
         return fmt::format("'{}'", t.text);
     }
 
+    // At the end of the file, point just after the last token: the line a
+    // user must fix, not an empty one below it.
+    SourceLoc here() const {
+        if (!at(TokenKind::End) || pos_ == 0) return cur().loc;
+        const Token& last = tokens_[pos_ - 1];
+        return SourceLoc{last.loc.inclusion, static_cast<uint32_t>(last.loc.offset + last.text.size())};
+    }
+
     [[noreturn]] void fail(std::string message) {
-        error(cur().loc, std::move(message));
+        error(here(), std::move(message));
         throw SyntaxError{};
     }
 

@@ -179,9 +179,13 @@ Psurf PsurfParser::parse() {
 
     if (coloring_ && uncolored_count_ > 0) {
         sink_.warning(loc(first_uncolored_),
-                      fmt::format("the psurf is node-coloured but {} of its {} nodes have no [rgb], this "
-                                  "one first; they are white (1,1,1)",
-                                  uncolored_count_, out_.nodes.size()));
+                      uncolored_count_ == 1
+                          ? fmt::format("the psurf is node-coloured but 1 of its {} nodes has no [rgb], this one; "
+                                        "it is white (1,1,1)",
+                                        out_.nodes.size())
+                          : fmt::format("the psurf is node-coloured but {} of its {} nodes have no [rgb], this "
+                                        "one first; they are white (1,1,1)",
+                                        uncolored_count_, out_.nodes.size()));
     }
     if (degenerate_count_ > kDegenerateShown) {
         sink_.warning(loc(first_unshown_degenerate_),

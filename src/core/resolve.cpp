@@ -83,7 +83,11 @@ private:
     void resolve_joint(Figure& f, Joint& j) {
         std::string what = fmt::format("joint '{}'", j.name);
         if (!j.connected) {
-            sink_.error(j.loc, fmt::format("{} has no 'connect' statement", what));
+            // Often a misspelt joint name (in a posture file, say) created it.
+            std::vector<std::string_view> names;
+            for (const Joint& other : f.joints)
+                if (other.connected) names.push_back(other.name);
+            sink_.error(j.loc, fmt::format("{} has no 'connect' statement{}", what, did_you_mean(j.name, names)));
             return;
         }
         auto from = find_site(f, j.from, what);
