@@ -105,6 +105,14 @@ TEST(Cli, CheckWarningsExitZero) {
     EXPECT_NE(r.out.find("0 errors, 1 warning"), std::string::npos) << r.out;
 }
 
+TEST(Cli, WarningsAsErrors) {
+    TempDir dir;
+    dir.write("w.env", "x = y + 1;\n");
+    EXPECT_EQ(run_peabody({"check", "--werror", "w.env"}, dir.path().string()).exit_code, 2);
+    dir.write("clean.env", "x = 1;\n");
+    EXPECT_EQ(run_peabody({"check", "--werror", "clean.env"}, dir.path().string()).exit_code, 0);
+}
+
 TEST(Cli, SearchFoldersFromFlagsAndEnvironment) {
     TempDir dir;
     dir.write("scene/main.env", "include \"parts.env\";\nfigure f { segment s { psurf = \"cube.pss\"; } }\n");

@@ -47,7 +47,7 @@ void print_diagnostics(const DiagnosticSink& sink, const SourceManager& sources)
     std::fwrite(text.data(), 1, text.size(), stderr);
 }
 
-int run_check(const SceneOptions& opts) {
+int run_check(const SceneOptions& opts, bool warnings_are_errors) {
     SourceManager sources;
     DiagnosticSink sink;
     Scene scene = load_scene(opts.scene, load_options(opts), sources, sink);
@@ -64,8 +64,9 @@ int run_check(const SceneOptions& opts) {
                                       scene.motions.size() == 1 ? "" : "s", sink.error_count(),
                                       sink.error_count() == 1 ? "" : "s", sink.warning_count(),
                                       sink.warning_count() == 1 ? "" : "s");
-    std::fputs(summary.c_str(), sink.has_errors() ? stderr : stdout);
-    return sink.has_errors() ? kExitBadInput : kExitOk;
+    bool failed = sink.has_errors() || (warnings_are_errors && sink.warning_count() > 0);
+    std::fputs(summary.c_str(), failed ? stderr : stdout);
+    return failed ? kExitBadInput : kExitOk;
 }
 
 int run_inspect(const SceneOptions& opts, bool as_json) {
@@ -101,6 +102,8 @@ int main(int argc, char** argv) {
     SceneOptions check_opts;
     CLI::App* check = app.add_subcommand("check", "Read an environment and report every problem");
     add_scene_options(check, check_opts);
+    bool werror = false;
+    check->add_flag("--werror", werror, "Treat warnings as errors (exit status 2), e.g. for CI");
 
     SceneOptions inspect_opts;
     bool inspect_as_json = false;
@@ -120,7 +123,7 @@ int main(int argc, char** argv) {
         return code == 0 ? kExitOk : kExitBadInput;
     }
     try {
-        if (*check) return run_check(check_opts);
+        if (*check) return run_check(check_opts, werror);
         if (*inspect) return run_inspect(inspect_opts, inspect_as_json);
         if (*bps) return run_bps(bps_in, bps_out);
     } catch (const std::exception& e) {
