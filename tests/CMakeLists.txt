@@ -2,7 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # Test data (scenes and inputs) are found through this definition, never
-# through ../shared: everything a test reads lives in the project.
+# through anything outside the project: everything a test reads lives here.
 set(PEABODY_TEST_DATA ${PROJECT_SOURCE_DIR}/tests/data)
 set(PEABODY_SCENES ${PROJECT_SOURCE_DIR}/scenes)
 

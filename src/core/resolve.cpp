@@ -62,19 +62,15 @@ private:
         const std::string& site_name = p.back();
         auto seg = f.segment_index.find(seg_name);
         if (seg == f.segment_index.end()) {
-            std::vector<std::string_view> names;
-            for (const Segment& s : f.segments) names.push_back(s.name);
             sink_.error(ref.loc, fmt::format("{} names a site of unknown segment '{}' in figure '{}'{}", what, seg_name,
-                                             f.name, did_you_mean(seg_name, names)));
+                                             f.name, did_you_mean_name(seg_name, f.segments)));
             return std::nullopt;
         }
         const Segment& s = f.segments[seg->second];
         auto site = s.site_index.find(site_name);
         if (site == s.site_index.end()) {
-            std::vector<std::string_view> names;
-            for (const Site& st : s.sites) names.push_back(st.name);
             sink_.error(ref.loc, fmt::format("{} names unknown site '{}' of segment '{}'{}", what, site_name, seg_name,
-                                             did_you_mean(site_name, names)));
+                                             did_you_mean_name(site_name, s.sites)));
             return std::nullopt;
         }
         return SiteIndex{static_cast<int>(seg->second), static_cast<int>(site->second)};

@@ -33,9 +33,7 @@ private:
     int figure_named(const std::string& name, SourceLoc loc, const std::string& what) {
         auto it = scene_.figure_index.find(name);
         if (it == scene_.figure_index.end()) {
-            std::vector<std::string_view> names;
-            for (const Figure& f : scene_.figures) names.push_back(f.name);
-            fail(loc, fmt::format("{} names unknown figure '{}'{}", what, name, did_you_mean(name, names)));
+            fail(loc, fmt::format("{} names unknown figure '{}'{}", what, name, did_you_mean_name(name, scene_.figures)));
         }
         return static_cast<int>(it->second);
     }
@@ -77,10 +75,8 @@ private:
         const Figure& figure = scene_.figures[static_cast<size_t>(f)];
         auto it = figure.segment_index.find(name);
         if (it == figure.segment_index.end()) {
-            std::vector<std::string_view> names;
-            for (const Segment& s : figure.segments) names.push_back(s.name);
             fail(v.loc, fmt::format("{} names unknown segment '{}' of figure '{}'{}", what, name, figure.name,
-                                    did_you_mean(name, names)));
+                                    did_you_mean_name(name, figure.segments)));
         }
         return static_cast<int>(it->second);
     }
@@ -156,10 +152,8 @@ private:
                                           name, scene_.figures[static_cast<size_t>(f)].name));
             auto it = fig.joint_index.find(name);
             if (it == fig.joint_index.end()) {
-                std::vector<std::string_view> names;
-                for (const Joint& j : fig.joints) names.push_back(j.name);
                 fail(ref.loc, fmt::format("{} names unknown joint '{}' of figure '{}'{}", what, name, fig.name,
-                                          did_you_mean(name, names)));
+                                          did_you_mean_name(name, fig.joints)));
             }
             const Joint& joint = fig.joints[it->second];
             JointGoal g;

@@ -14,4 +14,12 @@ size_t edit_distance(std::string_view a, std::string_view b);
 // edits (and closer than the word's own length), or "" when none is.
 std::string did_you_mean(std::string_view word, const std::vector<std::string_view>& candidates);
 
+// did_you_mean among the names of a list of constructs (anything with `name`).
+template <typename List>
+std::string did_you_mean_name(std::string_view word, const List& list) {
+    std::vector<std::string_view> names;
+    for (const auto& item : list) names.push_back(item.name);
+    return did_you_mean(word, names);
+}
+
 }  // namespace peabody
