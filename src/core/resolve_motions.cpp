@@ -2,6 +2,7 @@
 // figures, joints and segments it names, so that a motion that cannot run is
 // reported by `check`, not discovered frame by frame.
 #include <cmath>
+#include <tuple>
 
 #include <fmt/format.h>
 
@@ -70,7 +71,8 @@ private:
         return items;
     }
 
-    int segment_of(const Value& v, int fig, const std::string& what) {
+    // (figure, segment) of a segment reference.
+    std::pair<int, int> segment_of(const Value& v, int fig, const std::string& what) {
         auto [f, name] = named_in(v, CastKind::Segment, fig, what);
         const Figure& figure = scene_.figures[static_cast<size_t>(f)];
         auto it = figure.segment_index.find(name);
@@ -78,7 +80,11 @@ private:
             fail(v.loc, fmt::format("{} names unknown segment '{}' of figure '{}'{}", what, name, figure.name,
                                     did_you_mean_name(name, figure.segments)));
         }
-        return static_cast<int>(it->second);
+        return {f, static_cast<int>(it->second)};
+    }
+
+    const Segment& segment(const Motion& m) const {
+        return scene_.figures[static_cast<size_t>(m.segment_figure)].segments[static_cast<size_t>(m.segment)];
     }
 
     void resolve(Motion& m) {
@@ -97,10 +103,8 @@ private:
             m.vrpd = to_distance(items[2]);
         } else if (m.type == "light") {
             std::vector<Value> items = items_of(m, 3, 3, "(segment, (start r, g, b), (end r, g, b))");
-            auto [f, name] = named_in(items[0], CastKind::Segment, m.figure_index, what);
-            m.segment_figure = f;
-            m.segment = segment_of(items[0], m.figure_index, what);
-            const Segment& s = scene_.figures[static_cast<size_t>(f)].segments[static_cast<size_t>(m.segment)];
+            std::tie(m.segment_figure, m.segment) = segment_of(items[0], m.figure_index, what);
+            const Segment& s = segment(m);
             if (!s.is_light) fail(items[0].loc, fmt::format("{}: segment '{}' is not a light", what, s.name));
             m.start_color = to_triplet(items[1], "the start colour");
             m.start_from_current = m.start_color == Imath::V3d(-1, -1, -1);
@@ -109,10 +113,8 @@ private:
             bool figure_path = m.type == "figure path";
             std::vector<Value> items = figure_path ? items_of(m, 3, 3, "(segment, traversal, figure)")
                                                    : items_of(m, 2, 2, "(segment, traversal)");
-            auto [f, name] = named_in(items[0], CastKind::Segment, m.figure_index, what);
-            m.segment_figure = f;
-            m.segment = segment_of(items[0], m.figure_index, what);
-            const Segment& s = scene_.figures[static_cast<size_t>(f)].segments[static_cast<size_t>(m.segment)];
+            std::tie(m.segment_figure, m.segment) = segment_of(items[0], m.figure_index, what);
+            const Segment& s = segment(m);
             if (!s.path) fail(items[0].loc, fmt::format("{}: segment '{}' has no path (A.3.3)", what, s.name));
             std::string traversal = to_string_value(items[1], "the traversal");
             if (traversal != "forward" && traversal != "reverse")
