@@ -331,11 +331,13 @@ posture (length) {
 )"},
         {"bent.post", "posture { joint j->displacement = (90deg); }"},
     };
-    auto l = load_text(R"(
+    const std::string human = R"(
 figure human {
     segment a { site base->location = trans(0,0,0); site p->location = trans(0,0,10); }
     segment b { site base->location = trans(0,0,0); }
     joint j { connect a.p to b.base; type = R(1,0,0); }
+)";
+    auto l = load_text(human + R"(
     posture ["standing.post"] (10cm) standup;
     postureref ["never_read.post"] (1, 2) later;
 }
@@ -351,11 +353,7 @@ figure human {
     EXPECT_EQ(f.postures[1].file, "never_read.post");
     EXPECT_EQ(f.postures[1].args.size(), 2u);
     // A second posture applied after the first wins.
-    auto two = load_text(R"(
-figure human {
-    segment a { site base->location = trans(0,0,0); site p->location = trans(0,0,10); }
-    segment b { site base->location = trans(0,0,0); }
-    joint j { connect a.p to b.base; type = R(1,0,0); }
+    auto two = load_text(human + R"(
     posture ["standing.post"] (10cm) standup;
     posture ["bent.post"] bend;
 }

@@ -292,6 +292,11 @@ TEST(PsurfBpsCorrupt, FieldValues) {
     b = good;
     put_u64(b, 80, 0x7ff8000000000000ull);  // node 2's y (the 5th double)
     expect_corrupt(b, "node 2 has a non-finite coordinate at byte 80");
+    // A node-coloured triangle: colours follow the 72 bytes of nodes at 120;
+    // float 7 (node 3's green) is at 120 + 7 * 4 = 148.
+    std::string colored = encode_bps(parse_or_die("0 0 0 [rgb(1,0,0)] 1 0 0 [rgb(0,1,0)] 0 1 0 [rgb(0,0,1)] ;; 1 2 3; ;;"));
+    put_u32(colored, 148, 0x7f800000u);  // +inf
+    expect_corrupt(colored, "node 3 has a non-finite colour at byte 148");
     b = good;
     put_u32(b, 144, 1);
     expect_corrupt(b, "the first component starts at face 1, not 0, at byte 144");

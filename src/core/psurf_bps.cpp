@@ -184,6 +184,28 @@ inline uint32_t non_finite_flag(float v) { return ((std::bit_cast<uint32_t>(v) >
 static_assert((kMaxPsurfAttribute & (kMaxPsurfAttribute + 1)) == 0);
 static_assert(((Psurf::kMaxFaceVertices - 1) & Psurf::kMaxFaceVertices) == 0);
 
+// Reads an array of reals, three per node, into `out`, failing at the first
+// NaN or infinity with the node it belongs to. The OR of the flags keeps the
+// common all-finite chunk to one pass.
+template <typename Real, typename Source>
+void read_finite(const Source& src, const Span& span, void* out, const char* what) {
+    constexpr auto kNonFinite = std::is_same_v<Real, double> ? uint64_t{kDoubleNonFinite} : uint64_t{kFloatNonFinite};
+    read_chunked<Real>(
+        src, span,
+        [&](const Real* c, size_t n, size_t first) {
+            uint64_t flags_or = 0;
+            for (size_t i = 0; i < n; ++i) flags_or |= non_finite_flag(c[i]);
+            if ((flags_or & kNonFinite) == 0) return;
+            for (size_t i = 0; i < n; ++i)
+                if (non_finite_flag(c[i]) & kNonFinite)
+                    fail(fmt::format("node {} has a non-finite {} at byte {}", (first + i) / 3 + 1, what,
+                                     span.offset + (first + i) * sizeof(Real)));
+        },
+        [&](const Real* c, size_t n, size_t first) {
+            std::memcpy(static_cast<char*>(out) + first * sizeof(Real), c, n * sizeof(Real));
+        });
+}
+
 template <typename Source>
 Psurf decode(const Source& src) {
     const uint64_t file_size = src.size();
@@ -250,37 +272,10 @@ Psurf decode(const Source& src) {
     // Imath vectors are not initialised by their default constructor, so this
     // resize does not touch the memory the chunks are then copied into.
     p.nodes.resize(node_count);
-    read_chunked<double>(
-        src, nodes,
-        [&](const double* c, size_t n, size_t first) {
-            uint64_t flags_or = 0;
-            for (size_t i = 0; i < n; ++i) flags_or |= non_finite_flag(c[i]);
-            if ((flags_or & kDoubleNonFinite) == 0) return;
-            for (size_t i = 0; i < n; ++i)
-                if (non_finite_flag(c[i]) & kDoubleNonFinite)
-                    fail(fmt::format("node {} has a non-finite coordinate at byte {}", (first + i) / 3 + 1,
-                                     nodes.offset + (first + i) * 8));
-        },
-        [&](const double* c, size_t n, size_t first) {
-            std::memcpy(reinterpret_cast<char*>(p.nodes.data()) + first * sizeof(double), c, n * sizeof(double));
-        });
+    read_finite<double>(src, nodes, p.nodes.data(), "coordinate");
     if (colored) {
         p.node_colors.resize(node_count);
-        read_chunked<float>(
-            src, colors,
-            [&](const float* c, size_t n, size_t first) {
-                uint32_t flags_or = 0;
-                for (size_t i = 0; i < n; ++i) flags_or |= non_finite_flag(c[i]);
-                if ((flags_or & kFloatNonFinite) == 0) return;
-                for (size_t i = 0; i < n; ++i)
-                    if (non_finite_flag(c[i]) & kFloatNonFinite)
-                        fail(fmt::format("node {} has a non-finite colour at byte {}", (first + i) / 3 + 1,
-                                         colors.offset + (first + i) * 4));
-            },
-            [&](const float* c, size_t n, size_t first) {
-                std::memcpy(reinterpret_cast<char*>(p.node_colors.data()) + first * sizeof(float), c,
-                            n * sizeof(float));
-            });
+        read_finite<float>(src, colors, p.node_colors.data(), "colour");
     }
 
     // Face starts: 0 first, then each face 1 to 256 vertices long. As an
