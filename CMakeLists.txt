@@ -21,6 +21,28 @@ find_package(CLI11 2 REQUIRED CONFIG)
 find_path(FAST_FLOAT_INCLUDE_DIR fast_float/fast_float.h REQUIRED)
 add_library(fast_float INTERFACE)
 target_include_directories(fast_float SYSTEM INTERFACE ${FAST_FLOAT_INCLUDE_DIR})
+# The renderer's libraries (src/render only).
+find_package(embree 3 REQUIRED CONFIG)
+find_package(OpenImageIO 2.4 REQUIRED CONFIG)
+# Debian 12 installs its package file straight into /usr/share/cmake.
+find_package(OpenColorIO 2 REQUIRED CONFIG PATHS /usr/share/cmake)
+find_package(TBB REQUIRED CONFIG)
+# Two Debian 12 package files name include folders that do not exist:
+# OpenImageIO's names /usr/include/opencv4 (its optional OpenCV support) and
+# OpenColorIO's, installed outside its prefix, computes "/include". Drop such
+# folders rather than install OpenCV for nothing.
+function(peabody_drop_missing_includes target)
+  get_target_property(_includes ${target} INTERFACE_INCLUDE_DIRECTORIES)
+  set(_existing)
+  foreach(_dir IN LISTS _includes)
+    if(EXISTS "${_dir}")
+      list(APPEND _existing "${_dir}")
+    endif()
+  endforeach()
+  set_target_properties(${target} PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${_existing}")
+endfunction()
+peabody_drop_missing_includes(OpenImageIO::OpenImageIO)
+peabody_drop_missing_includes(OpenColorIO::OpenColorIO)
 
 # Warnings and sanitizers as interface targets, linked by every project target.
 add_library(peabody_warnings INTERFACE)
@@ -45,10 +67,23 @@ target_link_libraries(peabody_core
   PRIVATE fast_float peabody_warnings)
 configure_file(${PROJECT_SOURCE_DIR}/src/core/version.h.in ${PROJECT_BINARY_DIR}/generated/core/version.h @ONLY)
 
+# The renderer: posed scene -> Embree scene -> pixels -> files. Knows nothing
+# of the language; the OpenColorIO config it falls back on is compiled in, so
+# a binary works wherever it is copied.
+file(GLOB PEABODY_RENDER_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/render/*.cpp)
+add_library(peabody_render STATIC ${PEABODY_RENDER_SOURCES})
+file(READ ${PROJECT_SOURCE_DIR}/src/render/ocio/config.ocio PEABODY_OCIO_CONFIG)
+configure_file(${PROJECT_SOURCE_DIR}/src/render/builtin_ocio_config.h.in
+  ${PROJECT_BINARY_DIR}/generated/render/builtin_ocio_config.h @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/render/ocio/config.ocio)
+target_link_libraries(peabody_render
+  PUBLIC peabody_core embree
+  PRIVATE OpenImageIO::OpenImageIO OpenColorIO::OpenColorIO TBB::tbb peabody_warnings)
+
 add_executable(peabody ${PROJECT_SOURCE_DIR}/apps/peabody/main.cpp)
 file(GLOB PEABODY_APP_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/peabody/*.cpp)
 target_sources(peabody PRIVATE ${PEABODY_APP_SOURCES})
-target_link_libraries(peabody PRIVATE peabody_core CLI11::CLI11 peabody_warnings)
+target_link_libraries(peabody PRIVATE peabody_core peabody_render TBB::tbb CLI11::CLI11 peabody_warnings)
 
 if(PEABODY_BUILD_TESTS)
   enable_testing()

@@ -55,7 +55,7 @@ const Case kCases[] = {
     {"unclosed_block", {{"main.env", "figure f {\n"}}, "main.env:1:10: error: this '{' has no matching '}'"},
     {"unknown_construct", {{"main.env", "widget w { }\n"}},
      "main.env:1:1: error: unknown construct 'widget' (known: figure segment site joint light attribute constraint "
-     "motion motiongroup posture postureref)"},
+     "motion motiongroup posture postureref camera)"},
     {"keyword_as_name", {{"main.env", "figure location { }\n"}},
      "main.env:1:8: error: 'location' is a keyword and cannot name a figure"},
     {"keyword_as_variable", {{"main.env", "\nscale = 2;\n"}},

@@ -1,4 +1,4 @@
-// peabody: read, check, inspect and (later) render peabody environments.
+// peabody: read, check, inspect and render peabody environments.
 //
 // Options -> load (text -> scene description) -> pose -> output. Exit status:
 // 0 success (warnings allowed), 2 bad input or usage, 1 anything else.
@@ -8,44 +8,18 @@
 #include <fmt/format.h>
 #include <iostream>
 
+#include "cli_common.h"
 #include "core/inspect.h"
 #include "core/loader.h"
 #include "core/posing.h"
 #include "core/psurf_file.h"
 #include "core/version.h"
+#include "render_command.h"
 
 namespace {
 
 using namespace peabody;
-
-constexpr int kExitOk = 0;
-constexpr int kExitFailure = 1;
-constexpr int kExitBadInput = 2;
-
-struct SceneOptions {
-    std::string scene;
-    std::vector<std::string> include_dirs;
-};
-
-void add_scene_options(CLI::App* cmd, SceneOptions& opts) {
-    cmd->add_option("scene", opts.scene, "The environment file (.env)")->required();
-    // One folder per -I, so that `-I lib scene.env` leaves the scene alone.
-    cmd->add_option("-I,--include-dir", opts.include_dirs,
-                    "A folder to search for named files after the naming file's own folder (repeatable)")
-        ->allow_extra_args(false);
-}
-
-LoadOptions load_options(const SceneOptions& opts) {
-    LoadOptions lo;
-    lo.search.include_dirs = opts.include_dirs;
-    if (const char* path = std::getenv("PEABODY_PATH")) lo.search.peabody_path = split_search_path(path);
-    return lo;
-}
-
-void print_diagnostics(const DiagnosticSink& sink, const SourceManager& sources) {
-    std::string text = format_diagnostics(sink, sources);
-    std::fwrite(text.data(), 1, text.size(), stderr);
-}
+using namespace peabody::cli;
 
 int run_check(const SceneOptions& opts, bool warnings_are_errors) {
     SourceManager sources;
@@ -116,6 +90,9 @@ int main(int argc, char** argv) {
     bps->add_option("input", bps_in, "The text psurf")->required();
     bps->add_option("output", bps_out, "The binary psurf (default: the input's name with .bps)");
 
+    RenderOptions render_opts;
+    CLI::App* render = add_render_command(app, render_opts);
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -126,6 +103,7 @@ int main(int argc, char** argv) {
         if (*check) return run_check(check_opts, werror);
         if (*inspect) return run_inspect(inspect_opts, inspect_as_json);
         if (*bps) return run_bps(bps_in, bps_out);
+        if (*render) return run_render(render_opts);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "peabody: error: %s\n", e.what());
         return kExitFailure;

@@ -44,6 +44,7 @@ const char* block_kind_name(BlockKind k) {
         case BlockKind::MotionGroup: return "motiongroup";
         case BlockKind::Posture: return "posture";
         case BlockKind::PostureRef: return "postureref";
+        case BlockKind::Camera: return "camera";
     }
     return "?";
 }

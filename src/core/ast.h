@@ -63,7 +63,7 @@ enum class StmtKind {
 };
 
 // Construct keywords that open blocks.
-enum class BlockKind { Figure, Segment, Site, Joint, Light, Attribute, Constraint, Motion, MotionGroup, Posture, PostureRef };
+enum class BlockKind { Figure, Segment, Site, Joint, Light, Attribute, Constraint, Motion, MotionGroup, Posture, PostureRef, Camera };
 const char* block_kind_name(BlockKind k);
 
 struct Stmt {

@@ -1,4 +1,5 @@
 #include "core/inspect.h"
+#include "core/units.h"
 
 #include <algorithm>
 #include <cmath>
@@ -139,6 +140,13 @@ json inspect_json(const Scene& scene, const PosedScene& posed) {
                               {"color", vec_json(l.color)},
                               {"ambient", vec_json(l.ambient)}});
     out["lights"] = std::move(lights);
+    json cameras = json::array();
+    for (const PosedCamera& c : posed.cameras)
+        cameras.push_back(json{{"name", c.name},
+                               {"global", matrix_json(c.global)},
+                               {"fov_deg", clean(c.fov / kDegree)},
+                               {"vrpd", clean(c.vrpd)}});
+    out["cameras"] = std::move(cameras);
     json psurfs = json::array();
     for (const PsurfEntry& p : scene.psurfs)
         psurfs.push_back(json{{"file", p.path}, {"nodes", p.psurf->nodes.size()}, {"faces", p.psurf->face_count()}});

@@ -58,6 +58,7 @@ const FieldSet kJointFields{{"type", "displacement", "ulimit", "llimit"},
 const FieldSet kAttributeFields{{"ambient", "diffuse", "specular", "glossiness", "rgb"},
                                 {"asurf", "blur", "concentration", "dullness", "hsv", "intensity", "nstrength",
                                  "pstrength", "refraction", "shademode", "texture", "transexp", "transparency"}};
+const FieldSet kCameraFields{{"location", "fov", "vrpd", "window"}, {}};
 const FieldSet kConstraintFields{{"type", "end", "goal", "startjoint", "weight"}, {"tolerance"}};
 // A.3.11: the fields of a motion, in the order they must appear.
 const std::vector<std::string_view> kMotionFieldOrder{"figure",          "type", "starttime", "duration", "off",
@@ -85,7 +86,7 @@ std::string join(const std::vector<std::string_view>& words, std::string_view se
 
 [[noreturn]] void fail(SourceLoc loc, std::string message) { throw EvalError{loc, std::move(message)}; }
 
-enum class Where { Top, Figure, Segment, Site, Joint, Attribute, Constraint, Motion, MotionGroup };
+enum class Where { Top, Figure, Segment, Site, Joint, Attribute, Constraint, Motion, MotionGroup, Camera };
 
 // Where an attribute lives: top level, a figure, or a segment.
 struct AttrSlot {
@@ -96,7 +97,7 @@ struct AttrSlot {
 struct Ctx {
     Where where = Where::Top;
     int fig = -1, seg = -1;
-    size_t site = 0, joint = 0, constraint = 0, motion = 0;
+    size_t site = 0, joint = 0, constraint = 0, motion = 0, camera = 0;
     AttrSlot attr;
     bool light = false;    // the segment block is a light block
     bool posture = false;  // inside a posture body
@@ -223,6 +224,7 @@ private:
             case Where::Attribute: return &kAttributeFields;
             case Where::Constraint: return &kConstraintFields;
             case Where::Motion: return &kMotionFields;
+            case Where::Camera: return &kCameraFields;
             case Where::Top:
             case Where::MotionGroup: return nullptr;
         }
@@ -240,6 +242,7 @@ private:
             case Where::Constraint: return "a constraint";
             case Where::Motion: return "a motion";
             case Where::MotionGroup: return "a motion group";
+            case Where::Camera: return "a camera";
         }
         return "?";
     }
@@ -413,6 +416,14 @@ private:
                 break;
             case BlockKind::PostureRef:
                 fail(s.loc, "a postureref names a posture file: postureref [\"file.post\"] NAME;");
+            case BlockKind::Camera: {
+                nested_in({Where::Top});
+                if (s.name.parts.size() != 1)
+                    fail(s.name.loc(), fmt::format("camera name '{}' must be a single name", s.name.str()));
+                inner.where = Where::Camera;
+                inner.camera = camera_slot(s.name.parts[0], s.name.loc());
+                break;
+            }
         }
         if (s.kind == StmtKind::Arrow) {
             const FieldSet* fields = fields_of(inner);
@@ -459,6 +470,16 @@ private:
         if (slot.seg >= 0) return seg(slot.fig, slot.seg).attributes;
         if (slot.fig >= 0) return fig(slot.fig).attributes;
         return scene_.attributes;
+    }
+
+    size_t camera_slot(const std::string& name, SourceLoc loc) {
+        for (size_t i = 0; i < scene_.cameras.size(); ++i)
+            if (scene_.cameras[i].name == name) return i;
+        Camera c;
+        c.name = name;
+        c.loc = loc;
+        scene_.cameras.push_back(std::move(c));
+        return scene_.cameras.size() - 1;
     }
 
     size_t constraint_slot(const std::string& figure, const std::string& name, SourceLoc loc) {
@@ -668,6 +689,26 @@ private:
                 note_motion_field(scene_.motions[ctx.motion], field, field_loc);
                 set_motion_value(scene_.motions[ctx.motion], field, value());
                 return;
+            case Where::Camera: {
+                Camera& c = scene_.cameras[ctx.camera];
+                if (field == "location") {
+                    c.location = to_transform(value());
+                } else if (field == "fov") {
+                    double fov = to_angle(value());
+                    // Below a thousandth of a degree or at 180 the projection degenerates.
+                    if (!(fov >= 1e-5 && fov < kPi))
+                        fail(start, fmt::format("a camera's fov must lie between 0deg and 180deg, not {}deg",
+                                                fov / kDegree));
+                    c.fov = fov;
+                } else if (field == "vrpd") {
+                    double vrpd = to_distance(value());
+                    if (vrpd < 0) fail(start, "a camera's vrpd is a distance in front of it and cannot be negative");
+                    c.vrpd = vrpd;
+                } else if (field == "window") {
+                    c.window = to_string_value(value(), "the window name");
+                }
+                return;
+            }
             case Where::Top:
             case Where::MotionGroup: break;
         }

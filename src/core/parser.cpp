@@ -18,7 +18,7 @@ bool is_block_keyword(std::string_view s, BlockKind* kind) {
         {"light", BlockKind::Light},         {"attribute", BlockKind::Attribute},
         {"constraint", BlockKind::Constraint}, {"motion", BlockKind::Motion},
         {"motiongroup", BlockKind::MotionGroup}, {"posture", BlockKind::Posture},
-        {"postureref", BlockKind::PostureRef},
+        {"postureref", BlockKind::PostureRef}, {"camera", BlockKind::Camera},
     };
     for (auto& [name, k] : kBlocks)
         if (name == s) {
@@ -44,6 +44,18 @@ bool is_cast_keyword(std::string_view s, CastKind* kind) {
 class Parser {
 public:
     Parser(std::vector<Token> tokens, DiagnosticSink& sink) : tokens_(std::move(tokens)), sink_(sink) {}
+
+    // One expression filling the whole text (command-line values).
+    ExprPtr run_expression() {
+        try {
+            ExprPtr e = expression();
+            if (!at(TokenKind::End)) fail(fmt::format("unexpected {} after the expression", describe(cur())));
+            return e;
+        } catch (const SyntaxError&) {
+        } catch (const ParseAbort&) {
+        }
+        return nullptr;
+    }
 
     ParsedFile run() {
         ParsedFile file;
@@ -179,7 +191,7 @@ private:
             if (ahead(1).kind == TokenKind::Identifier || ahead(1).kind == TokenKind::Arrow ||
                 ahead(1).kind == TokenKind::LBrace)
                 fail(fmt::format("unknown construct '{}' (known: figure segment site joint light attribute "
-                                 "constraint motion motiongroup posture postureref)",
+                                 "constraint motion motiongroup posture postureref camera)",
                                  cur().text));
             fail(fmt::format("expected a statement, found {}", describe(cur())));
         }
@@ -462,6 +474,10 @@ private:
 
 ParsedFile parse_file(std::string_view text, uint32_t inclusion, DiagnosticSink& sink) {
     return Parser(tokenize(text, inclusion, sink), sink).run();
+}
+
+ExprPtr parse_expression(std::string_view text, uint32_t inclusion, DiagnosticSink& sink) {
+    return Parser(tokenize(text, inclusion, sink), sink).run_expression();
 }
 
 }  // namespace peabody

@@ -19,5 +19,7 @@ inline constexpr int kMaxExpressionDepth = 200;
 inline constexpr int kMaxBlockDepth = 64;
 
 ParsedFile parse_file(std::string_view text, uint32_t inclusion, DiagnosticSink& sink);
+// A text holding exactly one expression; null after reporting a syntax error.
+ExprPtr parse_expression(std::string_view text, uint32_t inclusion, DiagnosticSink& sink);
 
 }  // namespace peabody

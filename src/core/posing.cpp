@@ -70,6 +70,7 @@ PosedScene pose_scene(const Scene& scene) {
         }
         posed.figures.push_back(std::move(pf));
     }
+    for (const Camera& c : scene.cameras) posed.cameras.push_back(PosedCamera{c.name, c.location, c.fov, c.vrpd});
     return posed;
 }
 

@@ -43,9 +43,17 @@ struct PosedLight {
     Imath::V3d color, ambient;
 };
 
+struct PosedCamera {
+    std::string name;
+    Transform global;  // camera frame -> world; looks down local -z, +y up
+    double fov = 0;    // vertical field of view (rad)
+    double vrpd = 0;   // view reference point depth (cm); 0 when unset
+};
+
 struct PosedScene {
     std::vector<PosedFigure> figures;
     std::vector<PosedLight> lights;
+    std::vector<PosedCamera> cameras;
 };
 
 // Global transforms of every segment of one figure, by segment index.

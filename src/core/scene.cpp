@@ -102,6 +102,16 @@ const Figure* Scene::find_figure(const std::string& n) const {
     auto it = figure_index.find(n);
     return it == figure_index.end() ? nullptr : &figures[it->second];
 }
+Camera* Scene::find_camera(const std::string& n) {
+    for (Camera& c : cameras)
+        if (c.name == n) return &c;
+    return nullptr;
+}
+const Camera* Scene::find_camera(const std::string& n) const {
+    for (const Camera& c : cameras)
+        if (c.name == n) return &c;
+    return nullptr;
+}
 Figure& Scene::figure(const std::string& n, SourceLoc at) {
     if (Figure* f = find_figure(n)) return *f;
     figure_index.emplace(n, figures.size());

@@ -227,6 +227,17 @@ struct MotionGroup {
     SourceLoc loc;
 };
 
+// A camera (project extension, docs/language.md): a global transform with the
+// site convention, looking down its local -z axis with +y up.
+struct Camera {
+    std::string name;
+    SourceLoc loc;
+    Transform location;       // camera frame -> world
+    double fov = 0.698131700797732;  // vertical field of view (rad), 40 degrees
+    double vrpd = 0;          // view reference point depth (cm); 0: unset
+    std::string window;       // the peabody window it belongs to, if named
+};
+
 struct PsurfEntry {
     std::string path;
     std::shared_ptr<const Psurf> psurf;
@@ -241,6 +252,10 @@ struct Scene {
     std::vector<Motion> motions;
     std::vector<MotionGroup> motion_groups;
     std::vector<PsurfEntry> psurfs;  // each distinct psurf file, loaded once
+    std::vector<Camera> cameras;     // in the order first declared
+
+    Camera* find_camera(const std::string& n);
+    const Camera* find_camera(const std::string& n) const;
 
     Figure* find_figure(const std::string& n);
     const Figure* find_figure(const std::string& n) const;

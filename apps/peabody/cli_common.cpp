@@ -1,0 +1,28 @@
+#include "cli_common.h"
+
+#include <cstdio>
+#include <cstdlib>
+
+namespace peabody::cli {
+
+void add_scene_options(CLI::App* cmd, SceneOptions& opts) {
+    cmd->add_option("scene", opts.scene, "The environment file (.env)")->required();
+    // One folder per -I, so that `-I lib scene.env` leaves the scene alone.
+    cmd->add_option("-I,--include-dir", opts.include_dirs,
+                    "A folder to search for named files after the naming file's own folder (repeatable)")
+        ->allow_extra_args(false);
+}
+
+LoadOptions load_options(const SceneOptions& opts) {
+    LoadOptions lo;
+    lo.search.include_dirs = opts.include_dirs;
+    if (const char* path = std::getenv("PEABODY_PATH")) lo.search.peabody_path = split_search_path(path);
+    return lo;
+}
+
+void print_diagnostics(const DiagnosticSink& sink, const SourceManager& sources) {
+    std::string text = format_diagnostics(sink, sources);
+    std::fwrite(text.data(), 1, text.size(), stderr);
+}
+
+}  // namespace peabody::cli

@@ -1,0 +1,29 @@
+// What every peabody subcommand shares: exit codes, the scene and search
+// options, and printing diagnostics.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <string>
+#include <vector>
+
+#include "core/diagnostics.h"
+#include "core/loader.h"
+#include "core/source.h"
+
+namespace peabody::cli {
+
+constexpr int kExitOk = 0;
+constexpr int kExitFailure = 1;   // anything but bad input: an image not written, a library error
+constexpr int kExitBadInput = 2;  // bad input or usage
+
+struct SceneOptions {
+    std::string scene;
+    std::vector<std::string> include_dirs;
+};
+
+void add_scene_options(CLI::App* cmd, SceneOptions& opts);
+LoadOptions load_options(const SceneOptions& opts);
+void print_diagnostics(const DiagnosticSink& sink, const SourceManager& sources);
+
+}  // namespace peabody::cli

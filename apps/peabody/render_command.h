@@ -1,0 +1,34 @@
+// `peabody render SCENE -o PATTERN ...`: load, pose, build the Embree scene,
+// trace, write every output.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <string>
+#include <vector>
+
+#include "cli_common.h"
+
+namespace peabody::cli {
+
+struct RenderOptions {
+    SceneOptions scene;
+    std::vector<std::string> outputs;
+    std::string resolution = "960x540";
+    int spp = 16;
+    int threads = 0;
+    int frame = 1;
+    std::string camera, camera_xform;
+    double fov_deg = 0;  // 0: the camera's own, or 40
+    std::string falloff = "none";
+    bool float_exr = false;
+    std::string compression = "zip";
+    std::string aovs = "all";
+    std::string display, view;
+    bool quiet = false;
+};
+
+CLI::App* add_render_command(CLI::App& app, RenderOptions& opts);
+int run_render(const RenderOptions& opts);
+
+}  // namespace peabody::cli

@@ -1,0 +1,58 @@
+// Writing a film to image files: the only file that talks to OpenImageIO and
+// OpenColorIO.
+//
+// Scene-linear formats (OpenEXR, Radiance HDR, PFM) get the film's linear
+// values; EXR also gets every AOV layer in one part. Any other format OIIO
+// writes (PNG, JPEG, TIFF, ...) is display-referred: the colours go through
+// an OpenColorIO display/view transform from the scene_linear role, on
+// un-premultiplied colour, then are quantised to 8 bits. The config is $OCIO's
+// when set, else the one compiled into peabody (src/render/ocio/config.ocio).
+//
+// Every file is written to a temporary name in its target folder and renamed
+// into place, so a crash or a full disk never leaves a truncated image under
+// the output name.
+#pragma once
+
+#include <Imath/ImathMatrix.h>
+
+#include <string>
+#include <vector>
+
+#include "render/film.h"
+
+namespace peabody {
+
+struct ImageMetadata {
+    std::string software;  // "peabody <version>"
+    std::string scene;     // path of the environment
+    std::string camera;    // camera name, "auto" or "command line"
+    int frame = 1;
+    int spp = 0;
+    Imath::M44d world_to_camera, world_to_ndc;
+    double render_seconds = 0;
+    std::vector<std::string> segment_names;  // by segment_id - 1, "figure.segment"
+    std::vector<std::string> figure_names;   // by figure_id - 1
+};
+
+struct ImageOptions {
+    bool float_exr = false;              // 32-bit float instead of half
+    std::string compression = "zip";     // EXR compression
+    std::string display, view;           // empty: the config's defaults
+};
+
+// Whether `path`'s extension names a scene-linear format.
+bool is_scene_linear_format(const std::string& path);
+
+// Checks, before any rendering, that `path` can be written: OIIO knows its
+// format, the display and view exist, the compression is known. Returns an
+// error message, empty when fine.
+std::string check_image_output(const std::string& path, const ImageOptions& options);
+
+// Writes `film` to `path`; returns an error message, empty on success.
+std::string write_image(const std::string& path, const Film& film, const ImageMetadata& meta,
+                        const ImageOptions& options);
+
+// The displays and views of the active config, for --help and errors.
+std::string describe_displays();
+
+}  // namespace peabody

@@ -1,0 +1,112 @@
+#include "render/sampling.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace peabody {
+
+namespace {
+
+constexpr int kTable = 1024;
+
+// Kensler's hashed permutation of [0, l) keyed on p.
+uint32_t permute(uint32_t i, uint32_t l, uint32_t p) {
+    uint32_t w = l - 1;
+    w |= w >> 1;
+    w |= w >> 2;
+    w |= w >> 4;
+    w |= w >> 8;
+    w |= w >> 16;
+    do {
+        i ^= p;
+        i *= 0xe170893d;
+        i ^= p >> 16;
+        i ^= (i & w) >> 4;
+        i ^= p >> 8;
+        i *= 0x0929eb3f;
+        i ^= p >> 23;
+        i ^= (i & w) >> 1;
+        i *= 1 | p >> 27;
+        i *= 0x6935fa69;
+        i ^= (i & w) >> 11;
+        i *= 0x74dcb303;
+        i ^= (i & w) >> 2;
+        i *= 0x9e501cc3;
+        i ^= (i & w) >> 2;
+        i *= 0xc860a3df;
+        i &= w;
+        i ^= i >> 5;
+    } while (i >= l);
+    return (i + p) % l;
+}
+
+double rand_unit(uint32_t i, uint32_t p) {
+    i ^= p;
+    i ^= i >> 17;
+    i ^= i >> 10;
+    i *= 0xb36534e5;
+    i ^= i >> 12;
+    i ^= i >> 21;
+    i *= 0x93fc4795;
+    i ^= 0xdf6e307f;
+    i ^= i >> 17;
+    i *= 1 | p >> 18;
+    return i * (1.0 / 4294967296.0);
+}
+
+uint32_t mix(uint32_t h) {  // the finaliser of MurmurHash3
+    h ^= h >> 16;
+    h *= 0x85ebca6b;
+    h ^= h >> 13;
+    h *= 0xc2b2ae35;
+    h ^= h >> 16;
+    return h;
+}
+
+double gaussian(double x) { return std::exp(-x * x / (2 * PixelFilter::kSigma * PixelFilter::kSigma)); }
+
+}  // namespace
+
+uint32_t pixel_pattern(uint32_t frame, uint32_t x, uint32_t y) {
+    return mix(mix(mix(frame * 0x9e3779b9u + 0x7f4a7c15u) ^ x) + y * 0x632be5abu);
+}
+
+Imath::V2d cmj_sample(uint32_t s, uint32_t n, uint32_t p) {
+    const uint32_t m = std::max<uint32_t>(1, static_cast<uint32_t>(std::sqrt(static_cast<double>(n))));
+    const uint32_t rows = (n + m - 1) / m;
+    s = permute(s, n, p * 0x51633e2d);
+    const uint32_t sx = permute(s % m, m, p * 0x68bc21eb);
+    const uint32_t sy = permute(s / m, rows, p * 0x02e5be93);
+    const double jx = rand_unit(s, p * 0x967a889b), jy = rand_unit(s, p * 0x368cc8b7);
+    Imath::V2d u((s % m + (sy + jx) / rows) / m, (s / m + (sx + jy) / m) / rows);
+    // Keep both in [0,1) against rounding at the top end.
+    u.x = std::min(u.x, 0x1.fffffffffffffp-1);
+    u.y = std::min(u.y, 0x1.fffffffffffffp-1);
+    return u;
+}
+
+PixelFilter::PixelFilter() : cdf_(kTable + 1) {
+    // Truncated Gaussian, shifted down so it reaches zero at the radius
+    // instead of stepping there.
+    const double floor = gaussian(kRadius);
+    double sum = 0;
+    cdf_[0] = 0;
+    for (int i = 1; i <= kTable; ++i) {
+        const double x0 = -kRadius + 2 * kRadius * (i - 1) / kTable, x1 = -kRadius + 2 * kRadius * i / kTable;
+        // Trapezoid rule on a fine table: exact enough that the filter's
+        // shape errors are far below a half-float's precision.
+        sum += 0.5 * (std::max(0.0, gaussian(x0) - floor) + std::max(0.0, gaussian(x1) - floor)) * (x1 - x0);
+        cdf_[i] = sum;
+    }
+    for (double& c : cdf_) c /= sum;
+}
+
+double PixelFilter::invert(double u) const {
+    auto it = std::upper_bound(cdf_.begin(), cdf_.end(), u);
+    const int i = std::clamp(static_cast<int>(it - cdf_.begin()) - 1, 0, kTable - 1);
+    const double span = cdf_[i + 1] - cdf_[i];
+    const double t = span > 0 ? (u - cdf_[i]) / span : 0.5;
+    return -kRadius + 2 * kRadius * (i + t) / kTable;
+}
+
+}  // namespace peabody
