@@ -5,6 +5,7 @@ include(GoogleTest)
 # through anything outside the project: everything a test reads lives here.
 set(PEABODY_TEST_DATA ${PROJECT_SOURCE_DIR}/tests/data)
 set(PEABODY_SCENES ${PROJECT_SOURCE_DIR}/scenes)
+set(PEABODY_GOLDEN ${PROJECT_SOURCE_DIR}/golden)
 
 # One executable per tests/*_test.cpp; each test case becomes a ctest entry.
 file(GLOB PEABODY_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
@@ -15,8 +16,9 @@ foreach(source ${PEABODY_TEST_SOURCES})
   target_compile_definitions(${name} PRIVATE
     PEABODY_TEST_DATA="${PEABODY_TEST_DATA}"
     PEABODY_SCENES="${PEABODY_SCENES}"
+    PEABODY_GOLDEN="${PEABODY_GOLDEN}"
     PEABODY_EXE="$<TARGET_FILE:peabody>")
-  target_link_libraries(${name} PRIVATE peabody_core GTest::gtest GTest::gtest_main GTest::gmock peabody_warnings)
+  target_link_libraries(${name} PRIVATE peabody_core peabody_render OpenImageIO::OpenImageIO TBB::tbb GTest::gtest GTest::gtest_main GTest::gmock peabody_warnings)
   add_dependencies(${name} peabody)
   gtest_discover_tests(${name} TEST_PREFIX "${name}." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 endforeach()
