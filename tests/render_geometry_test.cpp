@@ -1,0 +1,295 @@
+// The renderer's pure parts: triangulation, render meshes, sample patterns,
+// the camera's matrices and output names. Expectations come from geometry
+// (areas, orientations, stratification), never from the code under test.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+
+#include "render/camera.h"
+#include "render/output_names.h"
+#include "render/render_mesh.h"
+#include "render/sampling.h"
+#include "render/triangulate.h"
+
+using namespace peabody;
+
+namespace {
+
+double triangle_area(const std::vector<Imath::V3d>& p, const Triangle& t) {
+    return 0.5 * ((p[t[1]] - p[t[0]]).cross(p[t[2]] - p[t[0]])).length();
+}
+
+Imath::V3d triangle_normal(const std::vector<Imath::V3d>& p, const Triangle& t) {
+    return (p[t[1]] - p[t[0]]).cross(p[t[2]] - p[t[0]]);
+}
+
+bool point_in_triangle_xy(const Imath::V2d& q, const std::vector<Imath::V3d>& p, const Triangle& t) {
+    auto side = [&](int a, int b) {
+        return (p[t[b]].x - p[t[a]].x) * (q.y - p[t[a]].y) - (p[t[b]].y - p[t[a]].y) * (q.x - p[t[a]].x);
+    };
+    return side(0, 1) > 0 && side(1, 2) > 0 && side(2, 0) > 0;
+}
+
+}  // namespace
+
+TEST(Triangulate, ConvexQuadIsAFanFromTheFirstVertex) {
+    const std::vector<Imath::V3d> quad{{0, 0, 0}, {2, 0, 0}, {2, 1, 0}, {0, 1, 0}};
+    std::vector<Triangle> tris;
+    ASSERT_EQ(triangulate_polygon(quad, tris), 2u);
+    EXPECT_EQ(tris[0], (Triangle{0, 1, 2}));
+    EXPECT_EQ(tris[1], (Triangle{0, 2, 3}));
+}
+
+TEST(Triangulate, ConcaveLShapeByEarClipping) {
+    // An L of area 3 in the plane z = 0, counter-clockwise seen from +z; the
+    // notch is the unit square [1,2]x[1,2]. A fan from vertex 0 would cover it.
+    const std::vector<Imath::V3d> ell{{0, 0, 0}, {2, 0, 0}, {2, 1, 0}, {1, 1, 0}, {1, 2, 0}, {0, 2, 0}};
+    EXPECT_FALSE(polygon_is_convex(ell, newell_normal(ell)));
+    std::vector<Triangle> tris;
+    ASSERT_EQ(triangulate_polygon(ell, tris), 4u);  // n - 2
+    double area = 0;
+    for (const Triangle& t : tris) {
+        area += triangle_area(ell, t);
+        EXPECT_GT(triangle_normal(ell, t).z, 0) << "every triangle faces the way the face does";
+        EXPECT_FALSE(point_in_triangle_xy({1.5, 1.5}, ell, t)) << "no triangle covers the notch";
+    }
+    EXPECT_NEAR(area, 3.0, 1e-12);
+}
+
+TEST(Triangulate, ConcaveStarKeepsAreaAndOrientation) {
+    // A five-pointed star (10 vertices, outer radius 2, inner 0.8) in the
+    // plane x = 1, turning clockwise seen from +x: its normal is -x.
+    std::vector<Imath::V3d> star;
+    for (int i = 0; i < 10; ++i) {
+        const double a = -i * M_PI / 5, r = i % 2 ? 0.8 : 2.0;
+        star.emplace_back(1, r * std::cos(a), r * std::sin(a));
+    }
+    // Area of the star: 10 triangles (centre, outer, inner) of 0.5 * 2 * 0.8 * sin(36deg).
+    const double expected = 10 * 0.5 * 2 * 0.8 * std::sin(M_PI / 5);
+    std::vector<Triangle> tris;
+    ASSERT_EQ(triangulate_polygon(star, tris), 8u);
+    double area = 0;
+    for (const Triangle& t : tris) {
+        area += triangle_area(star, t);
+        EXPECT_LT(triangle_normal(star, t).x, 0);
+    }
+    EXPECT_NEAR(area, expected, 1e-9);
+}
+
+TEST(Triangulate, DropsZeroAreaTrianglesAndDegenerateFaces) {
+    // A square with an extra vertex in the middle of its bottom edge: three
+    // triangles of positive area, none of zero area.
+    const std::vector<Imath::V3d> five{{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {2, 2, 0}, {0, 2, 0}};
+    std::vector<Triangle> tris;
+    triangulate_polygon(five, tris);
+    double area = 0;
+    for (const Triangle& t : tris) {
+        EXPECT_GT(triangle_area(five, t), 0);
+        area += triangle_area(five, t);
+    }
+    EXPECT_NEAR(area, 4.0, 1e-12);
+    tris.clear();
+    EXPECT_EQ(triangulate_polygon(std::vector<Imath::V3d>{{0, 0, 0}, {1, 1, 1}, {2, 2, 2}}, tris), 0u);  // a line
+    EXPECT_EQ(triangulate_polygon(std::vector<Imath::V3d>{{0, 0, 0}, {1, 0, 0}}, tris), 0u);             // an edge
+    EXPECT_TRUE(tris.empty());
+}
+
+TEST(Triangulate, NewellNormalIsTwiceTheArea) {
+    const std::vector<Imath::V3d> tri{{0, 0, 0}, {0, 3, 0}, {0, 0, 4}};  // right-hand rule: +x
+    const Imath::V3d n = newell_normal(tri);
+    EXPECT_NEAR(n.x, 12, 1e-12);
+    EXPECT_NEAR(n.y, 0, 1e-12);
+    EXPECT_NEAR(n.z, 0, 1e-12);
+}
+
+namespace {
+
+// A unit cube (A.4.4's example order) with every face [smooth] or none.
+Psurf cube(bool smooth) {
+    Psurf p;
+    p.nodes = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
+    const std::vector<std::vector<uint32_t>> faces{{0, 3, 2, 1}, {0, 1, 5, 4}, {1, 2, 6, 5},
+                                                   {2, 3, 7, 6}, {3, 0, 4, 7}, {4, 5, 6, 7}};
+    for (const auto& f : faces) {
+        p.face_vertices.insert(p.face_vertices.end(), f.begin(), f.end());
+        p.face_start.push_back(static_cast<uint32_t>(p.face_vertices.size()));
+        p.face_attribute.push_back(0);
+        p.face_smooth.push_back(smooth ? 1 : 0);
+    }
+    p.component_first_face = {0};
+    return p;
+}
+
+}  // namespace
+
+TEST(RenderMesh, FlatFacesUseTheirOutwardFaceNormal) {
+    const RenderMesh m = build_render_mesh(cube(false));
+    ASSERT_EQ(m.triangle_count(), 12u);
+    for (size_t t = 0; t < m.triangle_count(); ++t) {
+        const Imath::V3f n = m.triangle_normal[t];
+        // Outward: from the cube's centre towards the triangle.
+        Imath::V3f c(0, 0, 0);
+        for (int k = 0; k < 3; ++k) {
+            const uint32_t i = m.indices[3 * t + k];
+            c += Imath::V3f(m.positions[3 * i], m.positions[3 * i + 1], m.positions[3 * i + 2]) / 3.0f;
+        }
+        EXPECT_GT(n.dot(c - Imath::V3f(0.5f, 0.5f, 0.5f)), 0) << "triangle " << t;
+        for (int k = 0; k < 3; ++k) EXPECT_EQ(m.corner_normal[3 * t + k], n);
+    }
+    EXPECT_EQ(m.bounds.min, Imath::V3d(0, 0, 0));
+    EXPECT_EQ(m.bounds.max, Imath::V3d(1, 1, 1));
+}
+
+TEST(RenderMesh, SmoothFacesAverageTheNormalsAtEachNode) {
+    const RenderMesh m = build_render_mesh(cube(true));
+    // Each cube corner joins three faces, so its normal is the normalised
+    // sum of three axis vectors: pointing away from the centre on the diagonal.
+    const float k = 1.0f / std::sqrt(3.0f);
+    for (size_t c = 0; c < m.indices.size(); ++c) {
+        const uint32_t i = m.indices[c];
+        const Imath::V3f expected((m.positions[3 * i] * 2 - 1) * k, (m.positions[3 * i + 1] * 2 - 1) * k,
+                                  (m.positions[3 * i + 2] * 2 - 1) * k);
+        EXPECT_NEAR((m.corner_normal[c] - expected).length(), 0, 1e-6) << "corner " << c;
+    }
+}
+
+TEST(RenderMesh, DegenerateFacesAreNotRendered) {
+    Psurf p = cube(false);
+    // A point and a wire edge (g-jack writes them): loaded, never rendered.
+    for (const std::vector<uint32_t>& f : {std::vector<uint32_t>{0}, std::vector<uint32_t>{0, 6}}) {
+        p.face_vertices.insert(p.face_vertices.end(), f.begin(), f.end());
+        p.face_start.push_back(static_cast<uint32_t>(p.face_vertices.size()));
+        p.face_attribute.push_back(1);
+        p.face_smooth.push_back(0);
+    }
+    const RenderMesh m = build_render_mesh(p);
+    EXPECT_EQ(m.triangle_count(), 12u);
+    for (uint32_t f : m.triangle_face) EXPECT_LT(f, 6u);
+}
+
+TEST(Sampling, CorrelatedMultiJitterIsStratified) {
+    // n = 16 and n = 12 (4x3): every sample alone in its column of width 1/n,
+    // its row of height 1/n, and its cell of the m x (n/m) grid.
+    for (uint32_t n : {16u, 12u, 1u}) {
+        const uint32_t m = static_cast<uint32_t>(std::sqrt(static_cast<double>(n)));
+        const uint32_t rows = n / m;
+        for (uint32_t pattern : {0u, 1u, 0xdeadbeefu}) {
+            std::set<int> xs, ys, cells;
+            for (uint32_t s = 0; s < n; ++s) {
+                const Imath::V2d u = cmj_sample(s, n, pattern);
+                ASSERT_GE(u.x, 0);
+                ASSERT_LT(u.x, 1);
+                ASSERT_GE(u.y, 0);
+                ASSERT_LT(u.y, 1);
+                xs.insert(static_cast<int>(u.x * n));
+                ys.insert(static_cast<int>(u.y * n));
+                cells.insert(static_cast<int>(u.x * m) * 1000 + static_cast<int>(u.y * rows));
+            }
+            EXPECT_EQ(xs.size(), n);
+            EXPECT_EQ(ys.size(), n);
+            EXPECT_EQ(cells.size(), n);
+        }
+    }
+}
+
+TEST(Sampling, PatternsDependOnFrameAndPixelOnly) {
+    EXPECT_EQ(pixel_pattern(1, 10, 20), pixel_pattern(1, 10, 20));
+    EXPECT_NE(pixel_pattern(1, 10, 20), pixel_pattern(2, 10, 20));
+    EXPECT_NE(pixel_pattern(1, 10, 20), pixel_pattern(1, 11, 20));
+    EXPECT_NE(pixel_pattern(1, 10, 20), pixel_pattern(1, 20, 10));
+}
+
+TEST(Sampling, FilterOffsetsAreSymmetricMonotoneAndBounded) {
+    const PixelFilter f;
+    EXPECT_NEAR(f.offset({0.5, 0.5}).x, 0, 1e-9);
+    double last = -2;
+    for (int i = 0; i < 1000; ++i) {
+        const double u = (i + 0.5) / 1000;
+        const double x = f.offset({u, u}).x;
+        EXPECT_GE(x, -PixelFilter::kRadius);
+        EXPECT_LE(x, PixelFilter::kRadius);
+        EXPECT_GT(x, last);
+        EXPECT_NEAR(x, -f.offset({1 - u, 1 - u}).x, 1e-9);
+        last = x;
+    }
+    // A Gaussian of sigma 0.5: the middle half of the samples lies within
+    // 0.674 sigma = 0.337 px (a little less, as the truncation trims the tails).
+    EXPECT_NEAR(f.offset({0.75, 0.75}).x, 0.3372, 0.01);
+}
+
+TEST(Camera, LookAtLooksDownMinusZWithYUp) {
+    const Imath::M44d m = look_at({0, 0, 10}, {0, 0, 0});
+    RenderCamera cam;
+    cam.camera_to_world = m;
+    cam.width = 100;
+    cam.height = 100;
+    const Imath::V3d d = cam.direction(50, 50);
+    EXPECT_NEAR((d - Imath::V3d(0, 0, -1)).length(), 0, 1e-12);
+    EXPECT_GT(cam.direction(50, 0).y, 0) << "the top row looks up";
+    EXPECT_GT(cam.direction(100, 50).x, 0) << "the right column looks right";
+}
+
+TEST(Camera, FieldOfViewIsVertical) {
+    RenderCamera cam;
+    cam.fov = 60 * M_PI / 180;
+    cam.width = 200;
+    cam.height = 100;
+    const Imath::V3d top = cam.direction(100, 0);
+    EXPECT_NEAR(std::atan2(top.y, -top.z), 30 * M_PI / 180, 1e-12);
+    const Imath::V3d right = cam.direction(200, 50);
+    EXPECT_NEAR(right.x / -right.z, 2 * std::tan(30 * M_PI / 180), 1e-12);  // aspect 2
+}
+
+TEST(Camera, WorldToNdcMapsEachPixelRayBackToItsPixel) {
+    RenderCamera cam;
+    cam.camera_to_world = look_at({120, 80, 200}, {0, 30, 0});
+    cam.fov = 35 * M_PI / 180;
+    cam.width = 320;
+    cam.height = 180;
+    const Imath::M44d ndc = cam.world_to_ndc(), w2c = cam.world_to_camera_exr();
+    for (const Imath::V2d& px : {Imath::V2d(0.5, 0.5), Imath::V2d(160, 90), Imath::V2d(300.25, 17.75)}) {
+        const Imath::V3d p = cam.origin() + cam.direction(px.x, px.y) * 250.0;
+        Imath::V3d q;
+        ndc.multVecMatrix(p, q);  // with the homogeneous divide
+        EXPECT_NEAR(q.x * cam.width, px.x, 1e-9);
+        EXPECT_NEAR(q.y * cam.height, px.y, 1e-9);
+        Imath::V3d c;
+        w2c.multVecMatrix(p, c);
+        EXPECT_GT(c.z, 0) << "OpenEXR camera space looks down +z";
+    }
+}
+
+TEST(Camera, AutomaticFramingSeesEveryCorner) {
+    const Imath::Box3d box({-500, -2, -500}, {500, 200, 500});
+    const RenderCamera cam = frame_bounds(box, 640, 360, 40 * M_PI / 180);
+    const Imath::M44d ndc = cam.world_to_ndc();
+    const Imath::V3d eye = cam.origin();
+    EXPECT_GT(eye.x, box.max.x);  // front right, above
+    EXPECT_GT(eye.y, box.max.y);
+    EXPECT_GT(eye.z, box.max.z);
+    double widest = 0;
+    for (int k = 0; k < 8; ++k) {
+        const Imath::V3d c(k & 1 ? box.max.x : box.min.x, k & 2 ? box.max.y : box.min.y, k & 4 ? box.max.z : box.min.z);
+        Imath::V3d q;
+        ndc.multVecMatrix(c, q);
+        EXPECT_GT(q.x, 0);
+        EXPECT_LT(q.x, 1);
+        EXPECT_GT(q.y, 0);
+        EXPECT_LT(q.y, 1);
+        widest = std::max({widest, std::abs(q.x - 0.5), std::abs(q.y - 0.5)});
+    }
+    EXPECT_NEAR(widest, 0.5 * 0.95, 1e-6) << "tight: the outermost corner sits on the 5% margin";
+}
+
+TEST(OutputNames, FrameFields) {
+    EXPECT_EQ(expand_frame_pattern("out/shot.####.exr", 7), "out/shot.0007.exr");
+    EXPECT_EQ(expand_frame_pattern("out/shot.#.exr", 123), "out/shot.123.exr");
+    EXPECT_EQ(expand_frame_pattern("shot.%04d.png", 42), "shot.0042.png");
+    EXPECT_EQ(expand_frame_pattern("shot.%d.png", 42), "shot.42.png");
+    EXPECT_EQ(expand_frame_pattern("shot.####.exr", -3), "shot.-0003.exr");
+    EXPECT_EQ(expand_frame_pattern("still.exr", 9), "still.exr");
+    EXPECT_EQ(expand_frame_pattern("100%.exr", 9), "100%.exr");
+    EXPECT_TRUE(has_frame_field("a.####.exr"));
+    EXPECT_FALSE(has_frame_field("a.exr"));
+}
