@@ -1,0 +1,303 @@
+// Analytic checks of the renderer, no golden image needed: a surface of known
+// attribute under a light of known colour has a known value at a known pixel
+// (NOTES.md "Shading"). Scenes are posed scenes built in memory; every
+// expected value is worked out here by hand.
+#include <gtest/gtest.h>
+
+#include <tbb/task_arena.h>
+
+#include <cmath>
+
+#include "render/camera.h"
+#include "render/embree_scene.h"
+#include "render/renderer.h"
+
+using namespace peabody;
+
+namespace {
+
+constexpr int kSize = 33;  // odd: the middle pixel's centre is the image centre
+constexpr int kMid = kSize / 2;
+
+std::shared_ptr<Psurf> polygon_psurf(const std::vector<Imath::V3d>& nodes, const std::vector<std::vector<uint32_t>>& faces,
+                                     bool smooth = false) {
+    auto p = std::make_shared<Psurf>();
+    p->nodes = nodes;
+    for (const auto& f : faces) {
+        p->face_vertices.insert(p->face_vertices.end(), f.begin(), f.end());
+        p->face_start.push_back(static_cast<uint32_t>(p->face_vertices.size()));
+        p->face_attribute.push_back(0);
+        p->face_smooth.push_back(smooth ? 1 : 0);
+    }
+    p->component_first_face = {0};
+    return p;
+}
+
+// The square [-s, s]^2 in the plane y = h, facing +y (counter-clockwise seen
+// from above), or -y when flipped.
+std::shared_ptr<Psurf> square(double s, double h = 0, bool flipped = false) {
+    std::vector<Imath::V3d> n{{-s, h, s}, {s, h, s}, {s, h, -s}, {-s, h, -s}};
+    return polygon_psurf(n, {flipped ? std::vector<uint32_t>{3, 2, 1, 0} : std::vector<uint32_t>{0, 1, 2, 3}});
+}
+
+Material material(Imath::V3d ambient, Imath::V3d diffuse, Imath::V3d specular = {0, 0, 0}, double gloss = 20) {
+    Material m;
+    m.ambient = ambient;
+    m.diffuse = diffuse;
+    m.specular = specular;
+    m.glossiness = gloss;
+    return m;
+}
+
+struct SceneBuilder {
+    PosedScene posed;
+    void add(const std::string& figure, std::shared_ptr<const Psurf> psurf, const Material& m,
+             const Imath::M44d& global = Imath::M44d()) {
+        PosedFigure f;
+        f.name = figure;
+        PosedSegment s;
+        s.name = "seg";
+        s.global = global;
+        s.psurf = std::move(psurf);
+        s.materials = {m};
+        f.segments.push_back(std::move(s));
+        posed.figures.push_back(std::move(f));
+    }
+    void light(const std::string& figure, Imath::V3d position, Imath::V3d color, Imath::V3d ambient) {
+        posed.lights.push_back(PosedLight{figure, "seg", position, color, ambient});
+    }
+};
+
+// Looking straight down at the origin from 100 cm above. The middle pixel's
+// value is the mean over its samples, which spread 1.5 px about its centre
+// with a sample mean a small fraction of a pixel off it; where the shading
+// varies fast (a highlight, colours across the face) the tests narrow the
+// view so that this footprint stays well below their tolerance.
+RenderCamera top_camera(double fov_deg = 10) {
+    RenderCamera cam;
+    cam.camera_to_world = look_at({0, 100, 0}, {0, 0, 0});
+    cam.fov = fov_deg * M_PI / 180;
+    cam.width = kSize;
+    cam.height = kSize;
+    return cam;
+}
+
+Film render(const PosedScene& posed, const RenderCamera& cam, int spp = 16, Falloff falloff = Falloff::None) {
+    EmbreeScene scene(posed);
+    RenderSettings settings;
+    settings.spp = spp;
+    settings.falloff = falloff;
+    return render_image(scene, scene.lights(), cam, settings);
+}
+
+Imath::V3d pixel(const Film& f, int x, int y) {
+    const size_t p = static_cast<size_t>(y) * f.width + x;
+    return Imath::V3d(f.rgba[4 * p], f.rgba[4 * p + 1], f.rgba[4 * p + 2]);
+}
+float alpha(const Film& f, int x, int y) { return f.rgba[4 * (static_cast<size_t>(y) * f.width + x) + 3]; }
+
+::testing::AssertionResult near(const Imath::V3d& got, const Imath::V3d& want, double tol) {
+    if ((got - want).length() <= tol) return ::testing::AssertionSuccess();
+    return ::testing::AssertionFailure() << "got (" << got.x << ", " << got.y << ", " << got.z << "), want (" << want.x
+                                         << ", " << want.y << ", " << want.z << ")";
+}
+
+// Film values are floats of sums made in double: a few float ulps.
+constexpr double kFloat = 1e-6;
+
+}  // namespace
+
+TEST(Shading, DiffusePlusAmbientUnderALightStraightAbove) {
+    SceneBuilder b;
+    b.add("plane", square(50), material({0.1, 0.2, 0.3}, {0.6, 0.4, 0.2}));
+    b.light("lamp", {0, 200, 0}, {1, 0.5, 0.25}, {0.5, 0.5, 0.5});
+    const Film f = render(b.posed, top_camera());
+    // N.L = 1: color * kd + ka * ambient = (0.6, 0.2, 0.05) + (0.05, 0.1, 0.15).
+    EXPECT_TRUE(near(pixel(f, kMid, kMid), {0.65, 0.3, 0.2}, 1e-5));
+    EXPECT_FLOAT_EQ(alpha(f, kMid, kMid), 1.0f);
+}
+
+TEST(Shading, LambertCosineAwayFromTheCentre) {
+    SceneBuilder b;
+    b.add("plane", square(50), material({0, 0, 0}, {1, 1, 1}));
+    b.light("lamp", {100, 50, 0}, {1, 1, 1}, {0, 0, 0});
+    const RenderCamera cam = top_camera();
+    const Film f = render(b.posed, cam);
+    // At the origin L = (100, 50, 0) / |.|: N.L = 50 / sqrt(12500).
+    EXPECT_NEAR(pixel(f, kMid, kMid).x, 50 / std::sqrt(12500.0), 1e-4);
+    // Eight pixels to the right: the point the pixel centre's ray meets.
+    const Imath::V3d d = cam.direction(kMid + 8 + 0.5, kMid + 0.5);
+    const Imath::V3d p = cam.origin() + d * (-cam.origin().y / d.y);
+    const Imath::V3d l = Imath::V3d(100, 50, 0) - p;
+    // The filter averages a nearly linear function over a symmetric footprint.
+    EXPECT_NEAR(pixel(f, kMid + 8, kMid).x, l.y / l.length(), 5e-4);
+}
+
+TEST(Shading, SpecularHighlightAtTheMirrorDirection) {
+    SceneBuilder b;
+    b.add("plane", square(50), material({0, 0, 0}, {0.2, 0.2, 0.2}, {0.5, 0.5, 0.5}, 10));
+    b.light("lamp", {0, 200, 0}, {1, 1, 1}, {0, 0, 0});
+    const Film f = render(b.posed, top_camera(1));
+    // Light, eye and normal all along +y: R.V = 1, so kd + ks.
+    EXPECT_TRUE(near(pixel(f, kMid, kMid), {0.7, 0.7, 0.7}, 1e-5));
+}
+
+TEST(Shading, InverseSquareFalloffIsRelativeToOneMetre) {
+    SceneBuilder b;
+    b.add("plane", square(50), material({0, 0, 0}, {1, 1, 1}));
+    b.light("lamp", {0, 200, 0}, {1, 1, 1}, {0, 0, 0});
+    const Film none = render(b.posed, top_camera());
+    const Film inv = render(b.posed, top_camera(), 16, Falloff::InverseSquare);
+    EXPECT_NEAR(none.rgba[4 * (kMid * kSize + kMid)], 1.0, 1e-5);
+    EXPECT_NEAR(inv.rgba[4 * (kMid * kSize + kMid)], (100.0 / 200) * (100.0 / 200), 1e-5);
+}
+
+TEST(Shading, BackFacesGetAmbientOnly) {
+    SceneBuilder b;
+    b.add("plane", square(50, 0, true), material({0.1, 0.2, 0.3}, {0.6, 0.4, 0.2}));
+    b.light("lamp", {0, 200, 0}, {1, 1, 1}, {0.5, 0.5, 0.5});
+    const Film f = render(b.posed, top_camera());
+    EXPECT_TRUE(near(pixel(f, kMid, kMid), {0.05, 0.1, 0.15}, kFloat));
+    EXPECT_FLOAT_EQ(alpha(f, kMid, kMid), 1.0f);
+}
+
+TEST(Shading, ALightBehindTheFaceDoesNotLightIt) {
+    SceneBuilder b;
+    b.add("plane", square(50), material({0.1, 0.1, 0.1}, {1, 1, 1}));
+    b.light("lamp", {0, -200, 0}, {1, 1, 1}, {1, 1, 1});
+    const Film f = render(b.posed, top_camera());
+    EXPECT_TRUE(near(pixel(f, kMid, kMid), {0.1, 0.1, 0.1}, kFloat));
+}
+
+TEST(Shading, HardShadowFromAnOccluder) {
+    SceneBuilder b;
+    b.add("plane", square(50), material({0.2, 0.2, 0.2}, {1, 1, 1}));
+    // A 10 cm square halfway between the origin and the light at (200, 200, 0),
+    // at the camera's height: out of its view, squarely on the shadow ray.
+    b.add("occluder", square(5, 0), material({1, 1, 1}, {1, 1, 1}), Imath::M44d().setTranslation(Imath::V3d(100, 100, 0)));
+    b.light("lamp", {200, 200, 0}, {1, 1, 1}, {0.5, 0.5, 0.5});
+    const Film f = render(b.posed, top_camera());
+    EXPECT_TRUE(near(pixel(f, kMid, kMid), {0.1, 0.1, 0.1}, kFloat)) << "ambient only in the shadow";
+    ASSERT_EQ(f.light_names.size(), 1u);
+    EXPECT_EQ(f.lights[3 * (kMid * kSize + kMid)], 0.0f);
+}
+
+TEST(Shading, ALightsOwnSegmentNeverShadowsIt) {
+    SceneBuilder b;
+    b.add("plane", square(50), material({0, 0, 0}, {1, 1, 1}));
+    // The same occluder, now the light's own bulb (a closed box around it
+    // would do the same): it must not shadow its own light.
+    b.add("lamp", square(5, 0), material({1, 1, 1}, {1, 1, 1}), Imath::M44d().setTranslation(Imath::V3d(100, 100, 0)));
+    b.light("lamp", {100, 100, 0}, {1, 1, 1}, {0, 0, 0});
+    const Film f = render(b.posed, top_camera());
+    // N.L at the origin towards (100, 100, 0): cos 45deg.
+    EXPECT_NEAR(pixel(f, kMid, kMid).x, std::sqrt(0.5), 1e-4);
+}
+
+TEST(Shading, NodeColoursAreGouraudAndIgnoreLights) {
+    auto p = square(50);
+    // Colours linear over the square (constant across the 0-2 diagonal's
+    // normal), so the filtered middle pixel is exactly the average of c0, c2.
+    p->node_colors = {{1, 0, 0}, {0.5, 0, 0.5}, {0, 0, 1}, {0.5, 0, 0.5}};
+    SceneBuilder b;
+    b.add("plane", p, material({1, 1, 1}, {1, 1, 1}));
+    b.light("lamp", {0, 200, 0}, {0, 5, 0}, {0, 3, 0});  // a strong green light changes nothing
+    const Film f = render(b.posed, top_camera(1));
+    EXPECT_TRUE(near(pixel(f, kMid, kMid), {0.5, 0, 0.5}, 1e-5));
+}
+
+TEST(Shading, SmoothFacesInterpolateNodeNormals) {
+    // A roof: two faces meeting at the ridge x = 0, y = 10, sloping 45 degrees
+    // down to x = +-10. Halfway down the right slope (x = 5, y = 5) a flat
+    // face has N = (1, 1, 0)/sqrt2, so N.L = cos 45deg under a light straight
+    // above; a smooth one interpolates the ridge normal (0, 1, 0) and the eave
+    // normal (1, 1, 0)/sqrt2 halfway: N = normalize((0.3536, 0.8536, 0)), N.L = 0.92388.
+    const std::vector<Imath::V3d> nodes{{-10, 0, 20}, {0, 10, 20}, {0, 10, -20}, {-10, 0, -20},
+                                        {10, 0, 20},  {10, 0, -20}};
+    const std::vector<std::vector<uint32_t>> faces{{0, 1, 2, 3}, {1, 4, 5, 2}};
+    for (bool smooth : {false, true}) {
+        SceneBuilder b;
+        b.add("roof", polygon_psurf(nodes, faces, smooth), material({0, 0, 0}, {1, 1, 1}));
+        b.light("lamp", {5, 100000, 0}, {1, 1, 1}, {0, 0, 0});
+        RenderCamera cam;
+        cam.camera_to_world = look_at({5, 100, 0}, {5, 5, 0});
+        cam.fov = 2 * M_PI / 180;
+        cam.width = cam.height = kSize;
+        const Film f = render(b.posed, cam);
+        EXPECT_NEAR(pixel(f, kMid, kMid).x, smooth ? 0.92388 : std::sqrt(0.5), smooth ? 1e-3 : 1e-5) << smooth;
+    }
+}
+
+TEST(Shading, MissingAttributeUsesTheDefaultMaterial) {
+    SceneBuilder b;
+    b.add("plane", square(50), material({0, 0, 0}, {0, 0, 0}));
+    b.posed.figures[0].segments[0].materials.clear();  // face attribute 0 has no attribute
+    b.light("lamp", {0, 200, 0}, {1, 1, 1}, {1, 1, 1});
+    const Film f = render(b.posed, top_camera());
+    // The default material (docs/rendering.md): white, diffuse 0.8, ambient 0.2.
+    EXPECT_TRUE(near(pixel(f, kMid, kMid), {1.0, 1.0, 1.0}, 1e-5));
+}
+
+TEST(Film, BeautyIsAmbientPlusTheLightLayers) {
+    SceneBuilder b;
+    b.add("plane", square(50), material({0.2, 0.1, 0.05}, {0.7, 0.6, 0.5}, {0.3, 0.3, 0.3}, 15));
+    b.add("occluder", square(3, 0), material({0.3, 0.3, 0.3}, {0.5, 0.9, 0.5}), Imath::M44d().setTranslation(Imath::V3d(0, 40, 0)));
+    b.light("red", {60, 150, 20}, {1, 0.2, 0.1}, {0.1, 0, 0});
+    b.light("blue", {-60, 120, -30}, {0.1, 0.2, 1}, {0, 0, 0.2});
+    RenderCamera cam = top_camera();
+    cam.fov = 40 * M_PI / 180;
+    const Film f = render(b.posed, cam);
+    ASSERT_EQ(f.light_names, (std::vector<std::string>{"red_seg", "blue_seg"}));
+    size_t lit = 0;
+    for (size_t p = 0; p < f.pixels(); ++p)
+        for (int c = 0; c < 3; ++c) {
+            const double sum = double(f.ambient[3 * p + c]) + f.lights[3 * (2 * p) + c] + f.lights[3 * (2 * p + 1) + c];
+            ASSERT_NEAR(f.rgba[4 * p + c], sum, 4 * kFloat * std::max(1.0, sum)) << "pixel " << p << " channel " << c;
+            lit += f.lights[3 * (2 * p) + c] > 0 && f.lights[3 * (2 * p + 1) + c] > 0;
+        }
+    EXPECT_GT(lit, f.pixels()) << "both lights contribute to most pixels";
+}
+
+TEST(Film, AlphaIsCoverage) {
+    SceneBuilder b;
+    b.add("plane", square(3), material({1, 1, 1}, {0, 0, 0}));  // 6 cm wide in an 17.5 cm view
+    b.light("lamp", {0, 200, 0}, {1, 1, 1}, {1, 1, 1});
+    const Film f = render(b.posed, top_camera());
+    EXPECT_FLOAT_EQ(alpha(f, kMid, kMid), 1.0f);
+    EXPECT_FLOAT_EQ(alpha(f, 0, 0), 0.0f);
+    EXPECT_EQ(pixel(f, 0, 0), Imath::V3d(0, 0, 0));
+    EXPECT_EQ(f.z[0], std::numeric_limits<float>::infinity());
+    EXPECT_EQ(f.segment_id[0], 0.0f);
+    EXPECT_EQ(f.segment_id[kMid * kSize + kMid], 1.0f);
+    EXPECT_EQ(f.figure_id[kMid * kSize + kMid], 1.0f);
+    EXPECT_NEAR(f.z[kMid * kSize + kMid], 100.0f, 1e-3);  // camera-space depth
+    // Some pixel along the square's edge is partly covered, and premultiplied.
+    bool partial = false;
+    for (int x = 0; x < kSize; ++x) {
+        const float a = alpha(f, x, kMid);
+        if (a > 0 && a < 1) {
+            partial = true;
+            EXPECT_NEAR(pixel(f, x, kMid).x, a, 1e-6);  // unpremultiplied value is exactly 1
+        }
+    }
+    EXPECT_TRUE(partial);
+}
+
+TEST(Film, BitIdenticalWhateverTheThreadCount) {
+    SceneBuilder b;
+    b.add("plane", square(50), material({0.2, 0.1, 0.05}, {0.7, 0.6, 0.5}, {0.3, 0.3, 0.3}, 15));
+    b.add("occluder", square(3, 0), material({0.3, 0.3, 0.3}, {0.5, 0.9, 0.5}), Imath::M44d().setTranslation(Imath::V3d(0, 40, 0)));
+    b.light("red", {60, 150, 20}, {1, 0.2, 0.1}, {0.1, 0, 0});
+    RenderCamera cam = top_camera();
+    cam.fov = 40 * M_PI / 180;
+    cam.width = 97;  // not a multiple of the tile or packet size
+    cam.height = 45;
+    Film one(0, 0, {}, {}), two(0, 0, {}, {});
+    tbb::task_arena(1).execute([&] { one = render(b.posed, cam, 5); });
+    tbb::task_arena(2).execute([&] { two = render(b.posed, cam, 5); });
+    EXPECT_EQ(one.rgba, two.rgba);
+    EXPECT_EQ(one.z, two.z);
+    EXPECT_EQ(one.normal, two.normal);
+    EXPECT_EQ(one.lights, two.lights);
+    EXPECT_EQ(one.segment_id, two.segment_id);
+}
