@@ -82,25 +82,39 @@ CLI::App* add_render_command(CLI::App& app, RenderOptions& o) {
                     "any other OpenImageIO format). #### or %04d is the frame number. Repeatable.")
         ->required()
         ->allow_extra_args(false);
-    cmd->add_option("--res", o.resolution, "Resolution WIDTHxHEIGHT")->capture_default_str();
-    cmd->add_option("--spp", o.spp, "Samples per pixel")->capture_default_str()->check(CLI::Range(1, kMaxSpp));
-    cmd->add_option("-t,--threads", o.threads, "Threads; 0 = all cores")->capture_default_str()->check(CLI::Range(0, 4096));
-    cmd->add_option("-f,--frame", o.frame, "Frame number: names the output and keys the sample pattern")->capture_default_str();
-    cmd->add_option("--camera", o.camera, "Render through this camera of the scene (default: the first declared)");
+    cmd->add_option("--res", o.resolution, "Resolution WIDTHxHEIGHT")->capture_default_str()
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    cmd->add_option("--spp", o.spp, "Samples per pixel")->capture_default_str()->check(CLI::Range(1, kMaxSpp))
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    cmd->add_option("-t,--threads", o.threads, "Threads; 0 = all cores")
+        ->capture_default_str()
+        ->check(CLI::Range(0, 4096))
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    cmd->add_option("-f,--frame", o.frame, "Frame number: names the output and keys the sample pattern")->capture_default_str()
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    cmd->add_option("--camera", o.camera, "Render through this camera of the scene (default: the first declared)")
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
     cmd->add_option("--camera-xform", o.camera_xform,
-                    "Camera global transform as a peabody expression, e.g. \"xyz(-20deg,30deg,0deg)*trans(100cm,150cm,400cm)\"");
+                    "Camera global transform as a peabody expression, e.g. \"xyz(-20deg,30deg,0deg)*trans(100cm,150cm,400cm)\"")
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
     cmd->add_option("--fov", o.fov_deg, "Vertical field of view in degrees (default: the camera's, else 40)")
-        ->check(CLI::Range(0.001, 179.0));
+        ->check(CLI::Range(0.001, 179.0))
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
     cmd->add_option("--falloff", o.falloff, "Light falloff: none (Jack) or inverse-square (colour is the irradiance at 1 m)")
         ->capture_default_str()
-        ->check(CLI::IsMember({"none", "inverse-square"}));
+        ->check(CLI::IsMember({"none", "inverse-square"}))
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
     cmd->add_flag("--float", o.float_exr, "Write EXR channels as 32-bit float instead of half");
     cmd->add_option("--compression", o.compression, "EXR compression: none rle zips zip piz pxr24 b44 b44a dwaa dwab")
-        ->capture_default_str();
+        ->capture_default_str()
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
     cmd->add_option("--aov", o.aovs, "EXR layers besides RGBA, comma-separated: all none Z N albedo ids ambient lights")
-        ->capture_default_str();
-    cmd->add_option("--display", o.display, "OpenColorIO display for display-referred formats (default: the config's)");
-    cmd->add_option("--view", o.view, "OpenColorIO view (default: the display's default)");
+        ->capture_default_str()
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    cmd->add_option("--display", o.display, "OpenColorIO display for display-referred formats (default: the config's)")
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    cmd->add_option("--view", o.view, "OpenColorIO view (default: the display's default)")
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
     cmd->add_flag("-q,--quiet", o.quiet, "Print only errors and warnings");
     return cmd;
 }

@@ -66,8 +66,9 @@ public:
     void update(const PosedScene& posed);
 
     RTCScene scene() const { return top_; }
-    // The scene shadow rays towards light `l` are traced in.
-    RTCScene shadow_scene(size_t l) const { return shadow_[l] ? shadow_[l] : top_; }
+    // The scene shadow rays towards light `l` of lights() are traced in; the
+    // whole scene for any other light (such as a default light).
+    RTCScene shadow_scene(size_t l) const { return l < shadow_.size() && shadow_[l] ? shadow_[l] : top_; }
 
     const std::vector<RenderMesh>& meshes() const { return meshes_; }
     const std::vector<RenderInstance>& instances() const { return instances_; }

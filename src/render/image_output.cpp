@@ -278,7 +278,9 @@ std::string write_image(const std::string& path, const Film& film, const ImageMe
     if (target.has_parent_path()) {
         std::error_code ec;
         fs::create_directories(target.parent_path(), ec);
-        if (ec) return fmt::format("cannot create the folder '{}': {}", target.parent_path().string(), ec.message());
+        if (ec)
+            return fmt::format("cannot write '{}': cannot create the folder '{}': {}", path, target.parent_path().string(),
+                               ec.message());
     }
     return is_scene_linear_format(path) ? write_scene_linear(target, film, meta, options)
                                         : write_display(target, film, meta, options);
