@@ -5,12 +5,19 @@
 
 namespace peabody {
 
-Imath::V3d RenderCamera::direction(double fx, double fy) const {
-    const double tan_half = std::tan(fov / 2);
-    const double aspect = static_cast<double>(width) / height;
-    const Imath::V3d d((2 * fx / width - 1) * tan_half * aspect, (1 - 2 * fy / height) * tan_half, -1);
+Imath::V3d RenderCamera::direction(double fx, double fy) const { return CameraRays(*this).direction(fx, fy); }
+
+CameraRays::CameraRays(const RenderCamera& camera)
+    : to_world_(camera.camera_to_world),
+      tan_half_(std::tan(camera.fov / 2)),
+      aspect_(static_cast<double>(camera.width) / camera.height),
+      width_(camera.width),
+      height_(camera.height) {}
+
+Imath::V3d CameraRays::direction(double fx, double fy) const {
+    const Imath::V3d d((2 * fx / width_ - 1) * tan_half_ * aspect_, (1 - 2 * fy / height_) * tan_half_, -1);
     Imath::V3d w;
-    camera_to_world.multDirMatrix(d, w);
+    to_world_.multDirMatrix(d, w);
     return w.normalized();
 }
 

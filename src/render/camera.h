@@ -26,6 +26,17 @@ struct RenderCamera {
     Imath::M44d world_to_ndc() const;
 };
 
+// What generating a ray needs, worked out once per image rather than per ray.
+class CameraRays {
+public:
+    explicit CameraRays(const RenderCamera& camera);
+    Imath::V3d direction(double fx, double fy) const;
+
+private:
+    Imath::M44d to_world_;
+    double tan_half_, aspect_, width_, height_;
+};
+
 // A camera looking at `target` from `eye`, with world +y up (the reference's
 // world axes, NOTES.md).
 Imath::M44d look_at(const Imath::V3d& eye, const Imath::V3d& target);

@@ -66,7 +66,7 @@ class TileRenderer {
 public:
     TileRenderer(const EmbreeScene& scene, const std::vector<RenderLight>& lights, const RenderCamera& camera,
                  const RenderSettings& settings, const PixelFilter& filter)
-        : scene_(scene), lights_(lights), camera_(camera), settings_(settings), filter_(filter) {
+        : scene_(scene), lights_(lights), camera_(camera), rays_(camera), settings_(settings), filter_(filter) {
         camera_.camera_to_world.multDirMatrix(Imath::V3d(0, 0, -1), forward_);
         forward_.normalize();
         ambient_sum_ = Imath::V3d(0, 0, 0);
@@ -111,7 +111,7 @@ private:
             const uint32_t pattern = pixel_pattern(settings_.frame, static_cast<uint32_t>(px), static_cast<uint32_t>(py));
             const Imath::V2d off = filter_.offset(cmj_sample(s, static_cast<uint32_t>(settings_.spp), pattern));
             offset2[lane] = off.length2();
-            const Imath::V3d d = camera_.direction(px + 0.5 + off.x, py + 0.5 + off.y);
+            const Imath::V3d d = rays_.direction(px + 0.5 + off.x, py + 0.5 + off.y);
             rh.ray.dir_x[lane] = static_cast<float>(d.x);
             rh.ray.dir_y[lane] = static_cast<float>(d.y);
             rh.ray.dir_z[lane] = static_cast<float>(d.z);
@@ -268,6 +268,7 @@ private:
     const EmbreeScene& scene_;
     const std::vector<RenderLight>& lights_;
     const RenderCamera& camera_;
+    const CameraRays rays_;
     const RenderSettings& settings_;
     const PixelFilter& filter_;
     Imath::V3d forward_, ambient_sum_;
