@@ -54,8 +54,10 @@ std::string display_list(const OCIO::ConstConfigRcPtr& config) {
     return s;
 }
 
-// The display processor, or an error message.
-OCIO::ConstCPUProcessorRcPtr display_processor(const ImageOptions& options, std::string& error) {
+// The display processor, or an error message; `encoding` gets the name of
+// the colour space the view produces, for the file's metadata.
+OCIO::ConstCPUProcessorRcPtr display_processor(const ImageOptions& options, std::string& error,
+                                               std::string* encoding = nullptr) {
     try {
         ColorConfig cc = load_config();
         const std::string display = options.display.empty() ? cc.config->getDefaultDisplay() : options.display;
@@ -74,6 +76,7 @@ OCIO::ConstCPUProcessorRcPtr display_processor(const ImageOptions& options, std:
                                 display_list(cc.config));
             return nullptr;
         }
+        if (encoding) *encoding = cc.config->getDisplayViewColorSpaceName(display.c_str(), view.c_str());
         OCIO::ConstProcessorRcPtr p = cc.config->getProcessor(OCIO::ROLE_SCENE_LINEAR, display.c_str(), view.c_str(),
                                                                OCIO::TRANSFORM_DIR_FORWARD);
         return p->getDefaultCPUProcessor();
@@ -132,7 +135,7 @@ std::string join_names(const std::vector<std::string>& names) {
     return s;
 }
 
-void add_metadata(OIIO::ImageSpec& spec, const ImageMetadata& meta, bool scene_linear) {
+void add_metadata(OIIO::ImageSpec& spec, const ImageMetadata& meta, const std::string& colorspace) {
     spec.attribute("Software", meta.software);
     spec.attribute("peabody:scene", meta.scene);
     spec.attribute("peabody:camera", meta.camera);
@@ -142,13 +145,9 @@ void add_metadata(OIIO::ImageSpec& spec, const ImageMetadata& meta, bool scene_l
     Imath::M44f w2c(meta.world_to_camera), w2n(meta.world_to_ndc);
     spec.attribute("worldToCamera", OIIO::TypeMatrix44, &w2c);
     spec.attribute("worldToNDC", OIIO::TypeMatrix44, &w2n);
-    if (scene_linear) {
-        spec.attribute("oiio:ColorSpace", "Linear Rec.709 (sRGB)");
-        spec.attribute("peabody:segment_ids", join_names(meta.segment_names));
-        spec.attribute("peabody:figure_ids", join_names(meta.figure_names));
-    } else {
-        spec.attribute("oiio:ColorSpace", "sRGB");
-    }
+    spec.attribute("oiio:ColorSpace", colorspace);
+    spec.attribute("peabody:segment_ids", join_names(meta.segment_names));
+    spec.attribute("peabody:figure_ids", join_names(meta.figure_names));
 }
 
 fs::path temporary_path(const fs::path& target) {
@@ -205,7 +204,7 @@ std::string write_scene_linear(const fs::path& target, const Film& film, const I
     }
     spec.alpha_channel = nch > 3 ? 3 : -1;
     spec.z_channel = -1;
-    add_metadata(spec, meta, true);
+    add_metadata(spec, meta, "Linear Rec.709 (sRGB)");
     std::vector<float> pixels(film.pixels() * nch);
     for (size_t p = 0; p < film.pixels(); ++p)
         for (size_t c = 0; c < nch; ++c) pixels[p * nch + c] = ch.sources[c][p * ch.strides[c]];
@@ -214,8 +213,8 @@ std::string write_scene_linear(const fs::path& target, const Film& film, const I
 
 std::string write_display(const fs::path& target, const Film& film, const ImageMetadata& meta,
                           const ImageOptions& options) {
-    std::string error;
-    OCIO::ConstCPUProcessorRcPtr proc = display_processor(options, error);
+    std::string error, encoding;
+    OCIO::ConstCPUProcessorRcPtr proc = display_processor(options, error, &encoding);
     if (!proc) return error;
     auto probe = OIIO::ImageOutput::create(target.string());
     if (!probe) return fmt::format("cannot write '{}': {}", target.string(), OIIO::geterror());
@@ -245,7 +244,7 @@ std::string write_display(const fs::path& target, const Film& film, const ImageM
     }
     OIIO::ImageSpec spec(film.width, film.height, nch, OIIO::TypeDesc::UINT8);
     if (alpha) spec.attribute("oiio:UnassociatedAlpha", 1);
-    add_metadata(spec, meta, false);
+    add_metadata(spec, meta, encoding);
     return write_pixels(target, spec, pixels);
 }
 
