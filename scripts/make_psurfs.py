@@ -11,7 +11,10 @@ re-running the script rewrites byte-identical files.
 Every shape built here is a union of closed convex solids (boxes, frustums,
 tessellated cylinders and ellipsoids). Faces are oriented counter-clockwise seen
 from outside (A.4.5: the right-hand rule gives an outward normal): each face is
-turned to point away from the centroid of its convex component. Curved sides are
+turned to point away from the centroid of its convex component. The exceptions
+are a few psurfs of the golden-image scenes (scenes/golden/): open surfaces and
+single concave faces, written already oriented (Psurf.add_as_written), and a
+node-coloured cube (A.4.3). Curved sides are
 flagged [smooth] (A.4.2); flat caps are not. Attribute indices (A.4.1) are
 written on the first face and wherever they change.
 
