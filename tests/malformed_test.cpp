@@ -19,6 +19,10 @@ struct Case {
     const char* source_line = nullptr;          // the line printed under it, when worth checking
 };
 
+// Printed by name, so that test listings (and ctest's names) stay stable
+// instead of showing the struct's bytes.
+void PrintTo(const Case& c, std::ostream* os) { *os << c.name; }
+
 class Malformed : public ::testing::TestWithParam<Case> {};
 
 std::string deep_expression(int depth) {
