@@ -193,6 +193,9 @@ const Case kCases[] = {
     {"light_color_not_triplet",
      {{"main.env", "figure f {\n    light bulb {\n        color = (1, 1);\n    }\n}\n"}},
      "main.env:3:17: error: expected the light colour as a triplet (r, g, b), found a vector of 2 values"},
+    {"negative_glossiness",
+     {{"main.env", "attribute shiny {\n    glossiness = -2;\n}\n"}},
+     "main.env:2:18: error: glossiness is an exponent and cannot be negative, not -2"},
 };
 
 INSTANTIATE_TEST_SUITE_P(Inputs, Malformed, ::testing::ValuesIn(kCases),

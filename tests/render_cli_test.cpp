@@ -263,3 +263,30 @@ TEST(RenderCli, NoLightMeansTheDefaultLightAndAWarning) {
     EXPECT_GE(img.spec.channelindex("light.default.R"), 0);
     EXPECT_GT(img.at(8, 8, 0), 0.2f) << "the auto-framed wall is lit";
 }
+
+TEST(RenderCli, RefusesWhatCannotBeRayTraced) {
+    WallScene s;
+    auto r = s.render({"-o", "far.exr", "--camera-xform", "trans(0, 0, 1e18)"});
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.err.find("the camera is at (0, 0, 1e+18) cm, beyond the +-1e+15 cm that can be ray-traced"), std::string::npos)
+        << r.err;
+    s.dir.write("far.env", std::string(kWallEnv) + "figure lamp->location = trans(0cm, 0cm, 1e16cm);\n");
+    r = run_peabody({"render", "far.env", "-o", "far.exr"}, s.dir.path().string());
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.err.find("light 'lamp_bulb' is at"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(s / "far.exr"));
+}
+
+TEST(RenderCli, EmptyNamesAndUnusedViewsAreStillChecked) {
+    WallScene s;
+    auto r = s.render({"-o", "x.exr", "--camera", ""});
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.err.find("--camera needs the name"), std::string::npos) << r.err;
+    r = s.render({"-o", "x.exr", "--camera-xform", ""});
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.err.find("--camera-xform needs a transform"), std::string::npos) << r.err;
+    r = s.render({"-o", "x.exr", "--view", "Filmic"});  // no display-referred output, still a typo
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.err.find("view 'Filmic' is not a view of display 'sRGB'"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(s / "x.exr"));
+}

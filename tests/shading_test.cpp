@@ -194,6 +194,41 @@ TEST(Shading, ALightsOwnSegmentNeverShadowsIt) {
     EXPECT_NEAR(pixel(f, kMid, kMid).x, std::sqrt(0.5), 1e-4);
 }
 
+TEST(Shading, ADistantSunShadowsAsWellAsANearLamp) {
+    // A 10 cm board 5 cm above the floor, lit from 75 degrees off vertical at
+    // distances from 10 m to 100 km: the shadow ray's offset must not grow
+    // with the distance, or the board's shadow thins and then vanishes. The
+    // sun is towards +x, so the shadow's centre falls 5 cm * tan 75deg to -x;
+    // the narrow view there sees floor in full shadow and not the board.
+    for (double d : {1e3, 1e5, 1e7}) {
+        SceneBuilder b;
+        b.add("floor", square(500), material({0.2, 0.2, 0.2}, {1, 1, 1}));
+        b.add("board", square(5, 5), material({1, 1, 1}, {1, 1, 1}));
+        const double a = 75 * M_PI / 180;
+        b.light("sun", {d * std::sin(a), d * std::cos(a), 0}, {1, 1, 1}, {0.5, 0.5, 0.5});
+        // The floor point whose ray to the sun passes through the board's centre.
+        const double x = -5 * std::tan(a);
+        RenderCamera cam;
+        cam.camera_to_world = look_at({x, 100, 0}, {x, 0, 0});
+        cam.fov = 2 * M_PI / 180;
+        cam.width = cam.height = kSize;
+        const Film f = render(b.posed, cam);
+        EXPECT_TRUE(near(pixel(f, kMid, kMid), {0.1, 0.1, 0.1}, kFloat)) << "sun at " << d << " cm";
+    }
+}
+
+TEST(Shading, LightsWhoseLayerNamesClashKeepTheirOwn) {
+    // Figure a, light b_c and figure a_b, light c are both "a_b_c": the later
+    // one is a_b_c_2, and both light the plane.
+    SceneBuilder b;
+    b.add("plane", square(50), material({1, 1, 1}, {1, 1, 1}));
+    b.posed.lights.push_back(PosedLight{"a", "b_c", {0, 200, 0}, {0, 1, 0}, {0, 0, 0.5}});
+    b.posed.lights.push_back(PosedLight{"a_b", "c", {0, 300, 0}, {1, 0, 0}, {0, 0, 0}});
+    const Film f = render(b.posed, top_camera());
+    EXPECT_EQ(f.light_names, (std::vector<std::string>{"a_b_c", "a_b_c_2"}));
+    EXPECT_TRUE(near(pixel(f, kMid, kMid), {1, 1, 0.5}, 1e-5));
+}
+
 TEST(Shading, NodeColoursAreGouraudAndIgnoreLights) {
     auto p = square(50);
     // Colours linear over the square (constant across the 0-2 diagonal's

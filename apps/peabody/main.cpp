@@ -104,6 +104,9 @@ int main(int argc, char** argv) {
         if (*inspect) return run_inspect(inspect_opts, inspect_as_json);
         if (*bps) return run_bps(bps_in, bps_out);
         if (*render) return run_render(render_opts);
+    } catch (const std::bad_alloc&) {
+        std::fprintf(stderr, "peabody: error: out of memory (a smaller --res or scene would fit)\n");
+        return kExitFailure;
     } catch (const std::exception& e) {
         std::fprintf(stderr, "peabody: error: %s\n", e.what());
         return kExitFailure;

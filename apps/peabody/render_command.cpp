@@ -116,6 +116,10 @@ CLI::App* add_render_command(CLI::App& app, RenderOptions& o) {
     cmd->add_option("--view", o.view, "OpenColorIO view (default: the display's default)")
         ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
     cmd->add_flag("-q,--quiet", o.quiet, "Print only errors and warnings");
+    cmd->callback([cmd, &o] {
+        o.camera_given = cmd->count("--camera") > 0;
+        o.camera_xform_given = cmd->count("--camera-xform") > 0;
+    });
     return cmd;
 }
 
@@ -127,6 +131,14 @@ int run_render(const RenderOptions& o) {
         aovs = parse_aovs(o.aovs);
     } catch (const UsageError& e) {
         std::fprintf(stderr, "peabody render: error: %s\n", e.message.c_str());
+        return kExitBadInput;
+    }
+    if (o.camera_given && o.camera.empty()) {
+        std::fprintf(stderr, "peabody render: error: --camera needs the name of a camera declared in the scene\n");
+        return kExitBadInput;
+    }
+    if (o.camera_xform_given && o.camera_xform.empty()) {
+        std::fprintf(stderr, "peabody render: error: --camera-xform needs a transform, such as \"trans(0cm,150cm,400cm)\"\n");
         return kExitBadInput;
     }
     ImageOptions image_options;
@@ -201,11 +213,15 @@ int run_render(const RenderOptions& o) {
 
     std::vector<RenderLight> lights = embree->lights();
     if (lights.empty()) {
-        sink.warning(SourceLoc{0, 0}, "the scene has no light; rendering with a default white headlight at the camera "
-                                      "(docs/rendering.md)");
+        sink.warning(SourceLoc{0, 0}, "the scene has no light; rendering with a default headlight at the camera, "
+                                      "colour (0.8, 0.8, 0.8), ambient (0.5, 0.5, 0.5) (docs/rendering.md)");
         lights.push_back(default_light(camera));
     }
     print_diagnostics(sink, sources);
+    if (std::string problem = check_render_extent(*embree, lights, camera); !problem.empty()) {
+        std::fprintf(stderr, "peabody render: error: %s\n", problem.c_str());
+        return kExitBadInput;
+    }
 
     RenderSettings settings;
     settings.spp = o.spp;

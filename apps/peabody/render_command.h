@@ -26,6 +26,7 @@ struct RenderOptions {
     std::string aovs = "all";
     std::string display, view;
     bool quiet = false;
+    bool camera_given = false, camera_xform_given = false;  // even when empty
 };
 
 CLI::App* add_render_command(CLI::App& app, RenderOptions& opts);

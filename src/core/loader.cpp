@@ -648,7 +648,11 @@ private:
             case Where::Attribute: {
                 Attribute& a = attribute_list(ctx.attr)[ctx.attr.index];
                 if (field == "glossiness") {
-                    a.glossiness = to_scalar(value());
+                    const double g = to_scalar(value());
+                    // A negative exponent makes the highlight grow without
+                    // bound away from the mirror direction.
+                    if (g < 0) fail(start, fmt::format("glossiness is an exponent and cannot be negative, not {:g}", g));
+                    a.glossiness = g;
                     return;
                 }
                 if (kAttributeFields.keeps(field)) {

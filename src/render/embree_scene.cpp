@@ -1,5 +1,6 @@
 #include "render/embree_scene.h"
 
+#include <algorithm>
 #include <chrono>
 #include <map>
 #include <stdexcept>
@@ -93,7 +94,13 @@ EmbreeScene::EmbreeScene(const PosedScene& posed) : error_(std::make_unique<std:
 
     for (const PosedLight& l : posed.lights) {
         RenderLight light;
+        // <figure>_<segment> can be the same for two lights (figure a, light
+        // b_c and figure a_b, light c): the later one gets _2, _3, ... so
+        // that every light keeps a layer of its own.
         light.name = l.figure + "_" + l.segment;
+        const std::string base = light.name;
+        for (int n = 2; std::any_of(lights_.begin(), lights_.end(), [&](const RenderLight& o) { return o.name == light.name; }); ++n)
+            light.name = fmt::format("{}_{}", base, n);
         light.position = l.position;
         light.color = l.color;
         light.ambient = l.ambient;
@@ -159,13 +166,14 @@ void EmbreeScene::place_instances(const PosedScene& posed) {
         rtcSetGeometryTransform(instance_geoms_[i], 0, RTC_FORMAT_FLOAT4X4_COLUMN_MAJOR, xfm);
         rtcCommitGeometry(instance_geoms_[i]);
     }
-    for (RenderLight& l : lights_) {
-        for (const PosedLight& pl : posed.lights)
-            if (pl.figure + "_" + pl.segment == l.name) {
-                l.position = pl.position;
-                l.color = pl.color;
-                l.ambient = pl.ambient;
-            }
+    // Lights are the posed scene's, in its order (the same figures as at
+    // construction, so the same lights).
+    if (posed.lights.size() != lights_.size())
+        throw std::runtime_error("the posed scene no longer has the lights the Embree scene was built for");
+    for (size_t l = 0; l < lights_.size(); ++l) {
+        lights_[l].position = posed.lights[l].position;
+        lights_[l].color = posed.lights[l].color;
+        lights_[l].ambient = posed.lights[l].ambient;
     }
 }
 

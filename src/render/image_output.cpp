@@ -252,7 +252,7 @@ std::string write_display(const fs::path& target, const Film& film, const ImageM
 
 bool is_scene_linear_format(const std::string& path) {
     const std::string ext = lower_extension(path);
-    return ext == ".exr" || ext == ".sxr" || ext == ".hdr" || ext == ".pfm";
+    return ext == ".exr" || ext == ".sxr" || ext == ".hdr";
 }
 
 std::string check_image_output(const std::string& path, const ImageOptions& options) {
@@ -264,7 +264,9 @@ std::string check_image_output(const std::string& path, const ImageOptions& opti
     if (is_exr(path) && std::find(kCompressions.begin(), kCompressions.end(), options.compression) == kCompressions.end())
         return fmt::format("unknown EXR compression '{}' (known: none rle zips zip piz pxr24 b44 b44a dwaa dwab)",
                            options.compression);
-    if (!is_scene_linear_format(path)) {
+    // A display or view asked for is checked even when no output uses it:
+    // a typo should not pass silently.
+    if (!is_scene_linear_format(path) || !options.display.empty() || !options.view.empty()) {
         std::string error;
         if (!display_processor(options, error)) return error;
     }

@@ -1,7 +1,7 @@
 // Writing a film to image files: the only file that talks to OpenImageIO and
 // OpenColorIO.
 //
-// Scene-linear formats (OpenEXR, Radiance HDR, PFM) get the film's linear
+// Scene-linear formats (OpenEXR, Radiance HDR) get the film's linear
 // values; EXR also gets every AOV layer in one part. Any other format OIIO
 // writes (PNG, JPEG, TIFF, ...) is display-referred: the colours go through
 // an OpenColorIO display/view transform from the scene_linear role, on

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 
+#include <fmt/format.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -199,13 +200,15 @@ private:
                 // Shadow ray origin: the hit point pushed off the surface along
                 // the geometric normal, on the light's side. Embree works in
                 // float and transforms rays into each instance's frame, so the
-                // hit point is known to a few ulps of the coordinates' size;
-                // an offset proportional to that size (about 100 ulps) clears
-                // the surface without skipping any wall thicker than a
-                // hundred-thousandth of the scene's extent, so neither acne
-                // nor leaks through thin parts. The ray stops just short of the
-                // light; the light's own segment is not in its shadow scene.
-                const double eps = 1e-5 * std::max({1.0, max_abs(h.position), dist});
+                // hit point is known to a few ulps of its coordinates; an
+                // offset of 1e-5 of their size (about 100 ulps) clears the
+                // surface, so no acne, and skips no wall thicker than that
+                // (0.05 mm at 5 m from the origin), so no leaks through thin
+                // parts. It does not grow with the distance to the light, so a
+                // distant "sun" shadows as well as a near lamp. The ray stops
+                // just short of the light; the light's own segment is not in
+                // its shadow scene.
+                const double eps = 1e-5 * std::max(1.0, max_abs(h.position));
                 const Imath::V3d o = h.position + h.geometric_normal * eps;
                 const Imath::V3d ov = light.position - o;
                 const double od = ov.length();
@@ -300,6 +303,26 @@ void store(Film& film, const TileAccumulator& acc, int spp) {
 }
 
 }  // namespace
+
+std::string check_render_extent(const EmbreeScene& scene, const std::vector<RenderLight>& lights,
+                                const RenderCamera& camera) {
+    auto outside = [](const Imath::V3d& p) {
+        return !(std::abs(p.x) <= kMaxCoordinate && std::abs(p.y) <= kMaxCoordinate && std::abs(p.z) <= kMaxCoordinate);
+    };
+    auto where = [](const Imath::V3d& p) { return fmt::format("({:g}, {:g}, {:g}) cm", p.x, p.y, p.z); };
+    const Imath::Box3d bounds = scene.world_bounds();
+    if (!bounds.isEmpty() && (outside(bounds.min) || outside(bounds.max)))
+        return fmt::format("the scene's geometry reaches from {} to {}, beyond the +-{:g} cm that can be ray-traced",
+                           where(bounds.min), where(bounds.max), kMaxCoordinate);
+    for (const RenderLight& l : lights)
+        if (outside(l.position))
+            return fmt::format("light '{}' is at {}, beyond the +-{:g} cm that can be ray-traced", l.name, where(l.position),
+                               kMaxCoordinate);
+    if (outside(camera.origin()))
+        return fmt::format("the camera is at {}, beyond the +-{:g} cm that can be ray-traced", where(camera.origin()),
+                           kMaxCoordinate);
+    return {};
+}
 
 RenderLight default_light(const RenderCamera& camera) {
     RenderLight l;

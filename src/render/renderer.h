@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "render/camera.h"
@@ -31,6 +32,16 @@ struct RenderStats {
 // white headlight at the camera, so every visible front face is lit and
 // nothing is shadowed.
 RenderLight default_light(const RenderCamera& camera);
+
+// Embree traces rays only within about +-1.8e18 and float coordinates that
+// far out are centimetres apart anyway: a scene, camera or light beyond this
+// is refused with a message rather than handed to Embree.
+inline constexpr double kMaxCoordinate = 1e15;  // cm
+
+// An error message when something to render lies beyond kMaxCoordinate or
+// is not finite; empty when the render can go ahead.
+std::string check_render_extent(const EmbreeScene& scene, const std::vector<RenderLight>& lights,
+                                const RenderCamera& camera);
 
 // Renders `lights` (normally scene.lights(), or the default light) as seen by
 // `camera`. Threads come from the caller's oneTBB arena.
