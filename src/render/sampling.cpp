@@ -8,6 +8,7 @@ namespace peabody {
 namespace {
 
 constexpr int kTable = 1024;
+constexpr int kGuide = 4096;  // a power of two: u * kGuide is exact
 
 // Kensler's hashed permutation of [0, l) keyed on p.
 uint32_t permute(uint32_t i, uint32_t l, uint32_t p) {
@@ -99,11 +100,20 @@ PixelFilter::PixelFilter() : cdf_(kTable + 1) {
         cdf_[i] = sum;
     }
     for (double& c : cdf_) c /= sum;
+    guide_.resize(kGuide + 1);
+    int i = 0;
+    for (int k = 0; k <= kGuide; ++k) {
+        while (i < kTable - 1 && cdf_[i + 1] <= static_cast<double>(k) / kGuide) ++i;
+        guide_[k] = static_cast<uint16_t>(i);
+    }
 }
 
 double PixelFilter::invert(double u) const {
-    auto it = std::upper_bound(cdf_.begin(), cdf_.end(), u);
-    const int i = std::clamp(static_cast<int>(it - cdf_.begin()) - 1, 0, kTable - 1);
+    // The guide table jumps straight to the right interval or just below it;
+    // a binary search over the 1025 values, twice per sample, cost more than
+    // tracing (its branches mispredict). The interval found is the same.
+    int i = guide_[static_cast<int>(u * kGuide)];
+    while (i < kTable - 1 && cdf_[i + 1] <= u) ++i;
     const double span = cdf_[i + 1] - cdf_[i];
     const double t = span > 0 ? (u - cdf_[i]) / span : 0.5;
     return -kRadius + 2 * kRadius * (i + t) / kTable;

@@ -35,6 +35,7 @@ public:
 private:
     double invert(double u) const;
     std::vector<double> cdf_;  // at kTable + 1 evenly spaced points over [-r, r]
+    std::vector<uint16_t> guide_;  // per 1/kGuide step of u: the last interval starting at or below it
 };
 
 }  // namespace peabody
