@@ -36,7 +36,7 @@ EmbreeScene::EmbreeScene(const PosedScene& posed) : error_(std::make_unique<std:
     device_ = rtcNewDevice(nullptr);
     if (!device_) throw std::runtime_error(fmt::format("cannot create an Embree device (error {})", static_cast<int>(rtcGetDeviceError(nullptr))));
     rtcSetDeviceErrorFunction(device_, on_embree_error, error_.get());
-    native16_ = rtcGetDeviceProperty(device_, RTC_DEVICE_PROPERTY_NATIVE_RAY16_SUPPORTED) != 0;
+    native8_ = rtcGetDeviceProperty(device_, RTC_DEVICE_PROPERTY_NATIVE_RAY8_SUPPORTED) != 0;
 
     auto start = std::chrono::steady_clock::now();
     std::map<const Psurf*, uint32_t> mesh_of;

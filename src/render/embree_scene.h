@@ -76,7 +76,7 @@ public:
     // World-space bounds of all instanced geometry (empty when there is none).
     Imath::Box3d world_bounds() const;
     const EmbreeStats& stats() const { return stats_; }
-    bool native_packets16() const { return native16_; }
+    bool native_packets8() const { return native8_; }
 
 private:
     void place_instances(const PosedScene& posed);
@@ -91,7 +91,7 @@ private:
     RTCScene top_ = nullptr;
     std::vector<RTCScene> shadow_;  // per light; null when the top level serves
     EmbreeStats stats_;
-    bool native16_ = false;
+    bool native8_ = false;
     std::unique_ptr<std::string> error_;  // written by Embree's error callback
 };
 

@@ -18,27 +18,7 @@ namespace peabody {
 namespace {
 
 constexpr int kTile = 16;  // pixels; a multiple of the 4x2 packet block
-// Primary rays go to Embree in packets of neighbouring pixels, as wide as the
-// CPU traces natively: 16 (4x4 pixels) with AVX-512, else 8 (4x2). Each
-// pixel's value does not depend on the packet it travels in.
-template <int N>
-struct Packet;
-template <>
-struct Packet<8> {
-    static constexpr int kBlockW = 4, kBlockH = 2;
-    using RayHit = RTCRayHit8;
-    using Ray = RTCRay8;
-    static void intersect(const int* valid, RTCScene s, RTCIntersectContext* c, RayHit* r) { rtcIntersect8(valid, s, c, r); }
-    static void occluded(const int* valid, RTCScene s, RTCIntersectContext* c, Ray* r) { rtcOccluded8(valid, s, c, r); }
-};
-template <>
-struct Packet<16> {
-    static constexpr int kBlockW = 4, kBlockH = 4;
-    using RayHit = RTCRayHit16;
-    using Ray = RTCRay16;
-    static void intersect(const int* valid, RTCScene s, RTCIntersectContext* c, RayHit* r) { rtcIntersect16(valid, s, c, r); }
-    static void occluded(const int* valid, RTCScene s, RTCIntersectContext* c, Ray* r) { rtcOccluded16(valid, s, c, r); }
-};
+constexpr int kBlockW = 4, kBlockH = 2, kLanes = kBlockW * kBlockH;
 
 double max_abs(const Imath::V3d& v) { return std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)}); }
 
@@ -94,20 +74,16 @@ public:
         for (const RenderLight& l : lights_) ambient_sum_ += l.ambient;
     }
 
-    template <int N>
     void render(TileAccumulator& acc, uint64_t& primary, uint64_t& shadow) const {
-        for (int by = 0; by < acc.h; by += Packet<N>::kBlockH)
-            for (int bx = 0; bx < acc.w; bx += Packet<N>::kBlockW)
-                for (int s = 0; s < settings_.spp; ++s)
-                    trace_block<N>(acc, bx, by, static_cast<uint32_t>(s), primary, shadow);
+        for (int by = 0; by < acc.h; by += kBlockH)
+            for (int bx = 0; bx < acc.w; bx += kBlockW)
+                for (int s = 0; s < settings_.spp; ++s) trace_block(acc, bx, by, static_cast<uint32_t>(s), primary, shadow);
     }
 
 private:
-    template <int N>
     void trace_block(TileAccumulator& acc, int bx, int by, uint32_t s, uint64_t& primary, uint64_t& shadow) const {
-        constexpr int kLanes = N, kBlockW = Packet<N>::kBlockW;
-        alignas(64) int valid[kLanes];
-        alignas(64) typename Packet<N>::RayHit rh;
+        alignas(32) int valid[kLanes];
+        alignas(32) RTCRayHit8 rh;
         std::array<size_t, kLanes> local{};
         std::array<double, kLanes> offset2{};
         const Imath::V3d org = camera_.origin();
@@ -145,7 +121,7 @@ private:
         RTCIntersectContext ctx;
         rtcInitIntersectContext(&ctx);
         ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-        Packet<N>::intersect(valid, scene_.scene(), &ctx, &rh);
+        rtcIntersect8(valid, scene_.scene(), &ctx, &rh);
 
         std::array<Hit, kLanes> hits;
         for (int lane = 0; lane < kLanes; ++lane) {
@@ -197,8 +173,8 @@ private:
 
         for (size_t l = 0; l < lights_.size(); ++l) {
             const RenderLight& light = lights_[l];
-            alignas(64) int shadow_valid[kLanes];
-            alignas(64) typename Packet<N>::Ray ray;
+            alignas(32) int shadow_valid[kLanes];
+            alignas(32) RTCRay8 ray;
             std::array<Imath::V3d, kLanes> to_light;
             std::array<double, kLanes> distance{};
             bool any = false;
@@ -252,9 +228,7 @@ private:
             if (!any) continue;
             RTCIntersectContext sctx;
             rtcInitIntersectContext(&sctx);
-            // Incoherent (the default): Embree 3.13.5's coherent 16-wide
-            // occlusion can hang (docs/benchmarks.md).
-            Packet<N>::occluded(shadow_valid, scene_.shadow_scene(l), &sctx, &ray);
+            rtcOccluded8(shadow_valid, scene_.shadow_scene(l), &sctx, &ray);
             for (int lane = 0; lane < kLanes; ++lane) {
                 if (!shadow_valid[lane] || ray.tfar[lane] < 0) continue;  // occluded: tfar is -inf
                 const Hit& h = hits[lane];
@@ -266,8 +240,7 @@ private:
         }
     }
 
-    template <typename RayHit>
-    Hit make_hit(const RayHit& rh, int lane) const {
+    Hit make_hit(const RTCRayHit8& rh, int lane) const {
         Hit h;
         h.valid = true;
         h.instance = &scene_.instances()[rh.hit.instID[0][lane]];
@@ -288,8 +261,7 @@ private:
         return h;
     }
 
-    template <typename RayHit>
-    Imath::V3d node_color(const Hit& h, const RayHit& rh, int lane) const {
+    Imath::V3d node_color(const Hit& h, const RTCRayHit8& rh, int lane) const {
         const double u = rh.hit.u[lane], v = rh.hit.v[lane];
         const uint32_t* idx = &h.mesh->indices[3 * static_cast<size_t>(h.triangle)];
         return Imath::V3d(h.mesh->node_color[idx[0]]) * (1 - u - v) + Imath::V3d(h.mesh->node_color[idx[1]]) * u +
@@ -369,7 +341,6 @@ Film render_image(const EmbreeScene& scene, const std::vector<RenderLight>& ligh
     Film film(camera.width, camera.height, settings.aovs, names);
     const PixelFilter filter;
     const TileRenderer tiles(scene, lights, camera, settings, filter);
-    const bool wide = scene.native_packets16();
     const int tiles_x = (camera.width + kTile - 1) / kTile, tiles_y = (camera.height + kTile - 1) / kTile;
     std::atomic<uint64_t> primary{0}, shadow{0};
     tbb::parallel_for(
@@ -380,8 +351,7 @@ Film render_image(const EmbreeScene& scene, const std::vector<RenderLight>& ligh
                 const int x0 = (t % tiles_x) * kTile, y0 = (t / tiles_x) * kTile;
                 TileAccumulator acc(x0, y0, std::min(kTile, camera.width - x0), std::min(kTile, camera.height - y0),
                                     lights.size());
-                if (wide) tiles.render<16>(acc, p, s);
-                else tiles.render<8>(acc, p, s);
+                tiles.render(acc, p, s);
                 store(film, acc, settings.spp);
             }
             primary += p;
