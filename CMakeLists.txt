@@ -80,10 +80,15 @@ target_link_libraries(peabody_render
   PUBLIC peabody_core embree
   PRIVATE OpenImageIO::OpenImageIO OpenColorIO::OpenColorIO TBB::tbb peabody_warnings)
 
+# Motion evaluation: scene description + time -> posed scene. Links only the core.
+file(GLOB PEABODY_MOTION_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/motion/*.cpp)
+add_library(peabody_motion STATIC ${PEABODY_MOTION_SOURCES})
+target_link_libraries(peabody_motion PUBLIC peabody_core PRIVATE peabody_warnings)
+
 add_executable(peabody ${PROJECT_SOURCE_DIR}/apps/peabody/main.cpp)
 file(GLOB PEABODY_APP_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/peabody/*.cpp)
 target_sources(peabody PRIVATE ${PEABODY_APP_SOURCES})
-target_link_libraries(peabody PRIVATE peabody_core peabody_render TBB::tbb CLI11::CLI11 peabody_warnings)
+target_link_libraries(peabody PRIVATE peabody_core peabody_motion peabody_render TBB::tbb CLI11::CLI11 peabody_warnings)
 
 if(PEABODY_BUILD_TESTS)
   enable_testing()

@@ -18,7 +18,7 @@ foreach(source ${PEABODY_TEST_SOURCES})
     PEABODY_SCENES="${PEABODY_SCENES}"
     PEABODY_GOLDEN="${PEABODY_GOLDEN}"
     PEABODY_EXE="$<TARGET_FILE:peabody>")
-  target_link_libraries(${name} PRIVATE peabody_core peabody_render OpenImageIO::OpenImageIO TBB::tbb GTest::gtest GTest::gtest_main GTest::gmock peabody_warnings)
+  target_link_libraries(${name} PRIVATE peabody_core peabody_motion peabody_render OpenImageIO::OpenImageIO TBB::tbb GTest::gtest GTest::gtest_main GTest::gmock peabody_warnings)
   add_dependencies(${name} peabody)
   gtest_discover_tests(${name} TEST_PREFIX "${name}." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 endforeach()
