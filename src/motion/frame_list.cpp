@@ -1,0 +1,84 @@
+#include "motion/frame_list.h"
+
+#include <cctype>
+#include <limits>
+#include <unordered_set>
+
+#include <fmt/format.h>
+
+namespace peabody {
+
+namespace {
+
+class Reader {
+public:
+    explicit Reader(std::string_view text) : text_(text) {}
+
+    FrameList run() {
+        FrameList out;
+        std::unordered_set<int> seen;
+        try {
+            if (text_.empty()) fail("expected frames such as 1-120, 1-120:10 or 1,5,9");
+            while (true) {
+                const long first = number("a frame number");
+                long last = first, step = 1;
+                if (peek('-')) {
+                    ++pos_;
+                    const size_t at = pos_;
+                    last = number("the last frame of the range");
+                    if (last < first)
+                        fail_at(at, fmt::format("the range ends at {} before it starts at {}", last, first));
+                }
+                if (peek(':')) {
+                    ++pos_;
+                    const size_t at = pos_;
+                    step = number("the step of the range");
+                    if (step < 1) fail_at(at, "the step of a range must be at least 1");
+                }
+                // Counted before listing, so a typo like 1-20000000 fails at once.
+                if (out.frames.size() + static_cast<size_t>((last - first) / step + 1) > kMaxFrames)
+                    fail_at(0, fmt::format("more than {} frames; split the sequence", kMaxFrames));
+                for (long f = first; f <= last; f += step)
+                    if (seen.insert(static_cast<int>(f)).second) out.frames.push_back(static_cast<int>(f));
+                if (pos_ == text_.size()) break;
+                if (!peek(',')) fail(fmt::format("expected ',', '-' or ':' after a frame number, found '{}'", text_[pos_]));
+                ++pos_;
+            }
+        } catch (const FrameList& error) {
+            return error;
+        }
+        return out;
+    }
+
+private:
+    bool peek(char c) const { return pos_ < text_.size() && text_[pos_] == c; }
+
+    long number(const char* what) {
+        const size_t start = pos_;
+        long value = 0;
+        while (pos_ < text_.size() && std::isdigit(static_cast<unsigned char>(text_[pos_]))) {
+            value = value * 10 + (text_[pos_] - '0');
+            if (value > std::numeric_limits<int>::max()) fail_at(start, "frame numbers go up to 2147483647");
+            ++pos_;
+        }
+        if (pos_ == start) fail(fmt::format("expected {}", what));
+        return value;
+    }
+
+    [[noreturn]] void fail(std::string message) { fail_at(pos_, std::move(message)); }
+    [[noreturn]] void fail_at(size_t at, std::string message) {
+        FrameList error;
+        error.error = std::move(message);
+        error.error_offset = at;
+        throw error;
+    }
+
+    std::string_view text_;
+    size_t pos_ = 0;
+};
+
+}  // namespace
+
+FrameList parse_frame_list(std::string_view text) { return Reader(text).run(); }
+
+}  // namespace peabody

@@ -1,0 +1,26 @@
+// The frames of a sequence as given to --frames (docs/motion.md): single
+// frames `7`, ranges `1-120`, ranges with a step `1-120:10`, and
+// comma-separated lists of these, `1-10,20,30-40:5`.
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace peabody {
+
+// A sequence too long to be meant: 10 hours at 30 fps is about 1e6 frames.
+inline constexpr size_t kMaxFrames = 10'000'000;
+
+struct FrameList {
+    std::vector<int> frames;  // in the order written, each frame once
+    // On error: the message and the byte offset in the text it points at.
+    std::string error;
+    size_t error_offset = 0;
+    bool ok() const { return error.empty(); }
+};
+
+FrameList parse_frame_list(std::string_view text);
+
+}  // namespace peabody
