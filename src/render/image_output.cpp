@@ -156,9 +156,9 @@ fs::path temporary_path(const fs::path& target) {
     return target.parent_path() / fmt::format(".{}.{}.tmp", target.filename().string(), static_cast<long>(getpid()));
 }
 
-std::string write_pixels(const fs::path& target, OIIO::ImageSpec spec, const std::vector<float>& pixels) {
-    auto out = OIIO::ImageOutput::create(target.string());
-    if (!out) return fmt::format("cannot write '{}': {}", target.string(), OIIO::geterror());
+using Output = std::unique_ptr<OIIO::ImageOutput>;
+
+std::string write_pixels(const fs::path& target, Output out, OIIO::ImageSpec spec, const std::vector<float>& pixels) {
     const fs::path temp = temporary_path(target);
     bool ok = out->open(temp.string(), spec) && out->write_image(OIIO::TypeDesc::FLOAT, pixels.data()) && out->close();
     if (!ok) {
@@ -179,7 +179,7 @@ std::string write_pixels(const fs::path& target, OIIO::ImageSpec spec, const std
     return {};
 }
 
-std::string write_scene_linear(const fs::path& target, const Film& film, const ImageMetadata& meta,
+std::string write_scene_linear(const fs::path& target, Output out, const Film& film, const ImageMetadata& meta,
                                const ImageOptions& options) {
     Channels ch;
     if (is_exr(target.string())) {
@@ -188,11 +188,8 @@ std::string write_scene_linear(const fs::path& target, const Film& film, const I
         const char* rgba[] = {"R", "G", "B", "A"};
         for (int c = 0; c < 4; ++c) ch.add(rgba[c], OIIO::TypeDesc::FLOAT, film.rgba.data() + c, 4);
     }
-    auto probe = OIIO::ImageOutput::create(target.string());
-    if (!probe) return fmt::format("cannot write '{}': {}", target.string(), OIIO::geterror());
     size_t nch = ch.names.size();
-    if (!probe->supports("alpha") && !is_exr(target.string())) nch = 3;
-    probe.reset();
+    if (!out->supports("alpha") && !is_exr(target.string())) nch = 3;
     OIIO::ImageSpec spec(film.width, film.height, static_cast<int>(nch), OIIO::TypeDesc::FLOAT);
     ch.names.resize(nch);
     ch.formats.resize(nch);
@@ -208,18 +205,15 @@ std::string write_scene_linear(const fs::path& target, const Film& film, const I
     std::vector<float> pixels(film.pixels() * nch);
     for (size_t p = 0; p < film.pixels(); ++p)
         for (size_t c = 0; c < nch; ++c) pixels[p * nch + c] = ch.sources[c][p * ch.strides[c]];
-    return write_pixels(target, spec, pixels);
+    return write_pixels(target, std::move(out), spec, pixels);
 }
 
-std::string write_display(const fs::path& target, const Film& film, const ImageMetadata& meta,
+std::string write_display(const fs::path& target, Output out, const Film& film, const ImageMetadata& meta,
                           const ImageOptions& options) {
     std::string error, encoding;
     OCIO::ConstCPUProcessorRcPtr proc = display_processor(options, error, &encoding);
     if (!proc) return error;
-    auto probe = OIIO::ImageOutput::create(target.string());
-    if (!probe) return fmt::format("cannot write '{}': {}", target.string(), OIIO::geterror());
-    const bool alpha = probe->supports("alpha");
-    probe.reset();
+    const bool alpha = out->supports("alpha");
     // The display transform is not linear, so it applies to the colour
     // itself: un-premultiply first, and tell OIIO the alpha is unassociated.
     // Without alpha the image is the render over black: premultiplied colour.
@@ -245,7 +239,7 @@ std::string write_display(const fs::path& target, const Film& film, const ImageM
     OIIO::ImageSpec spec(film.width, film.height, nch, OIIO::TypeDesc::UINT8);
     if (alpha) spec.attribute("oiio:UnassociatedAlpha", 1);
     add_metadata(spec, meta, encoding);
-    return write_pixels(target, spec, pixels);
+    return write_pixels(target, std::move(out), spec, pixels);
 }
 
 }  // namespace
@@ -283,8 +277,11 @@ std::string write_image(const std::string& path, const Film& film, const ImageMe
             return fmt::format("cannot write '{}': cannot create the folder '{}': {}", path, target.parent_path().string(),
                                ec.message());
     }
-    return is_scene_linear_format(path) ? write_scene_linear(target, film, meta, options)
-                                        : write_display(target, film, meta, options);
+    // One ImageOutput per file: it says what the format supports, then writes.
+    Output out = OIIO::ImageOutput::create(path);
+    if (!out) return fmt::format("cannot write '{}': {}", path, OIIO::geterror());
+    return is_scene_linear_format(path) ? write_scene_linear(target, std::move(out), film, meta, options)
+                                        : write_display(target, std::move(out), film, meta, options);
 }
 
 std::string describe_displays() {
