@@ -26,6 +26,7 @@
 #include <variant>
 
 #include "core/diagnostics.h"
+#include "summary_reporter.h"
 #include "core/file_io.h"
 #include "core/psurf_bps.h"
 #include "core/psurf_checks.h"
@@ -187,20 +188,6 @@ BENCHMARK(BM_tinyobjloader)->Apply(configure);
 BENCHMARK(BM_psurf_bps)->Apply(configure);
 BENCHMARK(BM_orientation_check)->Apply(configure);
 
-// The console reporter, also keeping each benchmark's median for the summary.
-class SummaryReporter : public benchmark::ConsoleReporter {
-public:
-    // Colour only on a terminal: a replaced reporter does not see --benchmark_color.
-    SummaryReporter() : ConsoleReporter(::isatty(1) ? OO_Color : OO_None) {}
-    void ReportRuns(const std::vector<Run>& runs) override {
-        for (const Run& run : runs)
-            if (run.aggregate_name == "median" && !run.error_occurred)
-                median_ms[run.run_name.function_name] = run.GetAdjustedRealTime();
-        ConsoleReporter::ReportRuns(runs);
-    }
-    std::map<std::string, double> median_ms;
-};
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -209,13 +196,15 @@ int main(int argc, char** argv) {
     make_files();
     std::fprintf(stderr, "psurf bench files: %s (pss %.1f MB, obj %.1f MB, bps %.1f MB)\n", g_files.dir.c_str(),
                  g_files.pss_bytes / 1e6, g_files.obj_bytes / 1e6, g_files.bps_bytes / 1e6);
-    SummaryReporter reporter;
+    peabody::bench::SummaryReporter reporter;
     benchmark::RunSpecifiedBenchmarks(&reporter);
     benchmark::Shutdown();
     std::error_code ec;
     fs::remove_all(g_files.dir, ec);
 
-    auto& m = reporter.median_ms;
+    // Medians in milliseconds.
+    std::map<std::string, double> m;
+    for (const auto& [name, seconds] : reporter.median_s) m[name] = seconds * 1e3;
     if (!m.count("BM_psurf_text") || !m.count("BM_tinyobjloader") || !m.count("BM_psurf_bps")) {
         std::fprintf(stderr, "psurf: missing results (filtered out or failed); no ratios\n");
         return 1;

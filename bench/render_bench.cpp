@@ -53,6 +53,7 @@
 #include "render/embree_scene.h"
 #include "render/renderer.h"
 #include "render/sampling.h"
+#include "summary_reporter.h"
 
 namespace {
 
@@ -914,21 +915,6 @@ void register_benchmarks() {
     configure(benchmark::RegisterBenchmark("blas_build", bench_blas_build)->Iterations(1));
 }
 
-// The console reporter, also keeping each benchmark's median (in seconds).
-class SummaryReporter : public benchmark::ConsoleReporter {
-public:
-    // Colour only on a terminal: a replaced reporter does not see --benchmark_color.
-    SummaryReporter() : ConsoleReporter(::isatty(1) ? OO_Color : OO_None) {}
-    void ReportRuns(const std::vector<Run>& runs) override {
-        for (const Run& run : runs)
-            if (run.aggregate_name == "median" && !run.error_occurred)
-                median_s[run.run_name.function_name] =
-                    run.GetAdjustedRealTime() / benchmark::GetTimeUnitMultiplier(run.time_unit);
-        ConsoleReporter::ReportRuns(runs);
-    }
-    std::map<std::string, double> median_s;
-};
-
 double median(std::vector<double> v) {
     if (v.empty()) return 0;
     std::sort(v.begin(), v.end());
@@ -1116,7 +1102,7 @@ int main(int argc, char** argv) {
                  seconds_since(start), g->first_stats.triangles, static_cast<unsigned long long>(g->primary_rays),
                  static_cast<unsigned long long>(g->primary_hits), static_cast<unsigned long long>(g->shadow_rays));
     register_benchmarks();
-    SummaryReporter reporter;
+    peabody::bench::SummaryReporter reporter;
     benchmark::RunSpecifiedBenchmarks(&reporter);
     benchmark::Shutdown();
     return print_summary(reporter.median_s) ? 0 : 1;
