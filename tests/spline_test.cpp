@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "motion/spline.h"
+#include "core/spline.h"
 #include "support/test_support.h"
 
 using namespace peabody;

@@ -1,4 +1,5 @@
 #include "core/inspect.h"
+#include "core/spline.h"
 #include "core/units.h"
 
 #include <algorithm>
@@ -65,7 +66,7 @@ json inspect_json(const Scene& scene, const PosedScene& posed) {
         json jf;
         jf["name"] = f.name;
         jf["root"] = site_name(f, f.root_segment, f.root_site);
-        jf["location"] = matrix_json(f.location);
+        jf["location"] = matrix_json(pf.location);
         if (!f.figure_file.empty()) jf["figure_file"] = f.figure_file;
         json segments = json::array();
         for (size_t si = 0; si < f.segments.size(); ++si) {
@@ -96,13 +97,20 @@ json inspect_json(const Scene& scene, const PosedScene& posed) {
                 json pts = json::array();
                 for (const PathPoint& pp : s.path->points) pts.push_back(json{{"site", pp.site.str()}, {"t", pp.t}});
                 jp["points"] = std::move(pts);
+                // The n generated samples (A.3.3), placed with the segment.
+                json gen = json::array();
+                if (std::optional<PathSpline> spline = path_spline(s))
+                    for (const Transform& m : spline->samples(s.path->samples)) gen.push_back(matrix_json(m * ps.global));
+                jp["generated"] = std::move(gen);
                 js["path"] = std::move(jp);
             }
             segments.push_back(std::move(js));
         }
         jf["segments"] = std::move(segments);
         json joints = json::array();
-        for (const Joint& j : f.joints) {
+        for (size_t ji = 0; ji < f.joints.size(); ++ji) {
+            const Joint& j = f.joints[ji];
+            const PosedJoint& pj = pf.joints[ji];
             json jj;
             jj["name"] = j.name;
             jj["from"] = j.from.str();
@@ -111,17 +119,17 @@ json inspect_json(const Scene& scene, const PosedScene& posed) {
                 jj["type"] = format_joint_type(j.type);
                 json d = json::array();
                 for (size_t i = 0; i < j.type.size(); ++i)
-                    d.push_back(user_units(j.type[i], i < j.values.size() ? j.values[i] : 0.0));
+                    d.push_back(user_units(j.type[i], i < pj.displacement.values.size() ? pj.displacement.values[i] : 0.0));
                 jj["displacement"] = std::move(d);
                 jj["ulimit"] = limits_json(j, j.upper);
                 jj["llimit"] = limits_json(j, j.lower);
             } else {
                 jj["type"] = nullptr;
-                jj["displacement"] = matrix_json(j.free_transform);
+                jj["displacement"] = matrix_json(pj.displacement.free_transform);
                 jj["ulimit"] = json::array();
                 jj["llimit"] = json::array();
             }
-            jj["transform"] = matrix_json(j.transform());
+            jj["transform"] = matrix_json(pj.transform);
             joints.push_back(std::move(jj));
         }
         jf["joints"] = std::move(joints);
@@ -145,7 +153,8 @@ json inspect_json(const Scene& scene, const PosedScene& posed) {
         cameras.push_back(json{{"name", c.name},
                                {"global", matrix_json(c.global)},
                                {"fov_deg", clean(c.fov / kDegree)},
-                               {"vrpd", clean(c.vrpd)}});
+                               {"vrpd", clean(c.vrpd)},
+                               {"window", c.window}});
     out["cameras"] = std::move(cameras);
     json psurfs = json::array();
     for (const PsurfEntry& p : scene.psurfs)
@@ -188,22 +197,24 @@ std::string inspect_text(const Scene& scene, const PosedScene& posed) {
         const Figure& f = scene.figures[fi];
         const PosedFigure& pf = posed.figures[fi];
         out += fmt::format("figure {} root={}\n  location {}\n", f.name, site_name(f, f.root_segment, f.root_site),
-                           matrix(f.location));
+                           matrix(pf.location));
         for (size_t si = 0; si < f.segments.size(); ++si) {
             const PosedSegment& ps = pf.segments[si];
             out += fmt::format("  segment {}{}\n    global {}\n", ps.name, f.segments[si].is_light ? " (light)" : "",
                                matrix(ps.global));
             for (const PosedSite& site : ps.sites) out += fmt::format("    site {} {}\n", site.name, matrix(site.global));
         }
-        for (const Joint& j : f.joints) {
+        for (size_t ji = 0; ji < f.joints.size(); ++ji) {
+            const Joint& j = f.joints[ji];
+            const JointState& d = pf.joints[ji].displacement;
             out += fmt::format("  joint {} {} -> {}", j.name, j.from.str(), j.to.str());
             if (j.has_type) {
                 out += " " + format_joint_type(j.type) + " (";
-                for (size_t i = 0; i < j.values.size(); ++i)
-                    out += fmt::format("{}{:.6f}", i ? ", " : "", user_units(j.type[i], j.values[i]));
+                for (size_t i = 0; i < d.values.size() && i < j.type.size(); ++i)
+                    out += fmt::format("{}{:.6f}", i ? ", " : "", user_units(j.type[i], d.values[i]));
                 out += ")\n";
             } else {
-                out += " free " + matrix(j.free_transform) + "\n";
+                out += " free " + matrix(d.free_transform) + "\n";
             }
         }
     }

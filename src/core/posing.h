@@ -18,6 +18,45 @@
 
 namespace peabody {
 
+// A joint's displacement: one value per degree of freedom (rad or cm) for a
+// typed joint, a transform for a joint without type.
+struct JointState {
+    std::vector<double> values;
+    Transform free_transform;
+};
+
+// A site moved away from its declared location (a path's point site).
+struct SiteMove {
+    int segment = -1, site = -1;
+    Transform location;  // relative to its segment
+};
+
+struct FigureState {
+    Transform location;
+    std::vector<JointState> joints;       // by joint index
+    std::vector<SiteMove> moved_sites;    // few: one per animated path
+    std::vector<Imath::V3d> light_colors; // by segment index (used for lights)
+};
+
+struct PosedCamera {
+    std::string name;
+    Transform global;  // camera frame -> world; looks down local -z, +y up
+    double fov = 0;    // vertical field of view (rad)
+    double vrpd = 0;   // view reference point depth (cm); 0 when unset
+    std::string window;
+};
+
+struct SceneState {
+    std::vector<FigureState> figures;  // by figure index
+    std::vector<PosedCamera> cameras;  // the declared ones, then any a camera motion adds
+};
+
+// The description's own values: no motion applied.
+SceneState initial_state(const Scene& scene);
+
+// J of a joint with the given displacement.
+Transform joint_transform(const Joint& j, const JointState& s);
+
 struct PosedSite {
     std::string name;
     Transform global;
@@ -31,10 +70,16 @@ struct PosedSegment {
     std::vector<Material> materials;
 };
 
+struct PosedJoint {
+    JointState displacement;
+    Transform transform;  // J
+};
+
 struct PosedFigure {
     std::string name;
     Transform location;
     std::vector<PosedSegment> segments;
+    std::vector<PosedJoint> joints;
 };
 
 struct PosedLight {
@@ -43,22 +88,19 @@ struct PosedLight {
     Imath::V3d color, ambient;
 };
 
-struct PosedCamera {
-    std::string name;
-    Transform global;  // camera frame -> world; looks down local -z, +y up
-    double fov = 0;    // vertical field of view (rad)
-    double vrpd = 0;   // view reference point depth (cm); 0 when unset
-};
-
 struct PosedScene {
     std::vector<PosedFigure> figures;
     std::vector<PosedLight> lights;
     std::vector<PosedCamera> cameras;
 };
 
+FigureState initial_figure_state(const Figure& f);
+
 // Global transforms of every segment of one figure, by segment index.
+std::vector<Transform> pose_figure(const Figure& f, const FigureState& state);
 std::vector<Transform> pose_figure(const Figure& f);
 
-PosedScene pose_scene(const Scene& scene);
+PosedScene pose_scene(const Scene& scene, const SceneState& state);
+PosedScene pose_scene(const Scene& scene);  // the initial state
 
 }  // namespace peabody

@@ -1,4 +1,4 @@
-#include "motion/spline.h"
+#include "core/spline.h"
 
 #include <Imath/ImathMatrixAlgo.h>
 
@@ -75,6 +75,17 @@ std::vector<Transform> PathSpline::samples(int n) const {
     const double t0 = keys_.front().t, t1 = keys_.back().t;
     for (int k = 0; k < n; ++k) out.push_back(transform(n == 1 ? t0 : t0 + (t1 - t0) * k / (n - 1)));
     return out;
+}
+
+std::optional<PathSpline> path_spline(const Segment& s) {
+    if (!s.path || s.path->point_sites.empty()) return std::nullopt;
+    std::vector<SplineKey> keys;
+    for (size_t i = 0; i < s.path->points.size(); ++i) {
+        const int site = s.path->point_sites[i];
+        if (site < 0) return std::nullopt;
+        keys.push_back(SplineKey{s.path->points[i].t, s.sites[static_cast<size_t>(site)].location});
+    }
+    return PathSpline(std::move(keys));
 }
 
 }  // namespace peabody

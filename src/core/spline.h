@@ -13,8 +13,10 @@
 #include <Imath/ImathQuat.h>
 #include <Imath/ImathVec.h>
 
+#include <optional>
 #include <vector>
 
+#include "core/scene.h"
 #include "core/transform.h"
 
 namespace peabody {
@@ -43,5 +45,9 @@ private:
     std::vector<Imath::V3d> points_, tangents_;  // per key; tangents in cm per unit t
     std::vector<Imath::Quatd> rotations_;
 };
+
+// The spline of a segment's path through its pnt sites (locations relative to
+// the segment); none if the path's sites did not resolve.
+std::optional<PathSpline> path_spline(const Segment& s);
 
 }  // namespace peabody
