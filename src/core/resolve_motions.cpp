@@ -2,6 +2,7 @@
 // figures, joints and segments it names, so that a motion that cannot run is
 // reported by `check`, not discovered frame by frame.
 #include <cmath>
+#include <functional>
 #include <tuple>
 
 #include <fmt/format.h>
@@ -9,6 +10,7 @@
 #include "core/evaluate.h"
 #include "core/loader.h"
 #include "core/suggest.h"
+#include "core/units.h"
 
 namespace peabody {
 
@@ -26,11 +28,51 @@ public:
                 resolve(m);
             } catch (const EvalError& e) {
                 sink_.error(e.loc, e.message);
+                m.figure_index = -1;  // not evaluated
             }
         }
+        check_figure_path_cycles();
     }
 
 private:
+    // A "figure path" places a figure by a site of another figure, so those
+    // must not depend on each other in a circle (the figure would move itself).
+    void check_figure_path_cycles() {
+        const size_t n = scene_.figures.size();
+        std::vector<std::vector<const Motion*>> follows(n);  // figure -> motions placing it
+        for (const Motion& m : scene_.motions)
+            if (m.type == "figure path" && !m.off && m.figure_index >= 0 && m.path_figure >= 0)
+                follows[static_cast<size_t>(m.path_figure)].push_back(&m);
+        std::vector<int> state(n, 0);  // 0 unseen, 1 on the stack, 2 done
+        std::vector<const Motion*> chain;
+        std::function<bool(size_t)> visit = [&](size_t f) {
+            state[f] = 1;
+            for (const Motion* m : follows[f]) {
+                const size_t g = static_cast<size_t>(m->segment_figure);
+                chain.push_back(m);
+                if (state[g] == 1) {
+                    std::string names;
+                    for (const Motion* c : chain) names += (names.empty() ? "" : ", ") + c->name;
+                    sink_.error(m->loc, g == f && chain.size() == 1
+                                            ? fmt::format("motion '{}' moves figure '{}' along a path on that same figure; "
+                                                          "a figure cannot follow a site of its own",
+                                                          m->name, scene_.figures[f].name)
+                                            : fmt::format("figure path motions place figures by each other in a circle ({})",
+                                                          names));
+                    return true;
+                }
+                if (state[g] == 0 && visit(g)) return true;
+                chain.pop_back();
+            }
+            state[f] = 2;
+            return false;
+        };
+        for (size_t f = 0; f < n; ++f) {
+            chain.clear();
+            if (state[f] == 0 && visit(f)) return;  // one report is enough
+        }
+    }
+
     int figure_named(const std::string& name, SourceLoc loc, const std::string& what) {
         auto it = scene_.figure_index.find(name);
         if (it == scene_.figure_index.end()) {
@@ -168,8 +210,22 @@ private:
                     fail(goal.loc, fmt::format("joint '{}' has {} degree{} of freedom ({}), but the goal has {} value{}",
                                                name, joint.type.size(), joint.type.size() == 1 ? "" : "s",
                                                format_joint_type(joint.type), values.size(), values.size() == 1 ? "" : "s"));
-                for (size_t k = 0; k < values.size(); ++k)
+                for (size_t k = 0; k < values.size(); ++k) {
                     g.values.push_back(joint.type[k].translation ? to_distance(values[k]) : to_angle(values[k]));
+                    // Reported like a displacement, never clamped (docs/language.md).
+                    const double v = g.values.back();
+                    auto text = [&](double x) {
+                        return joint.type[k].translation ? fmt::format("{:g}cm", x) : fmt::format("{:g}deg", x / kDegree);
+                    };
+                    if (k < joint.upper.size() && joint.upper[k] && v > *joint.upper[k] + 1e-9)
+                        sink_.warning(values[k].loc, fmt::format("{}: goal {} for degree of freedom {} of joint '{}' is above "
+                                                                 "its upper limit {}", what, text(v), k + 1, name,
+                                                                 text(*joint.upper[k])));
+                    if (k < joint.lower.size() && joint.lower[k] && v < *joint.lower[k] - 1e-9)
+                        sink_.warning(values[k].loc, fmt::format("{}: goal {} for degree of freedom {} of joint '{}' is below "
+                                                                 "its lower limit {}", what, text(v), k + 1, name,
+                                                                 text(*joint.lower[k])));
+                }
             }
             m.joint_goals.push_back(std::move(g));
         }
