@@ -198,7 +198,7 @@ TEST(RenderCli, CamerasByNameAndFromTheCommandLine) {
 
     auto r = s.render({"-o", "x.exr", "--camera", "fornt"});
     EXPECT_EQ(r.exit_code, 2);
-    EXPECT_NE(r.err.find("no camera 'fornt' in wall.env (declared: front, side) (did you mean 'front'?)"), std::string::npos)
+    EXPECT_NE(r.err.find("no camera 'fornt' in wall.env (cameras: front, side) (did you mean 'front'?)"), std::string::npos)
         << r.err;
     r = s.render({"-o", "x.exr", "--camera-xform", "trans(1, 2"});
     EXPECT_EQ(r.exit_code, 2);

@@ -1,6 +1,7 @@
 #include "render_command.h"
 
 #include <chrono>
+#include <limits>
 #include <cstdio>
 #include <optional>
 #include <sstream>
@@ -14,6 +15,10 @@
 #include "core/suggest.h"
 #include "core/units.h"
 #include "core/version.h"
+#include "interrupt.h"
+#include "motion/animation.h"
+#include "motion/frame_list.h"
+#include "progress.h"
 #include "render/camera.h"
 #include "render/embree_scene.h"
 #include "render/image_output.h"
@@ -66,10 +71,35 @@ AovSelection parse_aovs(const std::string& text) {
     return sel;
 }
 
-std::string cameras_list(const Scene& scene) {
+std::string cameras_list(const SceneState& state) {
     std::string s;
-    for (const Camera& c : scene.cameras) s += (s.empty() ? "" : ", ") + c.name;
-    return s.empty() ? "the scene declares none" : "declared: " + s;
+    for (const PosedCamera& c : state.cameras) s += (s.empty() ? "" : ", ") + c.name;
+    return s.empty() ? "the scene has no camera" : "cameras: " + s;
+}
+
+// How each frame is seen: a camera of the scene (declared, or added by a
+// camera motion) posed at the frame's time, a fixed transform, or the
+// automatic view, which frames everything the whole shot moves through so
+// that it does not change from frame to frame.
+struct CameraChoice {
+    enum Kind { SceneCamera, Fixed, Auto } kind = Auto;
+    size_t index = 0;  // SceneCamera: into the state's cameras
+    std::string name;
+    Transform fixed;   // Fixed, Auto
+    double fov = 0;
+};
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::string frame_list_text(const std::vector<int>& frames) {
+    std::string s;
+    for (size_t i = 0; i < frames.size(); ++i) {
+        if (i == 8 && frames.size() > 10) return s + fmt::format(", ... ({} in all)", frames.size());
+        s += (i ? ", " : "") + std::to_string(frames[i]);
+    }
+    return s;
 }
 
 }  // namespace
@@ -90,8 +120,22 @@ CLI::App* add_render_command(CLI::App& app, RenderOptions& o) {
         ->capture_default_str()
         ->check(CLI::Range(0, 4096))
         ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
-    cmd->add_option("-f,--frame", o.frame, "Frame number: names the output and keys the sample pattern")->capture_default_str()
+    cmd->add_option("-f,--frame", o.frame, "One frame: posed at time FRAME/fps; names the output and keys the sample pattern")
+        ->capture_default_str()
+        ->check(CLI::Range(0, std::numeric_limits<int>::max()))
         ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    cmd->add_option("--frames", o.frames,
+                    "Frames to render: 1-120, 1-120:10, 1,5,9 or a mix (default: every frame the motions span)")
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    cmd->add_option("--fps", o.fps, "Frames per second: frame f is at time f/fps")
+        ->capture_default_str()
+        ->check(CLI::Range(1e-3, 1e6))
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    cmd->add_option("--progress", o.progress, "Progress: auto (a bar on a terminal), bar, json (a line per frame), none")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"auto", "bar", "json", "none"}))
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    cmd->add_flag("--resume", o.resume, "Skip frames whose every output already exists whole");
     cmd->add_option("--camera", o.camera, "Render through this camera of the scene (default: the first declared)")
         ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
     cmd->add_option("--camera-xform", o.camera_xform,
@@ -119,6 +163,8 @@ CLI::App* add_render_command(CLI::App& app, RenderOptions& o) {
     cmd->callback([cmd, &o] {
         o.camera_given = cmd->count("--camera") > 0;
         o.camera_xform_given = cmd->count("--camera-xform") > 0;
+        o.frame_given = cmd->count("--frame") > 0;
+        o.frames_given = cmd->count("--frames") > 0;
     });
     return cmd;
 }
@@ -141,24 +187,29 @@ int run_render(const RenderOptions& o) {
         std::fprintf(stderr, "peabody render: error: --camera-xform needs a transform, such as \"trans(0cm,150cm,400cm)\"\n");
         return kExitBadInput;
     }
+    if (o.frame_given && o.frames_given) {
+        std::fprintf(stderr, "peabody render: error: give --frame (one frame) or --frames (a list), not both\n");
+        return kExitBadInput;
+    }
     ImageOptions image_options;
     image_options.float_exr = o.float_exr;
     image_options.compression = o.compression;
     image_options.display = o.display;
     image_options.view = o.view;
-    std::vector<std::string> paths;
-    for (const std::string& pattern : o.outputs) {
-        paths.push_back(expand_frame_pattern(pattern, o.frame));
-        // Found before a long render, not after it.
-        std::string problem = check_image_output(paths.back(), image_options);
-        if (!problem.empty()) {
-            std::fprintf(stderr, "peabody render: error: %s\n", problem.c_str());
-            return kExitBadInput;
-        }
-    }
 
     SourceManager sources;
     DiagnosticSink sink;
+    FrameList frames;
+    if (o.frames_given) {
+        frames = parse_frame_list(o.frames);
+        if (!frames.ok()) {
+            const uint32_t file = sources.add_file("--frames", o.frames);
+            const uint32_t inclusion = sources.add_inclusion(file, InclusionKind::Root, SourceLoc{});
+            sink.error(SourceLoc{inclusion, static_cast<uint32_t>(frames.error_offset)}, frames.error);
+            print_diagnostics(sink, sources);
+            return kExitBadInput;
+        }
+    }
     Scene scene = load_scene(o.scene.scene, load_options(o.scene), sources, sink);
     std::optional<Transform> xform;
     if (!o.camera_xform.empty() && !sink.has_errors())
@@ -167,104 +218,221 @@ int run_render(const RenderOptions& o) {
         print_diagnostics(sink, sources);
         return kExitBadInput;
     }
-    const Camera* declared = nullptr;
-    if (!o.camera.empty()) {
-        declared = scene.find_camera(o.camera);
-        if (!declared) {
+    const Animation animation(scene);
+    if (!o.frames_given) {
+        if (o.frame_given || !animation.span()) frames.frames = {o.frame};
+        else frames = frames_spanning(animation.span()->first, animation.span()->second, o.fps);
+        if (!frames.ok()) {
             print_diagnostics(sink, sources);
-            std::fprintf(stderr, "peabody render: error: --camera: no camera '%s' in %s (%s)%s\n", o.camera.c_str(),
-                         o.scene.scene.c_str(), cameras_list(scene).c_str(), did_you_mean_name(o.camera, scene.cameras).c_str());
+            std::fprintf(stderr, "peabody render: error: %s\n", frames.error.c_str());
             return kExitBadInput;
         }
-    } else if (!scene.cameras.empty() && !xform) {
-        declared = &scene.cameras.front();
     }
+    const bool sequence = frames.frames.size() > 1;
+
+    // Every output name is checked before a long render, not after it.
+    for (const std::string& pattern : o.outputs) {
+        if (sequence && !has_frame_field(pattern)) {
+            print_diagnostics(sink, sources);
+            std::fprintf(stderr,
+                         "peabody render: error: -o %s names one file for %zu frames (%s); put #### or %%04d in it for "
+                         "the frame number, or render one frame with --frame\n",
+                         pattern.c_str(), frames.frames.size(), frame_list_text(frames.frames).c_str());
+            return kExitBadInput;
+        }
+        std::string problem = check_image_output(expand_frame_pattern(pattern, frames.frames.front()), image_options);
+        if (!problem.empty()) {
+            print_diagnostics(sink, sources);
+            std::fprintf(stderr, "peabody render: error: %s\n", problem.c_str());
+            return kExitBadInput;
+        }
+    }
+
+    const SceneState first_state = animation.state_at(frame_time(frames.frames.front(), o.fps));
+    CameraChoice choice;
+    if (xform) {
+        choice.kind = CameraChoice::Fixed;
+        choice.fixed = *xform;
+        choice.name = "command line";
+    } else if (!o.camera.empty() || !first_state.cameras.empty()) {
+        const std::string wanted = o.camera.empty() ? first_state.cameras.front().name : o.camera;
+        auto it = std::find_if(first_state.cameras.begin(), first_state.cameras.end(),
+                               [&](const PosedCamera& c) { return c.name == wanted; });
+        if (it == first_state.cameras.end()) {
+            print_diagnostics(sink, sources);
+            std::fprintf(stderr, "peabody render: error: --camera: no camera '%s' in %s (%s)%s\n", o.camera.c_str(),
+                         o.scene.scene.c_str(), cameras_list(first_state).c_str(),
+                         did_you_mean_name(o.camera, first_state.cameras).c_str());
+            return kExitBadInput;
+        }
+        choice.kind = CameraChoice::SceneCamera;
+        choice.index = static_cast<size_t>(it - first_state.cameras.begin());
+        choice.name = it->name;
+    }
+    choice.fov = o.fov_deg > 0                                 ? o.fov_deg * kDegree
+                 : choice.kind == CameraChoice::SceneCamera ? first_state.cameras[choice.index].fov
+                                                              : 40 * kDegree;
 
     std::optional<tbb::global_control> threads;
     if (o.threads > 0) threads.emplace(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(o.threads));
 
-    PosedScene posed = pose_scene(scene);
+    // Psurfs and their bottom-level scenes are built once; each frame only
+    // moves instances and re-commits the top level.
     std::optional<EmbreeScene> embree;
     try {
-        embree.emplace(posed);
+        embree.emplace(pose_scene(scene, first_state));
     } catch (const std::exception& e) {
         print_diagnostics(sink, sources);
         std::fprintf(stderr, "peabody render: error: %s\n", e.what());
         return kExitFailure;
     }
-
-    RenderCamera camera;
-    std::string camera_name;
-    const double fov = o.fov_deg > 0 ? o.fov_deg * kDegree : declared ? declared->fov : 40 * kDegree;
-    if (xform) {
-        camera.camera_to_world = *xform;
-        camera_name = "command line";
-    } else if (declared) {
-        for (const PosedCamera& c : posed.cameras)
-            if (c.name == declared->name) camera.camera_to_world = c.global;
-        camera_name = declared->name;
-    } else {
-        camera = frame_bounds(embree->world_bounds(), width, height, fov);
-        camera_name = "auto";
+    if (choice.kind == CameraChoice::Auto) {
+        // Independent of which frames this run renders, so that a shot split
+        // across processes is seen the same way: the still pose and every
+        // frame of the motions' span at this fps.
+        Imath::Box3d bounds = embree->world_bounds();
+        if (animation.span()) {
+            FrameList span = frames_spanning(animation.span()->first, animation.span()->second, o.fps);
+            for (int f : span.frames) {
+                embree->update(pose_scene(scene, animation.state_at(frame_time(f, o.fps))));
+                bounds.extendBy(embree->world_bounds());
+            }
+        }
+        RenderCamera framed = frame_bounds(bounds, width, height, choice.fov);
+        choice.fixed = framed.camera_to_world;
+        choice.name = "auto";
     }
-    camera.width = width;
-    camera.height = height;
-    camera.fov = fov;
-
-    std::vector<RenderLight> lights = embree->lights();
-    if (lights.empty()) {
+    auto camera_at = [&](const PosedScene& posed) {
+        RenderCamera camera;
+        camera.camera_to_world = choice.kind == CameraChoice::SceneCamera ? posed.cameras[choice.index].global : choice.fixed;
+        camera.width = width;
+        camera.height = height;
+        camera.fov = choice.fov;
+        return camera;
+    };
+    const bool default_lighting = embree->lights().empty();
+    if (default_lighting)
         sink.warning(SourceLoc{0, 0}, "the scene has no light; rendering with a default headlight at the camera, "
                                       "colour (0.8, 0.8, 0.8), ambient (0.5, 0.5, 0.5) (docs/rendering.md)");
-        lights.push_back(default_light(camera));
-    }
     print_diagnostics(sink, sources);
-    if (std::string problem = check_render_extent(*embree, lights, camera); !problem.empty()) {
-        std::fprintf(stderr, "peabody render: error: %s\n", problem.c_str());
-        return kExitBadInput;
-    }
-
-    RenderSettings settings;
-    settings.spp = o.spp;
-    settings.frame = static_cast<uint32_t>(o.frame);
-    settings.falloff = o.falloff == "inverse-square" ? Falloff::InverseSquare : Falloff::None;
-    settings.aovs = aovs;
-    RenderStats stats;
-    Film film = render_image(*embree, lights, camera, settings, &stats);
 
     ImageMetadata meta;
     meta.software = fmt::format("peabody {}", kVersion);
     meta.scene = o.scene.scene;
-    meta.camera = camera_name;
-    meta.frame = o.frame;
+    meta.camera = choice.name;
     meta.spp = o.spp;
-    meta.world_to_camera = camera.world_to_camera_exr();
-    meta.world_to_ndc = camera.world_to_ndc();
-    meta.render_seconds = stats.seconds;
+    meta.fps = o.fps;
     for (const RenderInstance& inst : embree->instances()) {
         meta.segment_names.resize(inst.segment_id);
         meta.segment_names[inst.segment_id - 1] =
-            posed.figures[inst.figure].name + "." + posed.figures[inst.figure].segments[inst.segment].name;
+            scene.figures[inst.figure].name + "." + scene.figures[inst.figure].segments[inst.segment].name;
     }
-    for (const PosedFigure& f : posed.figures) meta.figure_names.push_back(f.name);
+    for (const Figure& f : scene.figures) meta.figure_names.push_back(f.name);
 
-    if (!o.quiet) {
-        const double mrays = (stats.primary_rays + stats.shadow_rays) / std::max(stats.seconds, 1e-9) / 1e6;
-        std::printf("rendered %dx%d, %d spp, %zu light%s, camera %s: %.2f s, %.1f Mrays/s on %d threads\n", width, height,
-                    o.spp, lights.size(), lights.size() == 1 ? "" : "s", camera_name.c_str(), stats.seconds, mrays,
-                    o.threads > 0 ? o.threads : tbb::info::default_concurrency());
-    }
-    int status = kExitOk;
-    for (const std::string& path : paths) {
-        std::string error = write_image(path, film, meta, image_options);
-        if (!error.empty()) {
-            std::fprintf(stderr, "peabody render: error: %s\n", error.c_str());
-            status = kExitFailure;
-        } else if (!o.quiet) {
-            std::printf("wrote %s\n", path.c_str());
+    RenderSettings settings;
+    settings.spp = o.spp;
+    settings.falloff = o.falloff == "inverse-square" ? Falloff::InverseSquare : Falloff::None;
+    settings.aovs = aovs;
+
+    InterruptGuard interrupt;
+    settings.cancel = &interrupt.flag();
+    Progress progress(sequence ? progress_mode_named(o.progress) : ProgressMode::None, frames.frames.size());
+    if (!sequence && o.progress == "json") progress = Progress(ProgressMode::Json, 1);
+    std::vector<int> failed;
+    size_t rendered = 0, skipped = 0;
+    double mrays_sum = 0;
+    int exit_status = kExitOk;
+    const auto run_start = std::chrono::steady_clock::now();
+    for (int frame : frames.frames) {
+        if (interrupt.interrupted()) break;
+        const auto frame_start = std::chrono::steady_clock::now();
+        FrameReport report;
+        report.frame = frame;
+        report.time = frame_time(frame, o.fps);
+        for (const std::string& pattern : o.outputs) report.outputs.push_back(expand_frame_pattern(pattern, frame));
+        if (o.resume && std::all_of(report.outputs.begin(), report.outputs.end(),
+                                    [&](const std::string& p) { return image_complete(p, width, height); })) {
+            report.status = "skipped";
+            ++skipped;
+            progress.report(report);
+            continue;
         }
+        // The frame is posed directly at its time: never by stepping.
+        const PosedScene posed = pose_scene(scene, animation.state_at(report.time));
+        embree->update(posed);
+        const RenderCamera camera = camera_at(posed);
+        std::vector<RenderLight> lights = embree->lights();
+        if (default_lighting) lights.push_back(default_light(camera));
+        if (std::string problem = check_render_extent(*embree, lights, camera); !problem.empty()) {
+            progress.interrupt_line();
+            std::fprintf(stderr, "peabody render: error: frame %d: %s\n", frame, problem.c_str());
+            report.status = "failed";
+            report.error = problem;
+            failed.push_back(frame);
+            exit_status = sequence ? kExitFailure : kExitBadInput;
+            progress.report(report);
+            continue;
+        }
+        settings.frame = static_cast<uint32_t>(frame);
+        RenderStats stats;
+        Film film = render_image(*embree, lights, camera, settings, &stats);
+        if (interrupt.interrupted()) break;  // an unfinished film is never written
+
+        meta.frame = frame;
+        meta.time = report.time;
+        meta.world_to_camera = camera.world_to_camera_exr();
+        meta.world_to_ndc = camera.world_to_ndc();
+        meta.render_seconds = stats.seconds;
+        report.mrays_per_s = (stats.primary_rays + stats.shadow_rays) / std::max(stats.seconds, 1e-9) / 1e6;
+        if (!sequence && !o.quiet)
+            std::printf("rendered %dx%d, %d spp, %zu light%s, camera %s: %.2f s, %.1f Mrays/s on %d threads\n", width,
+                        height, o.spp, lights.size(), lights.size() == 1 ? "" : "s", choice.name.c_str(), stats.seconds,
+                        report.mrays_per_s, o.threads > 0 ? o.threads : tbb::info::default_concurrency());
+        report.status = "rendered";
+        for (const std::string& path : report.outputs) {
+            std::string error = write_image(path, film, meta, image_options);
+            if (!error.empty()) {
+                progress.interrupt_line();
+                std::fprintf(stderr, "peabody render: error: %s\n", error.c_str());
+                report.status = "failed";
+                report.error = report.error.empty() ? error : report.error + "; " + error;
+            } else if (!sequence && !o.quiet) {
+                std::printf("wrote %s\n", path.c_str());
+            }
+        }
+        if (report.status == "failed") {
+            failed.push_back(frame);
+            if (exit_status == kExitOk) exit_status = kExitFailure;
+        } else {
+            ++rendered;
+            mrays_sum += report.mrays_per_s;
+        }
+        report.seconds = seconds_since(frame_start);
+        progress.report(report);
     }
+    progress.finish();
     std::fflush(stdout);
-    return status;
+
+    if (interrupt.interrupted()) {
+        std::fprintf(stderr,
+                     "peabody render: interrupted by signal %d after %zu of %zu frames; no partial image was written "
+                     "(--resume continues)\n",
+                     interrupt.signal_number(), rendered + skipped, frames.frames.size());
+        return 128 + interrupt.signal_number();
+    }
+    if (sequence && !o.quiet && o.progress != "json") {
+        const double total = seconds_since(run_start);
+        std::printf("rendered %zu frame%s%s of %zu, %dx%d, %d spp, camera %s: %.2f s, %.2f frames/s, %.1f Mrays/s\n",
+                    rendered, rendered == 1 ? "" : "s",
+                    skipped ? fmt::format(" ({} skipped: already written)", skipped).c_str() : "", frames.frames.size(),
+                    width, height, o.spp, choice.name.c_str(), total, rendered / std::max(total, 1e-9),
+                    rendered ? mrays_sum / static_cast<double>(rendered) : 0.0);
+    }
+    if (!failed.empty() && sequence)
+        std::fprintf(stderr, "peabody render: error: %zu frame%s failed: %s\n", failed.size(), failed.size() == 1 ? "" : "s",
+                     frame_list_text(failed).c_str());
+    std::fflush(stdout);
+    return exit_status;
 }
 
 }  // namespace peabody::cli

@@ -1,5 +1,6 @@
-// `peabody render SCENE -o PATTERN ...`: load, pose, build the Embree scene,
-// trace, write every output.
+// `peabody render SCENE -o PATTERN ...`: load, build the Embree scene once,
+// then for each frame pose the scene at its time, re-commit, trace and write
+// every output (docs/rendering.md).
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -18,6 +19,10 @@ struct RenderOptions {
     int spp = 16;
     int threads = 0;
     int frame = 1;
+    std::string frames;        // --frames list; empty: --frame, else the motions' span
+    double fps = 24;
+    std::string progress = "auto";
+    bool resume = false;
     std::string camera, camera_xform;
     double fov_deg = 0;  // 0: the camera's own, or 40
     std::string falloff = "none";
@@ -27,6 +32,7 @@ struct RenderOptions {
     std::string display, view;
     bool quiet = false;
     bool camera_given = false, camera_xform_given = false;  // even when empty
+    bool frame_given = false, frames_given = false;
 };
 
 CLI::App* add_render_command(CLI::App& app, RenderOptions& opts);

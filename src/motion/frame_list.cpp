@@ -1,6 +1,8 @@
 #include "motion/frame_list.h"
 
+#include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <limits>
 #include <unordered_set>
 
@@ -80,5 +82,25 @@ private:
 }  // namespace
 
 FrameList parse_frame_list(std::string_view text) { return Reader(text).run(); }
+
+FrameList frames_spanning(double t0, double t1, double fps) {
+    FrameList out;
+    // A frame time computed as f / fps may land a hair off the motion's end:
+    // a tolerance keeps 2.5 s at 24 fps ending at frame 60, not 61.
+    const double eps = 1e-9;
+    const double first = std::max(0.0, std::floor(t0 * fps + eps)), last = std::ceil(t1 * fps - eps);
+    if (last < first) {
+        out.error = fmt::format("the motions end at {:g} s, before frame 0; give --frames", t1);
+        return out;
+    }
+    if (!std::isfinite(last) || last > std::numeric_limits<int>::max() ||
+        last - first + 1 > static_cast<double>(kMaxFrames)) {
+        out.error = fmt::format("the motions span {:g} s to {:g} s, more than {} frames at {:g} fps; give --frames",
+                                t0, t1, kMaxFrames, fps);
+        return out;
+    }
+    for (double f = first; f <= last; ++f) out.frames.push_back(static_cast<int>(f));
+    return out;
+}
 
 }  // namespace peabody

@@ -141,6 +141,8 @@ void add_metadata(OIIO::ImageSpec& spec, const ImageMetadata& meta, const std::s
     spec.attribute("peabody:camera", meta.camera);
     spec.attribute("peabody:frame", meta.frame);
     spec.attribute("peabody:spp", meta.spp);
+    spec.attribute("peabody:time", static_cast<float>(meta.time));  // seconds: frame / fps
+    spec.attribute("peabody:fps", static_cast<float>(meta.fps));
     spec.attribute("peabody:render_time", static_cast<float>(meta.render_seconds));
     Imath::M44f w2c(meta.world_to_camera), w2n(meta.world_to_ndc);
     spec.attribute("worldToCamera", OIIO::TypeMatrix44, &w2c);
@@ -282,6 +284,18 @@ std::string write_image(const std::string& path, const Film& film, const ImageMe
     if (!out) return fmt::format("cannot write '{}': {}", path, OIIO::geterror());
     return is_scene_linear_format(path) ? write_scene_linear(target, std::move(out), film, meta, options)
                                         : write_display(target, std::move(out), film, meta, options);
+}
+
+bool image_complete(const std::string& path, int width, int height) {
+    std::error_code ec;
+    if (!fs::is_regular_file(path, ec) || fs::file_size(path, ec) == 0 || ec) return false;
+    auto in = OIIO::ImageInput::open(path);
+    if (!in) {
+        OIIO::geterror();  // clear it
+        return false;
+    }
+    const OIIO::ImageSpec& spec = in->spec();
+    return spec.width == width && spec.height == height;
 }
 
 std::string describe_displays() {

@@ -27,6 +27,7 @@ struct ImageMetadata {
     std::string scene;     // path of the environment
     std::string camera;    // camera name, "auto" or "command line"
     int frame = 1;
+    double time = 0, fps = 0;  // the frame's time in seconds, at fps frames per second
     int spp = 0;
     Imath::M44d world_to_camera, world_to_ndc;
     double render_seconds = 0;
@@ -51,6 +52,11 @@ std::string check_image_output(const std::string& path, const ImageOptions& opti
 // Writes `film` to `path`; returns an error message, empty on success.
 std::string write_image(const std::string& path, const Film& film, const ImageMetadata& meta,
                         const ImageOptions& options);
+
+// Whether `path` holds a readable image of that size: what --resume takes
+// as a finished frame. Writes are atomic, so an image under its final name is
+// whole; this also skips files of another resolution or a foreign format.
+bool image_complete(const std::string& path, int width, int height);
 
 // The displays and views of the active config, for --help and errors.
 std::string describe_displays();

@@ -348,6 +348,7 @@ Film render_image(const EmbreeScene& scene, const std::vector<RenderLight>& ligh
         [&](const tbb::blocked_range<int>& range) {
             uint64_t p = 0, s = 0;
             for (int t = range.begin(); t != range.end(); ++t) {
+                if (settings.cancel && settings.cancel->load(std::memory_order_relaxed)) break;
                 const int x0 = (t % tiles_x) * kTile, y0 = (t / tiles_x) * kTile;
                 TileAccumulator acc(x0, y0, std::min(kTile, camera.width - x0), std::min(kTile, camera.height - y0),
                                     lights.size());

@@ -5,6 +5,7 @@
 // count or tile order.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -21,6 +22,9 @@ struct RenderSettings {
     uint32_t frame = 1;  // keys the sample pattern
     Falloff falloff = Falloff::None;
     AovSelection aovs;
+    // Checked between tiles: when it becomes true the render stops early and
+    // its film is incomplete (the caller writes nothing). Not owned.
+    const std::atomic<bool>* cancel = nullptr;
 };
 
 struct RenderStats {

@@ -1,0 +1,26 @@
+// SIGINT and SIGTERM during a render: stop cleanly instead of dying mid-write.
+//
+// While an InterruptGuard lives, the first SIGINT or SIGTERM only raises a
+// flag; the renderer checks it between tiles and the frame loop between
+// frames, so no output is left half-written and the command exits with
+// 128 + the signal number. The handlers go back to the defaults after that
+// first signal, so a second Ctrl-C kills at once as the user expects.
+#pragma once
+
+#include <atomic>
+
+namespace peabody::cli {
+
+class InterruptGuard {
+public:
+    InterruptGuard();
+    ~InterruptGuard();
+    InterruptGuard(const InterruptGuard&) = delete;
+    InterruptGuard& operator=(const InterruptGuard&) = delete;
+
+    const std::atomic<bool>& flag() const;
+    bool interrupted() const { return flag().load(); }
+    int signal_number() const;  // 0 while none has come
+};
+
+}  // namespace peabody::cli
