@@ -7,6 +7,8 @@
 #include <cstdlib>
 #include <fmt/format.h>
 #include <iostream>
+#include <limits>
+#include <optional>
 
 #include "cli_common.h"
 #include "core/inspect.h"
@@ -14,6 +16,8 @@
 #include "core/posing.h"
 #include "core/psurf_file.h"
 #include "core/version.h"
+#include "motion/animation.h"
+#include "motion/frame_list.h"
 #include "render_command.h"
 
 namespace {
@@ -43,17 +47,36 @@ int run_check(const SceneOptions& opts, bool warnings_are_errors) {
     return failed ? kExitBadInput : kExitOk;
 }
 
-int run_inspect(const SceneOptions& opts, bool as_json) {
+struct InspectOptions {
+    SceneOptions scene;
+    bool json = false;
+    std::optional<int> frame;
+    std::optional<double> time;
+    double fps = 24;
+};
+
+// Without --frame or --time: the description as written, no motion applied.
+int run_inspect(const InspectOptions& o) {
     SourceManager sources;
     DiagnosticSink sink;
-    Scene scene = load_scene(opts.scene, load_options(opts), sources, sink);
+    Scene scene = load_scene(o.scene.scene, load_options(o.scene), sources, sink);
     print_diagnostics(sink, sources);
     if (sink.has_errors()) return kExitBadInput;
-    PosedScene posed = pose_scene(scene);
-    if (as_json)
-        std::cout << inspect_json(scene, posed).dump(2) << "\n";
-    else
+    std::optional<double> t = o.time;
+    if (o.frame) t = frame_time(*o.frame, o.fps);
+    PosedScene posed = t ? pose_scene(scene, Animation(scene).state_at(*t)) : pose_scene(scene);
+    if (o.json) {
+        nlohmann::ordered_json j;
+        if (t) {
+            j["time"] = *t;
+            if (o.frame) j["frame"] = *o.frame, j["fps"] = o.fps;
+        }
+        j.update(inspect_json(scene, posed));
+        std::cout << j.dump(2) << "\n";
+    } else {
+        if (t) std::cout << fmt::format("time {:.6f}\n", *t);
         std::cout << inspect_text(scene, posed);
+    }
     return kExitOk;
 }
 
@@ -79,11 +102,19 @@ int main(int argc, char** argv) {
     bool werror = false;
     check->add_flag("--werror", werror, "Treat warnings as errors (exit status 2), e.g. for CI");
 
-    SceneOptions inspect_opts;
-    bool inspect_as_json = false;
-    CLI::App* inspect = app.add_subcommand("inspect", "Print every figure posed: segments, sites, joints, lights");
-    add_scene_options(inspect, inspect_opts);
-    inspect->add_flag("--json", inspect_as_json, "Print one JSON object (schema: docs/inspect.md)");
+    InspectOptions inspect_opts;
+    CLI::App* inspect = app.add_subcommand("inspect", "Print every figure posed: segments, sites, joints, lights, cameras");
+    add_scene_options(inspect, inspect_opts.scene);
+    inspect->add_flag("--json", inspect_opts.json, "Print one JSON object (schema: docs/inspect.md)");
+    CLI::Option* inspect_frame =
+        inspect->add_option("-f,--frame", inspect_opts.frame, "Pose the motions at this frame's time, FRAME/fps")
+            ->check(CLI::Range(0, std::numeric_limits<int>::max()));
+    inspect->add_option("--time", inspect_opts.time, "Pose the motions at this time in seconds")
+        ->check(CLI::Range(-1e9, 1e9))
+        ->excludes(inspect_frame);
+    inspect->add_option("--fps", inspect_opts.fps, "Frames per second for --frame")
+        ->capture_default_str()
+        ->check(CLI::Range(1e-3, 1e6));
 
     std::string bps_in, bps_out;
     CLI::App* bps = app.add_subcommand("bps", "Convert a text psurf (.pss) to a binary psurf (.bps)");
@@ -101,7 +132,7 @@ int main(int argc, char** argv) {
     }
     try {
         if (*check) return run_check(check_opts, werror);
-        if (*inspect) return run_inspect(inspect_opts, inspect_as_json);
+        if (*inspect) return run_inspect(inspect_opts);
         if (*bps) return run_bps(bps_in, bps_out);
         if (*render) return run_render(render_opts);
     } catch (const std::bad_alloc&) {
