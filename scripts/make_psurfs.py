@@ -386,6 +386,24 @@ def prop_psurfs():
     yield d, "drawer.pss", drawer
 
 
+def shot_psurfs():
+    d = "shot"
+    rover = Psurf("shot.env, figure rover: a small wheeled robot, 36 x 28 x 50 cm", [
+        "frame: origin on the floor under its centre (site base); it drives along +z",
+        "attribute 0: body, 1: tyres, 2: lamp"])
+    rover.add(*box(-15, 15, 8, 24, -22, 22, 0))
+    rover.add(*box(-9, 9, 24, 30, -12, 8, 0))
+    for x0 in (-18, 15):
+        for z0 in (-20, 10):
+            rover.add(*box(x0, x0 + 3, 0, 12, z0, z0 + 10, 1))
+    rover.add(*box(-5, 5, 18, 22, 22, 25, 2))
+    yield d, "rover.pss", rover
+    yield d, "drone.pss", Psurf(
+        "shot.env, figure drone_rig, segment drone: a sphere of radius 8 cm", [
+            "centre at the origin, which is site base"]).add(
+        *ellipsoid((0, 0, 0), (8, 8, 8), 10, 16))
+
+
 def flat(shape):
     """The same nodes and faces with every face flat (no [smooth])."""
     nodes, faces = shape
@@ -494,6 +512,7 @@ def all_psurfs():
     yield from human_psurfs()
     yield from prop_psurfs()
     yield from golden_psurfs()
+    yield from shot_psurfs()
 
 
 # ---------------------------------------------------------------- checker
