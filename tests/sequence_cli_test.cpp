@@ -1,0 +1,276 @@
+// `peabody render` of sequences (docs/rendering.md "Sequences"): frames posed
+// at f/fps, identical however they are split, resumable, interruptible.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <set>
+#include <thread>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <OpenImageIO/imagebuf.h>
+
+#include "support/test_support.h"
+
+namespace fs = std::filesystem;
+using peabody::test::run_peabody;
+using peabody::test::RunResult;
+using peabody::test::TempDir;
+
+namespace {
+
+const std::string kShot = std::string(PEABODY_SCENES) + "/shot/shot.env";
+
+std::string frame_name(const fs::path& dir, int frame, const char* ext = "exr") {
+    char name[64];
+    std::snprintf(name, sizeof name, "f.%04d.%s", frame, ext);
+    return (dir / name).string();
+}
+
+// Every channel of an image as floats.
+std::vector<float> pixels(const std::string& path) {
+    OIIO::ImageBuf image(path);
+    EXPECT_TRUE(image.read(0, 0, true, OIIO::TypeDesc::FLOAT)) << path << ": " << image.geterror();
+    const OIIO::ImageSpec& spec = image.spec();
+    std::vector<float> out(static_cast<size_t>(spec.width) * spec.height * spec.nchannels);
+    image.get_pixels(OIIO::ROI::All(), OIIO::TypeDesc::FLOAT, out.data());
+    return out;
+}
+
+OIIO::ImageSpec header(const std::string& path) {
+    OIIO::ImageBuf image(path);
+    image.read(0, 0, false);
+    return image.spec();
+}
+
+RunResult render(const fs::path& dir, std::vector<std::string> extra, const std::string& scene = kShot) {
+    std::vector<std::string> args = {"render", scene, "-o", (dir / "f.####.exr").string(), "--res", "48x27",
+                                     "--spp", "2", "--float", "-q"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    return run_peabody(args);
+}
+
+std::set<std::string> files_in(const fs::path& dir) {
+    std::set<std::string> names;
+    for (const auto& e : fs::directory_iterator(dir)) names.insert(e.path().filename().string());
+    return names;
+}
+
+}  // namespace
+
+// A frame does not remember the frames before it: rendered alone (and on one
+// thread) it is the same frame, pixel for pixel, as in a sequence.
+TEST(Sequence, FrameAloneEqualsTheSameFrameInASequence) {
+    TempDir seq, alone;
+    RunResult a = render(seq.path(), {"--frames", "30-42:6", "-t", "2"});
+    ASSERT_EQ(a.exit_code, 0) << a.err;
+    RunResult b = render(alone.path(), {"--frame", "36", "-t", "1"});
+    ASSERT_EQ(b.exit_code, 0) << b.err;
+    EXPECT_EQ(files_in(alone.path()), std::set<std::string>{"f.0036.exr"});
+    const std::vector<float> in_sequence = pixels(frame_name(seq.path(), 36)), single = pixels(frame_name(alone.path(), 36));
+    ASSERT_FALSE(single.empty());
+    EXPECT_TRUE(in_sequence == single);
+    // Neighbouring frames do differ: the shot moves.
+    EXPECT_FALSE(pixels(frame_name(seq.path(), 30)) == in_sequence);
+    const OIIO::ImageSpec spec = header(frame_name(alone.path(), 36));
+    EXPECT_EQ(spec.get_int_attribute("peabody:frame"), 36);
+    EXPECT_EQ(spec.get_float_attribute("peabody:time"), 1.5f);  // 36 / 24
+    EXPECT_EQ(spec.get_float_attribute("peabody:fps"), 24.0f);
+}
+
+// Frames 1-10 and 11-20 rendered by two processes are frames 1-20 of one.
+TEST(Sequence, SplitAcrossProcessesEqualsOneRun) {
+    TempDir whole, split;
+    ASSERT_EQ(render(whole.path(), {"--frames", "1-20"}).exit_code, 0);
+    ASSERT_EQ(render(split.path(), {"--frames", "1-10"}).exit_code, 0);
+    ASSERT_EQ(render(split.path(), {"--frames", "11-20", "-t", "1"}).exit_code, 0);
+    ASSERT_EQ(files_in(whole.path()), files_in(split.path()));
+    ASSERT_EQ(files_in(whole.path()).size(), 20u);
+    for (int f = 1; f <= 20; ++f)
+        EXPECT_TRUE(pixels(frame_name(whole.path(), f)) == pixels(frame_name(split.path(), f))) << "frame " << f;
+}
+
+// The automatic camera frames the whole shot, so it too is the same however
+// the frames are split.
+TEST(Sequence, AutomaticCameraDoesNotDependOnTheFramesRendered) {
+    TempDir a, b;
+    const std::string scene = std::string(PEABODY_SCENES) + "/reference/motions.env";
+    ASSERT_EQ(render(a.path(), {"--frames", "10,50"}, scene).exit_code, 0);
+    ASSERT_EQ(render(b.path(), {"--frame", "50"}, scene).exit_code, 0);
+    EXPECT_TRUE(pixels(frame_name(a.path(), 50)) == pixels(frame_name(b.path(), 50)));
+    EXPECT_EQ(header(frame_name(b.path(), 50)).get_string_attribute("peabody:camera"), "auto");
+}
+
+// Without --frames: every frame the motions span at the frame rate. The shot
+// runs 0 s to 4 s: frames 0 to 96 at 24 fps, 0 to 40 at 10 fps.
+TEST(Sequence, DefaultIsTheMotionsSpan) {
+    TempDir dir;
+    RunResult r = run_peabody({"render", kShot, "-o", (dir.path() / "f.%04d.png").string(), "--res", "8x6", "--spp", "1",
+                               "--fps", "10"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const std::set<std::string> files = files_in(dir.path());
+    EXPECT_EQ(files.size(), 41u);
+    EXPECT_TRUE(files.count("f.0000.png") && files.count("f.0040.png"));
+    EXPECT_NE(r.out.find("rendered 41 frames of 41"), std::string::npos) << r.out;
+}
+
+TEST(Sequence, SceneWithoutMotionsIsOneFrame) {
+    TempDir dir;
+    RunResult r = run_peabody({"render", std::string(PEABODY_SCENES) + "/default.env", "-o",
+                               (dir.path() / "still.####.png").string(), "--res", "8x6", "--spp", "1", "-q"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(files_in(dir.path()), std::set<std::string>{"still.0001.png"});
+}
+
+TEST(Sequence, OneFileNameForManyFramesIsRefusedBeforeRendering) {
+    TempDir dir;
+    RunResult r = run_peabody({"render", kShot, "-o", (dir.path() / "shot.png").string(), "--frames", "1-3"});
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.err.find("names one file for 3 frames (1, 2, 3); put #### or %04d in it"), std::string::npos) << r.err;
+    EXPECT_TRUE(files_in(dir.path()).empty());
+    RunResult both = run_peabody({"render", kShot, "-o", (dir.path() / "f.####.png").string(), "--frames", "1-3", "-f", "2"});
+    EXPECT_EQ(both.exit_code, 2);
+    EXPECT_NE(both.err.find("give --frame (one frame) or --frames (a list), not both"), std::string::npos) << both.err;
+    RunResult bad = run_peabody({"render", kShot, "-o", (dir.path() / "f.####.png").string(), "--frames", "1-3,9-x"});
+    EXPECT_EQ(bad.exit_code, 2);
+    EXPECT_NE(bad.err.find("--frames:1:7: error: "), std::string::npos) << bad.err;
+    EXPECT_NE(bad.err.find("1-3,9-x\n      ^"), std::string::npos) << bad.err;
+    EXPECT_TRUE(files_in(dir.path()).empty());
+}
+
+// --resume skips frames whose outputs are whole and renders the rest: a
+// missing frame and a file that is not an image are rendered again, and the
+// result is what an uninterrupted render writes.
+TEST(Sequence, ResumeRendersOnlyWhatIsMissing) {
+    TempDir dir, reference;
+    ASSERT_EQ(render(reference.path(), {"--frames", "0-4"}).exit_code, 0);
+    ASSERT_EQ(render(dir.path(), {"--frames", "0-4"}).exit_code, 0);
+    fs::remove(frame_name(dir.path(), 2));
+    std::ofstream(frame_name(dir.path(), 3)) << "not an image";
+    RunResult r = render(dir.path(), {"--frames", "0-4", "--resume", "--progress", "json"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    std::vector<std::string> statuses;
+    std::istringstream lines(r.out);
+    for (std::string line; std::getline(lines, line);) {
+        nlohmann::json j = nlohmann::json::parse(line);
+        statuses.push_back(std::to_string(j["frame"].get<int>()) + " " + j["status"].get<std::string>());
+        EXPECT_EQ(j["total"], 5);
+    }
+    EXPECT_EQ(statuses, (std::vector<std::string>{"0 skipped", "1 skipped", "2 rendered", "3 rendered", "4 skipped"}));
+    for (int f = 0; f <= 4; ++f)
+        EXPECT_TRUE(pixels(frame_name(dir.path(), f)) == pixels(frame_name(reference.path(), f))) << "frame " << f;
+}
+
+TEST(Sequence, ProgressJsonIsOneObjectPerFrame) {
+    TempDir dir;
+    RunResult r = render(dir.path(), {"--frames", "4,2,9", "--progress", "json"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    std::istringstream lines(r.out);
+    std::vector<int> frames;
+    for (std::string line; std::getline(lines, line);) {
+        nlohmann::json j = nlohmann::json::parse(line);
+        frames.push_back(j["frame"]);
+        EXPECT_EQ(j["status"], "rendered");
+        EXPECT_EQ(j["done"].get<size_t>(), frames.size());
+        EXPECT_DOUBLE_EQ(j["time"].get<double>(), frames.back() / 24.0);
+        EXPECT_EQ(j["outputs"][0], frame_name(dir.path(), frames.back()));
+        EXPECT_GT(j["mrays_per_s"].get<double>(), 0);
+    }
+    EXPECT_EQ(frames, (std::vector<int>{4, 2, 9}));  // in the order asked
+}
+
+// A frame that cannot be written does not stop the others; the command
+// names every failed frame and exits 1.
+TEST(Sequence, FailedFramesAreListedAndTheExitIsNonZero) {
+    TempDir dir;
+    std::ofstream(dir.path() / "blocker") << "a file where a folder should be";
+    RunResult r = run_peabody({"render", kShot, "-o", (dir.path() / "blocker" / "f.####.png").string(), "-o",
+                               (dir.path() / "ok.####.png").string(), "--frames", "0-2", "--res", "8x6", "--spp", "1"});
+    EXPECT_EQ(r.exit_code, 1);
+    EXPECT_NE(r.err.find("3 frames failed: 0, 1, 2"), std::string::npos) << r.err;
+    // The other output of each frame is still written.
+    EXPECT_EQ(files_in(dir.path()), (std::set<std::string>{"blocker", "ok.0000.png", "ok.0001.png", "ok.0002.png"}));
+}
+
+// SIGTERM (and SIGINT) mid-sequence: the render stops, leaves only whole
+// frames under their final names and no temporary file, and exits 128 + 15;
+// --resume then completes the shot.
+TEST(Sequence, TerminatedRenderLeavesOnlyWholeFramesAndResumes) {
+    for (int sig : {SIGTERM, SIGINT}) {
+        TempDir dir;
+        const std::string pattern = (dir.path() / "f.####.exr").string();
+        std::vector<std::string> args = {PEABODY_EXE, "render", kShot,    "-o",  pattern, "--res", "160x90",
+                                         "--spp",     "8",      "--frames", "0-40", "-q"};
+        pid_t pid = fork();
+        ASSERT_GE(pid, 0);
+        if (pid == 0) {
+            std::vector<char*> argv;
+            for (std::string& a : args) argv.push_back(a.data());
+            argv.push_back(nullptr);
+            execv(argv[0], argv.data());
+            _exit(127);
+        }
+        // Wait for the first frame, then signal in the middle of a later one.
+        const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+        while (!fs::exists(frame_name(dir.path(), 0)) && std::chrono::steady_clock::now() < deadline)
+            std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        ASSERT_TRUE(fs::exists(frame_name(dir.path(), 0)));
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+        kill(pid, sig);
+        int status = 0;
+        waitpid(pid, &status, 0);
+        ASSERT_TRUE(WIFEXITED(status)) << "killed instead of stopping cleanly";
+        EXPECT_EQ(WEXITSTATUS(status), 128 + sig);
+        const std::set<std::string> left = files_in(dir.path());
+        EXPECT_LT(left.size(), 41u) << "the render should have been stopped early";
+        const std::regex final_name(R"(f\.\d{4}\.exr)");
+        for (const std::string& name : left) EXPECT_TRUE(std::regex_match(name, final_name)) << name << " left behind";
+        for (const std::string& name : left) EXPECT_FALSE(pixels((dir.path() / name).string()).empty()) << name;
+        if (sig == SIGINT) continue;  // resuming once is enough
+        RunResult resumed = run_peabody({"render", kShot, "-o", pattern, "--res", "160x90", "--spp", "8", "--frames",
+                                         "0-40", "--resume", "--progress", "json"});
+        ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+        EXPECT_EQ(files_in(dir.path()).size(), 41u);
+        size_t skipped = 0;
+        std::istringstream lines(resumed.out);
+        for (std::string line; std::getline(lines, line);) skipped += nlohmann::json::parse(line)["status"] == "skipped";
+        EXPECT_EQ(skipped, left.size());
+    }
+}
+
+// inspect --time: the pose at that time. The key light warms from (1, 0.95,
+// 0.85) to (1, 0.55, 0.3) at constant speed over [1 s, 4 s]: at 2.5 s it is
+// halfway, (1, 0.75, 0.575).
+TEST(Sequence, InspectAtATime) {
+    RunResult r = run_peabody({"inspect", kShot, "--json", "--time", "2.5"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    nlohmann::json j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["time"], 2.5);
+    bool found = false;
+    for (const auto& l : j["lights"])
+        if (l["figure"] == "key_light") {
+            found = true;
+            EXPECT_NEAR(l["color"][0].get<double>(), 1, 1e-9);
+            EXPECT_NEAR(l["color"][1].get<double>(), 0.75, 1e-9);
+            EXPECT_NEAR(l["color"][2].get<double>(), 0.575, 1e-9);
+        }
+    EXPECT_TRUE(found);
+    // The drawer starts 30 cm open and closes over [1 s, 2 s] under
+    // "accelerate": at frame 36 (1.5 s) s = 0.25, so 22.5 cm.
+    RunResult f = run_peabody({"inspect", kShot, "--json", "--frame", "36"});
+    ASSERT_EQ(f.exit_code, 0) << f.err;
+    nlohmann::json k = nlohmann::json::parse(f.out);
+    EXPECT_EQ(k["frame"], 36);
+    for (const auto& fig : k["figures"])
+        if (fig["name"] == "desk") EXPECT_NEAR(fig["joints"][0]["displacement"][0].get<double>(), 22.5, 1e-9);
+    // Without a time: the description as written.
+    nlohmann::json still = nlohmann::json::parse(run_peabody({"inspect", kShot, "--json"}).out);
+    EXPECT_FALSE(still.contains("time"));
+    for (const auto& fig : still["figures"])
+        if (fig["name"] == "desk") EXPECT_NEAR(fig["joints"][0]["displacement"][0].get<double>(), 30, 1e-9);
+}
