@@ -222,6 +222,9 @@ std::string inspect_text(const Scene& scene, const PosedScene& posed) {
         out += fmt::format("light {}.{} at ({:.6f}, {:.6f}, {:.6f}) color ({:g}, {:g}, {:g}) ambient ({:g}, {:g}, {:g})\n",
                            l.figure, l.segment, clean(l.position.x), clean(l.position.y), clean(l.position.z), l.color.x,
                            l.color.y, l.color.z, l.ambient.x, l.ambient.y, l.ambient.z);
+    for (const PosedCamera& c : posed.cameras)
+        out += fmt::format("camera {} fov {:.6f} vrpd {:.6f} {}\n", c.name, clean(c.fov / kDegree), clean(c.vrpd),
+                           matrix(c.global));
     return out;
 }
 
