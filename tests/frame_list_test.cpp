@@ -52,3 +52,21 @@ TEST(FrameList, ErrorsPointAtTheProblem) {
         EXPECT_EQ(l.error_offset, c.offset) << c.text;
     }
 }
+
+// The span of the motions in whole frames at a frame rate: frame f is at f / fps.
+TEST(FramesSpanning, WholeFramesCoveringTheMotions) {
+    FrameList shot = frames_spanning(0, 4, 24);
+    ASSERT_TRUE(shot.ok());
+    EXPECT_EQ(shot.frames.size(), 97u);
+    EXPECT_EQ(shot.frames.front(), 0);
+    EXPECT_EQ(shot.frames.back(), 96);
+    // 2.5 s at 24 fps is frame 60 exactly, not 61, despite rounding.
+    EXPECT_EQ(frames_spanning(0, 2.5, 24).frames.back(), 60);
+    EXPECT_EQ(frames_spanning(0.5, 1.01, 10).frames, (std::vector<int>{5, 6, 7, 8, 9, 10, 11}));
+    EXPECT_EQ(frames_spanning(-2, 0.1, 10).frames, (std::vector<int>{0, 1}));  // never before frame 0
+    EXPECT_EQ(frames_spanning(3, 3, 24).frames, (std::vector<int>{72}));
+    FrameList before = frames_spanning(-3, -1, 24);
+    EXPECT_FALSE(before.ok());
+    EXPECT_NE(before.error.find("before frame 0"), std::string::npos);
+    EXPECT_FALSE(frames_spanning(0, 1e9, 24).ok());
+}

@@ -292,8 +292,13 @@ int run_render(const RenderOptions& o) {
         // frame of the motions' span at this fps.
         Imath::Box3d bounds = embree->world_bounds();
         if (animation.span()) {
+            // At most kBoundsSamples evenly spread frames: a very long shot
+            // is not posed frame by frame just to aim the camera.
+            constexpr size_t kBoundsSamples = 2000;
             FrameList span = frames_spanning(animation.span()->first, animation.span()->second, o.fps);
-            for (int f : span.frames) {
+            const size_t n = span.frames.size(), samples = std::min(n, kBoundsSamples);
+            for (size_t i = 0; i < samples; ++i) {
+                const int f = span.frames[samples == 1 ? 0 : i * (n - 1) / (samples - 1)];
                 embree->update(pose_scene(scene, animation.state_at(frame_time(f, o.fps))));
                 bounds.extendBy(embree->world_bounds());
             }
