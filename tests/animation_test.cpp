@@ -371,3 +371,43 @@ TEST(Animation, ReferenceMotionGroup) {
     EXPECT_TRUE(matrix_near(a.state_at(0.9975).figures[0].location, {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 2.81, 0, -101.135, 1}));
     EXPECT_TRUE(matrix_near(a.state_at(1.5).figures[0].location, {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 5.62, 0, -202.27, 1}));
 }
+
+// A motion group file with parameters (A.3.11): the figure and the times come
+// from the instantiation, and jointref resolves against the figure given, so
+// the same file moves each figure it is given.
+TEST(Animation, MotionGroupParameters) {
+    const std::string mgp = R"(
+motiongroup (fig, start, length) {
+    motion straighten {
+        figure = fig;
+        type = "joint";
+        starttime = start;
+        duration = length;
+        velocitycontrol = "constant";
+        data = (1, jointref(fig, "elbow"), (0deg));
+    }
+}
+)";
+    std::string text = R"(
+figure ["arm.fig"] left;
+figure ["arm.fig"] right;
+motiongroup ["straighten.mgp"] ((figure)left, 1sec, 2sec) early;
+motiongroup ["straighten.mgp"] ((figure)right, 3sec, 4sec) late;
+)";
+    // arm.fig: the elbow above as a figure file.
+    std::string fig = kElbow;
+    fig.replace(fig.find("figure arm {"), 12, "figure {");
+    auto l = load_text(text, {{"arm.fig", fig}, {"straighten.mgp", mgp}});
+    ASSERT_FALSE(l->sink.has_errors()) << l->diagnostics();
+    ASSERT_EQ(l->scene.motions.size(), 2u);
+    EXPECT_EQ(l->scene.motions[0].group, "early");
+    Animation a(l->scene);
+    auto elbow = [&](double t, size_t figure) { return a.state_at(t).figures[figure].joints[0].values[0] / kDeg; };
+    EXPECT_NEAR(elbow(2, 0), 45, 1e-9);  // left: halfway over [1, 3]
+    EXPECT_NEAR(elbow(2, 1), 90, 1e-9);  // right has not started
+    EXPECT_NEAR(elbow(5, 0), 0, 1e-9);
+    EXPECT_NEAR(elbow(5, 1), 45, 1e-9);  // halfway over [3, 7]
+    ASSERT_TRUE(a.span());
+    EXPECT_EQ(a.span()->first, 1);
+    EXPECT_EQ(a.span()->second, 7);
+}
