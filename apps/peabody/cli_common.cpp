@@ -25,4 +25,13 @@ void print_diagnostics(const DiagnosticSink& sink, const SourceManager& sources)
     std::fwrite(text.data(), 1, text.size(), stderr);
 }
 
+void print_option_error(const std::string& option, const std::string& text, size_t offset, const std::string& message) {
+    SourceManager sources;
+    DiagnosticSink sink;
+    const uint32_t file = sources.add_file(option, text);
+    const uint32_t inclusion = sources.add_inclusion(file, InclusionKind::Root, SourceLoc{});
+    sink.error(SourceLoc{inclusion, static_cast<uint32_t>(offset)}, message);
+    print_diagnostics(sink, sources);
+}
+
 }  // namespace peabody::cli

@@ -26,4 +26,8 @@ void add_scene_options(CLI::App* cmd, SceneOptions& opts);
 LoadOptions load_options(const SceneOptions& opts);
 void print_diagnostics(const DiagnosticSink& sink, const SourceManager& sources);
 
+// An error in the text of a command-line option, printed like one in a file:
+// "--frames:1:5: error: MESSAGE", the text, and a caret under byte `offset`.
+void print_option_error(const std::string& option, const std::string& text, size_t offset, const std::string& message);
+
 }  // namespace peabody::cli

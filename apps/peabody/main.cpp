@@ -11,6 +11,7 @@
 #include <optional>
 
 #include "cli_common.h"
+#include "contact_sheet_command.h"
 #include "core/inspect.h"
 #include "core/loader.h"
 #include "core/posing.h"
@@ -124,6 +125,9 @@ int main(int argc, char** argv) {
     RenderOptions render_opts;
     CLI::App* render = add_render_command(app, render_opts);
 
+    ContactSheetCliOptions sheet_opts;
+    CLI::App* sheet = add_contact_sheet_command(app, sheet_opts);
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -135,6 +139,7 @@ int main(int argc, char** argv) {
         if (*inspect) return run_inspect(inspect_opts);
         if (*bps) return run_bps(bps_in, bps_out);
         if (*render) return run_render(render_opts);
+        if (*sheet) return run_contact_sheet(sheet_opts);
     } catch (const std::bad_alloc&) {
         std::fprintf(stderr, "peabody: error: out of memory (a smaller --res or scene would fit)\n");
         return kExitFailure;

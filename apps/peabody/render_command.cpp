@@ -203,10 +203,7 @@ int run_render(const RenderOptions& o) {
     if (o.frames_given) {
         frames = parse_frame_list(o.frames);
         if (!frames.ok()) {
-            const uint32_t file = sources.add_file("--frames", o.frames);
-            const uint32_t inclusion = sources.add_inclusion(file, InclusionKind::Root, SourceLoc{});
-            sink.error(SourceLoc{inclusion, static_cast<uint32_t>(frames.error_offset)}, frames.error);
-            print_diagnostics(sink, sources);
+            print_option_error("--frames", o.frames, frames.error_offset, frames.error);
             return kExitBadInput;
         }
     }

@@ -12,9 +12,8 @@
 #include <OpenImageIO/imageio.h>
 #include <fmt/format.h>
 
-#include "render/builtin_ocio_config.h"
+#include "render/color_management.h"
 
-namespace OCIO = OCIO_NAMESPACE;
 namespace fs = std::filesystem;
 
 namespace peabody {
@@ -30,61 +29,6 @@ std::string lower_extension(const std::string& path) {
 bool is_exr(const std::string& path) { return lower_extension(path) == ".exr" || lower_extension(path) == ".sxr"; }
 
 const std::vector<std::string> kCompressions{"none", "rle", "zips", "zip", "piz", "pxr24", "b44", "b44a", "dwaa", "dwab"};
-
-struct ColorConfig {
-    OCIO::ConstConfigRcPtr config;
-    std::string origin;  // where it came from, for messages
-};
-
-ColorConfig load_config() {
-    const char* env = std::getenv("OCIO");
-    if (env && *env) return ColorConfig{OCIO::Config::CreateFromFile(env), fmt::format("$OCIO ({})", env)};
-    std::istringstream text(kBuiltinOcioConfig);
-    return ColorConfig{OCIO::Config::CreateFromStream(text), "peabody's built-in config"};
-}
-
-std::string display_list(const OCIO::ConstConfigRcPtr& config) {
-    std::string s;
-    for (int d = 0; d < config->getNumDisplays(); ++d) {
-        const char* display = config->getDisplay(d);
-        s += fmt::format("{}{} (views:", d ? "; " : "", display);
-        for (int v = 0; v < config->getNumViews(display); ++v) s += fmt::format(" {}", config->getView(display, v));
-        s += ")";
-    }
-    return s;
-}
-
-// The display processor, or an error message; `encoding` gets the name of
-// the colour space the view produces, for the file's metadata.
-OCIO::ConstCPUProcessorRcPtr display_processor(const ImageOptions& options, std::string& error,
-                                               std::string* encoding = nullptr) {
-    try {
-        ColorConfig cc = load_config();
-        const std::string display = options.display.empty() ? cc.config->getDefaultDisplay() : options.display;
-        bool found = false;
-        for (int d = 0; d < cc.config->getNumDisplays(); ++d) found |= display == cc.config->getDisplay(d);
-        if (!found) {
-            error = fmt::format("display '{}' is not in {}; it has: {}", display, cc.origin, display_list(cc.config));
-            return nullptr;
-        }
-        const std::string view = options.view.empty() ? cc.config->getDefaultView(display.c_str()) : options.view;
-        found = false;
-        for (int v = 0; v < cc.config->getNumViews(display.c_str()); ++v)
-            found |= view == cc.config->getView(display.c_str(), v);
-        if (!found) {
-            error = fmt::format("view '{}' is not a view of display '{}' in {}; it has: {}", view, display, cc.origin,
-                                display_list(cc.config));
-            return nullptr;
-        }
-        if (encoding) *encoding = cc.config->getDisplayViewColorSpaceName(display.c_str(), view.c_str());
-        OCIO::ConstProcessorRcPtr p = cc.config->getProcessor(OCIO::ROLE_SCENE_LINEAR, display.c_str(), view.c_str(),
-                                                               OCIO::TRANSFORM_DIR_FORWARD);
-        return p->getDefaultCPUProcessor();
-    } catch (const OCIO::Exception& e) {
-        error = fmt::format("OpenColorIO: {}", e.what());
-        return nullptr;
-    }
-}
 
 struct Channels {
     std::vector<std::string> names;
@@ -213,7 +157,7 @@ std::string write_scene_linear(const fs::path& target, Output out, const Film& f
 std::string write_display(const fs::path& target, Output out, const Film& film, const ImageMetadata& meta,
                           const ImageOptions& options) {
     std::string error, encoding;
-    OCIO::ConstCPUProcessorRcPtr proc = display_processor(options, error, &encoding);
+    OCIO::ConstCPUProcessorRcPtr proc = display_processor(options.display, options.view, error, &encoding);
     if (!proc) return error;
     const bool alpha = out->supports("alpha");
     // The display transform is not linear, so it applies to the colour
@@ -264,7 +208,7 @@ std::string check_image_output(const std::string& path, const ImageOptions& opti
     // a typo should not pass silently.
     if (!is_scene_linear_format(path) || !options.display.empty() || !options.view.empty()) {
         std::string error;
-        if (!display_processor(options, error)) return error;
+        if (!display_processor(options.display, options.view, error)) return error;
     }
     return {};
 }
@@ -300,7 +244,7 @@ bool image_complete(const std::string& path, int width, int height) {
 
 std::string describe_displays() {
     try {
-        ColorConfig cc = load_config();
+        ColorConfig cc = load_color_config();
         return fmt::format("{}: {}", cc.origin, display_list(cc.config));
     } catch (const OCIO::Exception& e) {
         return fmt::format("OpenColorIO: {}", e.what());

@@ -1,0 +1,223 @@
+#include "contact_sheet_command.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+
+#include "motion/frame_list.h"
+#include "render/contact_sheet.h"
+#include "render/output_names.h"
+
+namespace peabody::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* kPrefix = "peabody contact-sheet";
+
+// The text before and after the frame field of `pattern`. Found by
+// comparing the pattern with its expansion for frame 0, which differs
+// exactly at the field (its first and last characters are '#', '%' or 'd',
+// never the digit '0'): expand_frame_pattern stays the one definition of a
+// field.
+struct FieldSplit {
+    std::string before, after;
+};
+
+FieldSplit split_at_field(const std::string& pattern) {
+    const std::string zero = expand_frame_pattern(pattern, 0);
+    size_t start = 0;
+    while (start < pattern.size() && start < zero.size() && pattern[start] == zero[start]) ++start;
+    size_t tail = 0;
+    while (tail < pattern.size() - start && tail < zero.size() - start &&
+           pattern[pattern.size() - 1 - tail] == zero[zero.size() - 1 - tail])
+        ++tail;
+    return {pattern.substr(0, start), pattern.substr(pattern.size() - tail)};
+}
+
+// The frame number as the file name writes it: "0042" for ####.
+std::string frame_label(const std::string& pattern, const FieldSplit& split, int frame) {
+    const std::string name = expand_frame_pattern(pattern, frame);
+    return name.substr(split.before.size(), name.size() - split.before.size() - split.after.size());
+}
+
+// The frames whose files exist, by number: every file in the pattern's
+// folder that the pattern expands to for some frame.
+std::vector<int> frames_on_disk(const std::string& pattern, const FieldSplit& split, std::string& error) {
+    if (split.after.find('/') != std::string::npos) {
+        error = fmt::format("'{}': the frame number is in a folder name; give the frames with --frames", pattern);
+        return {};
+    }
+    const size_t slash = split.before.rfind('/');
+    const fs::path folder = slash == std::string::npos ? fs::path(".") : fs::path(split.before.substr(0, slash + 1));
+    const std::string head = slash == std::string::npos ? split.before : split.before.substr(slash + 1);
+    std::vector<int> frames;
+    std::error_code ec;
+    for (fs::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) {
+        const std::string name = it->path().filename().string();
+        if (name.size() <= head.size() + split.after.size() || name.rfind(head, 0) != 0 ||
+            name.compare(name.size() - split.after.size(), split.after.size(), split.after) != 0)
+            continue;
+        const char* first = name.data() + head.size();
+        const char* last = name.data() + name.size() - split.after.size();
+        int frame = 0;
+        auto [ptr, rc] = std::from_chars(first, last, frame);
+        if (rc != std::errc() || ptr != last) continue;
+        // Round-trip, so that shot.42.png is not frame 42 of shot.####.png.
+        if (fs::path(expand_frame_pattern(pattern, frame)).filename() != name) continue;
+        if (fs::is_regular_file(it->path(), ec)) frames.push_back(frame);
+    }
+    std::sort(frames.begin(), frames.end());
+    if (frames.empty()) error = fmt::format("no file matches '{}'", pattern);
+    return frames;
+}
+
+// "3, 5-7, 12": runs of consecutive frames, for listing missing ones.
+std::string ranges_text(const std::vector<int>& frames) {
+    std::string s;
+    for (size_t i = 0; i < frames.size();) {
+        size_t j = i;
+        while (j + 1 < frames.size() && frames[j + 1] == frames[j] + 1) ++j;
+        s +=
+            (s.empty() ? "" : ", ") + (j == i ? std::to_string(frames[i]) : fmt::format("{}-{}", frames[i], frames[j]));
+        i = j + 1;
+    }
+    return s;
+}
+
+}  // namespace
+
+CLI::App* add_contact_sheet_command(CLI::App& app, ContactSheetCliOptions& o) {
+    CLI::App* cmd =
+        app.add_subcommand("contact-sheet", "Put the frames of a rendered sequence on one image, and make an MP4");
+    cmd->add_option("pattern", o.pattern,
+                    "The frame files, with #### or %04d for the frame number, e.g. out/shot.####.exr")
+        ->required();
+    cmd->add_option("--frames", o.frames,
+                    "Frames: 1-120, 1-120:10, 1,5,9 or a mix (default: every file the pattern matches)")
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    cmd->add_option("-o,--output", o.output, "The sheet to write (.png, .jpg, .tif: display-referred)")
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    cmd->add_option("--mp4", o.mp4, "Also encode the frames into this H.264 movie with ffmpeg, if it is installed")
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    cmd->add_option("--fps", o.fps, "Frames per second of the movie")
+        ->capture_default_str()
+        ->check(CLI::Range(1e-3, 1000.0))
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    cmd->add_option("--columns", o.columns, "Tiles across (default: the number that makes the sheet nearest 16:9)")
+        ->check(CLI::Range(1, 10000))
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    cmd->add_option("--tile-width", o.tile_width, "Width of each tile in pixels; the height follows the first frame")
+        ->capture_default_str()
+        ->check(CLI::Range(1, 8192))
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    cmd->add_option("--gap", o.gap, "Pixels between tiles and around the sheet")
+        ->capture_default_str()
+        ->check(CLI::Range(0, 1024))
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    cmd->add_flag("--no-labels", o.no_labels, "Leave out the frame numbers under the tiles");
+    cmd->add_option("--display", o.display, "OpenColorIO display for scene-linear frames (default: the config's)")
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    cmd->add_option("--view", o.view, "OpenColorIO view (default: the display's default)")
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    cmd->add_flag("-q,--quiet", o.quiet, "Print only errors and warnings");
+    cmd->callback([cmd, &o] { o.frames_given = cmd->count("--frames") > 0; });
+    return cmd;
+}
+
+int run_contact_sheet(const ContactSheetCliOptions& o) {
+    if (!has_frame_field(o.pattern)) {
+        std::fprintf(stderr, "%s: error: '%s' has no frame number; put #### or %%04d in it, e.g. shot.####.png\n",
+                     kPrefix, o.pattern.c_str());
+        return kExitBadInput;
+    }
+    if (o.output.empty() && o.mp4.empty()) {
+        std::fprintf(stderr, "%s: error: nothing to write: give -o SHEET, --mp4 MOVIE or both\n", kPrefix);
+        return kExitBadInput;
+    }
+    ContactSheetOptions sheet_options;
+    if (o.columns > 0) sheet_options.columns = o.columns;
+    sheet_options.tile_width = o.tile_width;
+    sheet_options.gap = o.gap;
+    sheet_options.labels = !o.no_labels;
+    sheet_options.display = o.display;
+    sheet_options.view = o.view;
+    // Found before reading a thousand frames, not after.
+    if (!o.output.empty()) {
+        if (std::string problem = check_contact_sheet_output(o.output, sheet_options); !problem.empty()) {
+            std::fprintf(stderr, "%s: error: %s\n", kPrefix, problem.c_str());
+            return kExitBadInput;
+        }
+    }
+
+    const FieldSplit split = split_at_field(o.pattern);
+    std::vector<int> numbers;
+    if (o.frames_given) {
+        FrameList list = parse_frame_list(o.frames);
+        if (!list.ok()) {
+            print_option_error("--frames", o.frames, list.error_offset, list.error);
+            return kExitBadInput;
+        }
+        numbers = std::move(list.frames);
+    } else {
+        std::string error;
+        numbers = frames_on_disk(o.pattern, split, error);
+        if (!error.empty()) {
+            std::fprintf(stderr, "%s: error: %s\n", kPrefix, error.c_str());
+            return kExitBadInput;
+        }
+    }
+
+    std::vector<ContactSheetFrame> frames;
+    std::vector<int> missing;
+    for (int n : numbers) {
+        ContactSheetFrame f{expand_frame_pattern(o.pattern, n), frame_label(o.pattern, split, n)};
+        std::error_code ec;
+        if (!fs::is_regular_file(f.path, ec)) missing.push_back(n);
+        frames.push_back(std::move(f));
+    }
+    if (!missing.empty()) {
+        std::fprintf(stderr, "%s: error: %zu of %zu frames of '%s' are missing: %s (first: '%s'); nothing written\n",
+                     kPrefix, missing.size(), numbers.size(), o.pattern.c_str(), ranges_text(missing).c_str(),
+                     expand_frame_pattern(o.pattern, missing.front()).c_str());
+        return kExitBadInput;
+    }
+
+    int status = kExitOk;
+    if (!o.output.empty()) {
+        if (std::string error = write_contact_sheet(frames, sheet_options, o.output); !error.empty()) {
+            std::fprintf(stderr, "%s: error: %s\n", kPrefix, error.c_str());
+            status = kExitFailure;
+        } else if (!o.quiet) {
+            std::printf("wrote %s (%zu frames)\n", o.output.c_str(), frames.size());
+        }
+    }
+    if (!o.mp4.empty()) {
+        const char* path = std::getenv("PATH");
+        const std::string ffmpeg = find_executable("ffmpeg", path ? path : "");
+        if (ffmpeg.empty()) {
+            // The sheet is the main product; a machine without ffmpeg still gets it.
+            std::fprintf(stderr, "%s: warning: ffmpeg not found; no MP4 written\n", kPrefix);
+        } else {
+            MovieOptions movie_options;
+            movie_options.fps = o.fps;
+            movie_options.display = o.display;
+            movie_options.view = o.view;
+            if (std::string error = write_movie(frames, movie_options, ffmpeg, o.mp4); !error.empty()) {
+                std::fprintf(stderr, "%s: error: %s\n", kPrefix, error.c_str());
+                status = kExitFailure;
+            } else if (!o.quiet) {
+                std::printf("wrote %s (%zu frames at %g fps)\n", o.mp4.c_str(), frames.size(), o.fps);
+            }
+        }
+    }
+    std::fflush(stdout);
+    return status;
+}
+
+}  // namespace peabody::cli
