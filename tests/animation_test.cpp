@@ -281,7 +281,7 @@ TEST(Animation, FigurePathPlacesTheFigureOnThePathPoint) {
         EXPECT_TRUE(site(segment(p, "route", "paths"), "point").global.equalWithAbsError(want, 1e-9)) << "t=" << i;
     }
     // pnt2 = xyz(-180,-75,141) * trans(45,62,-86), moved by the route's location.
-    const Transform& body = segment(pose_scene(l->scene, a.state_at(2)), "rider", "body").global;
+    const Transform body = segment(pose_scene(l->scene, a.state_at(2)), "rider", "body").global;
     EXPECT_NEAR(body[3][0], 55, 1e-9);
     EXPECT_NEAR(body[3][1], 62, 1e-9);
     EXPECT_NEAR(body[3][2], -86, 1e-9);
