@@ -1,8 +1,8 @@
 #include "render_command.h"
 
-#include <chrono>
-#include <limits>
+#include <algorithm>
 #include <cstdio>
+#include <limits>
 #include <optional>
 #include <sstream>
 
@@ -15,7 +15,7 @@
 #include "core/suggest.h"
 #include "core/units.h"
 #include "core/version.h"
-#include "interrupt.h"
+#include "frame_loop.h"
 #include "motion/animation.h"
 #include "motion/frame_list.h"
 #include "progress.h"
@@ -75,31 +75,6 @@ std::string cameras_list(const SceneState& state) {
     std::string s;
     for (const PosedCamera& c : state.cameras) s += (s.empty() ? "" : ", ") + c.name;
     return s.empty() ? "the scene has no camera" : "cameras: " + s;
-}
-
-// How each frame is seen: a camera of the scene (declared, or added by a
-// camera motion) posed at the frame's time, a fixed transform, or the
-// automatic view, which frames everything the whole shot moves through so
-// that it does not change from frame to frame.
-struct CameraChoice {
-    enum Kind { SceneCamera, Fixed, Auto } kind = Auto;
-    size_t index = 0;  // SceneCamera: into the state's cameras
-    std::string name;
-    Transform fixed;   // Fixed, Auto
-    double fov = 0;
-};
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-std::string frame_list_text(const std::vector<int>& frames) {
-    std::string s;
-    for (size_t i = 0; i < frames.size(); ++i) {
-        if (i == 8 && frames.size() > 10) return s + fmt::format(", ... ({} in all)", frames.size());
-        s += (i ? ", " : "") + std::to_string(frames[i]);
-    }
-    return s;
 }
 
 }  // namespace
@@ -234,7 +209,7 @@ int run_render(const RenderOptions& o) {
             std::fprintf(stderr,
                          "peabody render: error: -o %s names one file for %zu frames (%s); put #### or %%04d in it for "
                          "the frame number, or render one frame with --frame\n",
-                         pattern.c_str(), frames.frames.size(), frame_list_text(frames.frames).c_str());
+                         pattern.c_str(), frames.frames.size(), frames_text(frames.frames).c_str());
             return kExitBadInput;
         }
         std::string problem = check_image_output(expand_frame_pattern(pattern, frames.frames.front()), image_options);
@@ -246,9 +221,12 @@ int run_render(const RenderOptions& o) {
     }
 
     const SceneState first_state = animation.state_at(frame_time(frames.frames.front(), o.fps));
-    CameraChoice choice;
+    // The camera: a scene camera posed per frame, a fixed transform, or
+    // (without either) the automatic view, aimed once the Embree scene exists.
+    FrameCamera choice;
+    bool automatic = false;
     if (xform) {
-        choice.kind = CameraChoice::Fixed;
+        choice.kind = FrameCamera::Fixed;
         choice.fixed = *xform;
         choice.name = "command line";
     } else if (!o.camera.empty() || !first_state.cameras.empty()) {
@@ -262,13 +240,15 @@ int run_render(const RenderOptions& o) {
                          did_you_mean_name(o.camera, first_state.cameras).c_str());
             return kExitBadInput;
         }
-        choice.kind = CameraChoice::SceneCamera;
+        choice.kind = FrameCamera::SceneCamera;
         choice.index = static_cast<size_t>(it - first_state.cameras.begin());
         choice.name = it->name;
+    } else {
+        automatic = true;
     }
-    choice.fov = o.fov_deg > 0                                 ? o.fov_deg * kDegree
-                 : choice.kind == CameraChoice::SceneCamera ? first_state.cameras[choice.index].fov
-                                                              : 40 * kDegree;
+    choice.fov = o.fov_deg > 0                              ? o.fov_deg * kDegree
+                 : choice.kind == FrameCamera::SceneCamera ? first_state.cameras[choice.index].fov
+                                                           : 40 * kDegree;
 
     std::optional<tbb::global_control> threads;
     if (o.threads > 0) threads.emplace(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(o.threads));
@@ -283,7 +263,7 @@ int run_render(const RenderOptions& o) {
         std::fprintf(stderr, "peabody render: error: %s\n", e.what());
         return kExitFailure;
     }
-    if (choice.kind == CameraChoice::Auto) {
+    if (automatic) {
         // Independent of which frames this run renders, so that a shot split
         // across processes is seen the same way: the still pose and every
         // frame of the motions' span at this fps.
@@ -304,14 +284,6 @@ int run_render(const RenderOptions& o) {
         choice.fixed = framed.camera_to_world;
         choice.name = "auto";
     }
-    auto camera_at = [&](const PosedScene& posed) {
-        RenderCamera camera;
-        camera.camera_to_world = choice.kind == CameraChoice::SceneCamera ? posed.cameras[choice.index].global : choice.fixed;
-        camera.width = width;
-        camera.height = height;
-        camera.fov = choice.fov;
-        return camera;
-    };
     const bool default_lighting = embree->lights().empty();
     if (default_lighting)
         sink.warning(SourceLoc{0, 0}, "the scene has no light; rendering with a default headlight at the camera, "
@@ -336,105 +308,21 @@ int run_render(const RenderOptions& o) {
     settings.falloff = o.falloff == "inverse-square" ? Falloff::InverseSquare : Falloff::None;
     settings.aovs = aovs;
 
-    InterruptGuard interrupt;
-    settings.cancel = &interrupt.flag();
-    Progress progress(sequence ? progress_mode_named(o.progress) : ProgressMode::None, frames.frames.size());
-    if (!sequence && o.progress == "json") progress = Progress(ProgressMode::Json, 1);
-    std::vector<int> failed;
-    size_t rendered = 0, skipped = 0;
-    double mrays_sum = 0;
-    int exit_status = kExitOk;
-    const auto run_start = std::chrono::steady_clock::now();
-    for (int frame : frames.frames) {
-        if (interrupt.interrupted()) break;
-        const auto frame_start = std::chrono::steady_clock::now();
-        FrameReport report;
-        report.frame = frame;
-        report.time = frame_time(frame, o.fps);
-        for (const std::string& pattern : o.outputs) report.outputs.push_back(expand_frame_pattern(pattern, frame));
-        if (o.resume && std::all_of(report.outputs.begin(), report.outputs.end(),
-                                    [&](const std::string& p) { return image_complete(p, width, height); })) {
-            report.status = "skipped";
-            ++skipped;
-            progress.report(report);
-            continue;
-        }
-        // The frame is posed directly at its time: never by stepping.
-        const PosedScene posed = pose_scene(scene, animation.state_at(report.time));
-        embree->update(posed);
-        const RenderCamera camera = camera_at(posed);
-        std::vector<RenderLight> lights = embree->lights();
-        if (default_lighting) lights.push_back(default_light(camera));
-        if (std::string problem = check_render_extent(*embree, lights, camera); !problem.empty()) {
-            progress.interrupt_line();
-            std::fprintf(stderr, "peabody render: error: frame %d: %s\n", frame, problem.c_str());
-            report.status = "failed";
-            report.error = problem;
-            failed.push_back(frame);
-            exit_status = sequence ? kExitFailure : kExitBadInput;
-            progress.report(report);
-            continue;
-        }
-        settings.frame = static_cast<uint32_t>(frame);
-        RenderStats stats;
-        Film film = render_image(*embree, lights, camera, settings, &stats);
-        if (interrupt.interrupted()) break;  // an unfinished film is never written
-
-        meta.frame = frame;
-        meta.time = report.time;
-        meta.world_to_camera = camera.world_to_camera_exr();
-        meta.world_to_ndc = camera.world_to_ndc();
-        meta.render_seconds = stats.seconds;
-        report.mrays_per_s = (stats.primary_rays + stats.shadow_rays) / std::max(stats.seconds, 1e-9) / 1e6;
-        if (!sequence && !o.quiet)
-            std::printf("rendered %dx%d, %d spp, %zu light%s, camera %s: %.2f s, %.1f Mrays/s on %d threads\n", width,
-                        height, o.spp, lights.size(), lights.size() == 1 ? "" : "s", choice.name.c_str(), stats.seconds,
-                        report.mrays_per_s, o.threads > 0 ? o.threads : tbb::info::default_concurrency());
-        report.status = "rendered";
-        for (const std::string& path : report.outputs) {
-            std::string error = write_image(path, film, meta, image_options);
-            if (!error.empty()) {
-                progress.interrupt_line();
-                std::fprintf(stderr, "peabody render: error: %s\n", error.c_str());
-                report.status = "failed";
-                report.error = report.error.empty() ? error : report.error + "; " + error;
-            } else if (!sequence && !o.quiet) {
-                std::printf("wrote %s\n", path.c_str());
-            }
-        }
-        if (report.status == "failed") {
-            failed.push_back(frame);
-            if (exit_status == kExitOk) exit_status = kExitFailure;
-        } else {
-            ++rendered;
-            mrays_sum += report.mrays_per_s;
-        }
-        report.seconds = seconds_since(frame_start);
-        progress.report(report);
-    }
-    progress.finish();
-    std::fflush(stdout);
-
-    if (interrupt.interrupted()) {
-        std::fprintf(stderr,
-                     "peabody render: interrupted by signal %d after %zu of %zu frames; no partial image was written "
-                     "(--resume continues)\n",
-                     interrupt.signal_number(), rendered + skipped, frames.frames.size());
-        return 128 + interrupt.signal_number();
-    }
-    if (sequence && !o.quiet && o.progress != "json") {
-        const double total = seconds_since(run_start);
-        std::printf("rendered %zu frame%s%s of %zu, %dx%d, %d spp, camera %s: %.2f s, %.2f frames/s, %.1f Mrays/s\n",
-                    rendered, rendered == 1 ? "" : "s",
-                    skipped ? fmt::format(" ({} skipped: already written)", skipped).c_str() : "", frames.frames.size(),
-                    width, height, o.spp, choice.name.c_str(), total, rendered / std::max(total, 1e-9),
-                    rendered ? mrays_sum / static_cast<double>(rendered) : 0.0);
-    }
-    if (!failed.empty() && sequence)
-        std::fprintf(stderr, "peabody render: error: %zu frame%s failed: %s\n", failed.size(), failed.size() == 1 ? "" : "s",
-                     frame_list_text(failed).c_str());
-    std::fflush(stdout);
-    return exit_status;
+    FrameJob job{scene, animation, *embree};
+    job.camera = choice;
+    job.width = width;
+    job.height = height;
+    job.fps = o.fps;
+    job.default_lighting = default_lighting;
+    job.settings = settings;
+    job.meta = meta;
+    job.image_options = image_options;
+    job.outputs = o.outputs;
+    job.resume = o.resume;
+    job.quiet = o.quiet;
+    job.progress = sequence ? progress_mode_named(o.progress) : o.progress == "json" ? ProgressMode::Json : ProgressMode::None;
+    job.threads = o.threads > 0 ? o.threads : tbb::info::default_concurrency();
+    return render_frames(job, frames.frames);
 }
 
 }  // namespace peabody::cli

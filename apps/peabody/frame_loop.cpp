@@ -1,0 +1,145 @@
+#include "frame_loop.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+
+#include <fmt/format.h>
+
+#include "core/posing.h"
+#include "cli_common.h"
+#include "interrupt.h"
+#include "motion/frame_list.h"
+#include "render/output_names.h"
+
+namespace peabody::cli {
+
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+RenderCamera FrameCamera::at(const PosedScene& posed, int width, int height) const {
+    RenderCamera camera;
+    camera.camera_to_world = kind == SceneCamera ? posed.cameras[index].global : fixed;
+    camera.width = width;
+    camera.height = height;
+    camera.fov = fov;
+    return camera;
+}
+
+std::string frames_text(const std::vector<int>& frames) {
+    std::string s;
+    for (size_t i = 0; i < frames.size(); ++i) {
+        if (i == 8 && frames.size() > 10) return s + fmt::format(", ... ({} in all)", frames.size());
+        s += (i ? ", " : "") + std::to_string(frames[i]);
+    }
+    return s;
+}
+
+int render_frames(FrameJob& job, const std::vector<int>& frames) {
+    const bool sequence = frames.size() > 1;
+    InterruptGuard interrupt;
+    job.settings.cancel = &interrupt.flag();
+    Progress progress(job.progress, frames.size());
+    std::vector<int> failed;
+    size_t rendered = 0, skipped = 0;
+    double mrays_sum = 0;
+    int exit_status = kExitOk;
+    const auto run_start = std::chrono::steady_clock::now();
+    for (int frame : frames) {
+        if (interrupt.interrupted()) break;
+        const auto frame_start = std::chrono::steady_clock::now();
+        FrameReport report;
+        report.frame = frame;
+        report.time = frame_time(frame, job.fps);
+        for (const std::string& pattern : job.outputs) report.outputs.push_back(expand_frame_pattern(pattern, frame));
+        if (job.resume && std::all_of(report.outputs.begin(), report.outputs.end(),
+                                    [&](const std::string& p) { return image_complete(p, job.width, job.height); })) {
+            report.status = "skipped";
+            ++skipped;
+            progress.report(report);
+            continue;
+        }
+        // The frame is posed directly at its time: never by stepping.
+        const PosedScene posed = pose_scene(job.scene, job.animation.state_at(report.time));
+        job.embree.update(posed);
+        const RenderCamera camera = job.camera.at(posed, job.width, job.height);
+        std::vector<RenderLight> lights = job.embree.lights();
+        if (job.default_lighting) lights.push_back(default_light(camera));
+        if (std::string problem = check_render_extent(job.embree, lights, camera); !problem.empty()) {
+            progress.interrupt_line();
+            std::fprintf(stderr, "peabody render: error: frame %d: %s\n", frame, problem.c_str());
+            report.status = "failed";
+            report.error = problem;
+            failed.push_back(frame);
+            exit_status = sequence ? kExitFailure : kExitBadInput;
+            progress.report(report);
+            continue;
+        }
+        job.settings.frame = static_cast<uint32_t>(frame);
+        RenderStats stats;
+        Film film = render_image(job.embree, lights, camera, job.settings, &stats);
+        if (interrupt.interrupted()) break;  // an unfinished film is never written
+
+        job.meta.frame = frame;
+        job.meta.time = report.time;
+        job.meta.world_to_camera = camera.world_to_camera_exr();
+        job.meta.world_to_ndc = camera.world_to_ndc();
+        job.meta.render_seconds = stats.seconds;
+        report.mrays_per_s = (stats.primary_rays + stats.shadow_rays) / std::max(stats.seconds, 1e-9) / 1e6;
+        if (!sequence && !job.quiet)
+            std::printf("rendered %dx%d, %d spp, %zu light%s, camera %s: %.2f s, %.1f Mrays/s on %d threads\n", job.width,
+                        job.height, job.settings.spp, lights.size(), lights.size() == 1 ? "" : "s", job.camera.name.c_str(), stats.seconds,
+                        report.mrays_per_s, job.threads);
+        report.status = "rendered";
+        for (const std::string& path : report.outputs) {
+            std::string error = write_image(path, film, job.meta, job.image_options);
+            if (!error.empty()) {
+                progress.interrupt_line();
+                std::fprintf(stderr, "peabody render: error: %s\n", error.c_str());
+                report.status = "failed";
+                report.error = report.error.empty() ? error : report.error + "; " + error;
+            } else if (!sequence && !job.quiet) {
+                std::printf("wrote %s\n", path.c_str());
+            }
+        }
+        if (report.status == "failed") {
+            failed.push_back(frame);
+            if (exit_status == kExitOk) exit_status = kExitFailure;
+        } else {
+            ++rendered;
+            mrays_sum += report.mrays_per_s;
+        }
+        report.seconds = seconds_since(frame_start);
+        progress.report(report);
+    }
+    progress.finish();
+    std::fflush(stdout);
+
+    if (interrupt.interrupted()) {
+        std::fprintf(stderr,
+                     "peabody render: interrupted by signal %d after %zu of %zu frames; no partial image was written "
+                     "(--resume continues)\n",
+                     interrupt.signal_number(), rendered + skipped, frames.size());
+        return 128 + interrupt.signal_number();
+    }
+    if (sequence && !job.quiet && job.progress != ProgressMode::Json) {
+        const double total = seconds_since(run_start);
+        std::printf("rendered %zu frame%s%s of %zu, %dx%d, %d spp, camera %s: %.2f s, %.2f frames/s, %.1f Mrays/s\n",
+                    rendered, rendered == 1 ? "" : "s",
+                    skipped ? fmt::format(" ({} skipped: already written)", skipped).c_str() : "", frames.size(),
+                    job.width, job.height, job.settings.spp, job.camera.name.c_str(), total, rendered / std::max(total, 1e-9),
+                    rendered ? mrays_sum / static_cast<double>(rendered) : 0.0);
+    }
+    if (!failed.empty() && sequence)
+        std::fprintf(stderr, "peabody render: error: %zu frame%s failed: %s\n", failed.size(), failed.size() == 1 ? "" : "s",
+                     frames_text(failed).c_str());
+    std::fflush(stdout);
+    return exit_status;
+}
+
+}  // namespace peabody::cli
