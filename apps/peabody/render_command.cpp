@@ -308,20 +308,26 @@ int run_render(const RenderOptions& o) {
     settings.falloff = o.falloff == "inverse-square" ? Falloff::InverseSquare : Falloff::None;
     settings.aovs = aovs;
 
-    FrameJob job{scene, animation, *embree};
-    job.camera = choice;
-    job.width = width;
-    job.height = height;
-    job.fps = o.fps;
-    job.default_lighting = default_lighting;
-    job.settings = settings;
-    job.meta = meta;
-    job.image_options = image_options;
-    job.outputs = o.outputs;
-    job.resume = o.resume;
-    job.quiet = o.quiet;
-    job.progress = sequence ? progress_mode_named(o.progress) : o.progress == "json" ? ProgressMode::Json : ProgressMode::None;
-    job.threads = o.threads > 0 ? o.threads : tbb::info::default_concurrency();
+    // A single frame reports in JSON only when asked; a sequence as --progress says.
+    const ProgressMode progress = sequence           ? progress_mode_named(o.progress)
+                                  : o.progress == "json" ? ProgressMode::Json
+                                                         : ProgressMode::None;
+    FrameJob job{.scene = scene,
+                 .animation = animation,
+                 .embree = *embree,
+                 .camera = choice,
+                 .width = width,
+                 .height = height,
+                 .fps = o.fps,
+                 .default_lighting = default_lighting,
+                 .settings = settings,
+                 .meta = meta,
+                 .image_options = image_options,
+                 .outputs = o.outputs,
+                 .resume = o.resume,
+                 .quiet = o.quiet,
+                 .progress = progress,
+                 .threads = o.threads > 0 ? o.threads : tbb::info::default_concurrency()};
     return render_frames(job, frames.frames);
 }
 
