@@ -274,3 +274,18 @@ TEST(Sequence, InspectAtATime) {
     for (const auto& fig : still["figures"])
         if (fig["name"] == "desk") EXPECT_NEAR(fig["joints"][0]["displacement"][0].get<double>(), 30, 1e-9);
 }
+
+// "nan" passes a numeric range check (every comparison with it is false), so
+// it is refused by name.
+TEST(Sequence, NotANumberIsRefusedForTimesAndRates) {
+    TempDir dir;
+    for (const std::vector<std::string>& args :
+         {std::vector<std::string>{"inspect", kShot, "--time", "nan"},
+          std::vector<std::string>{"render", kShot, "-o", (dir.path() / "f.####.png").string(), "--fps", "nan"},
+          std::vector<std::string>{"render", kShot, "-o", (dir.path() / "f.####.png").string(), "--fov", "NaN"}}) {
+        RunResult r = run_peabody(args);
+        EXPECT_EQ(r.exit_code, 2) << args[2] << " " << args.back();
+        EXPECT_NE(r.err.find("a number is needed"), std::string::npos) << r.err;
+    }
+    EXPECT_TRUE(files_in(dir.path()).empty());
+}

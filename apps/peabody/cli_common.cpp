@@ -1,5 +1,6 @@
 #include "cli_common.h"
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 
@@ -18,6 +19,15 @@ LoadOptions load_options(const SceneOptions& opts) {
     lo.search.include_dirs = opts.include_dirs;
     if (const char* path = std::getenv("PEABODY_PATH")) lo.search.peabody_path = split_search_path(path);
     return lo;
+}
+
+CLI::Validator finite_number() {
+    return CLI::Validator(
+        [](std::string& text) -> std::string {
+            const double v = std::strtod(text.c_str(), nullptr);
+            return std::isnan(v) ? "a number is needed, not " + text : std::string();
+        },
+        "");
 }
 
 void print_diagnostics(const DiagnosticSink& sink, const SourceManager& sources) {

@@ -23,6 +23,10 @@ struct SceneOptions {
 };
 
 void add_scene_options(CLI::App* cmd, SceneOptions& opts);
+
+// Refuses "nan" (which passes CLI::Range, as every comparison with it is
+// false); "inf" is refused by the ranges themselves.
+CLI::Validator finite_number();
 LoadOptions load_options(const SceneOptions& opts);
 void print_diagnostics(const DiagnosticSink& sink, const SourceManager& sources);
 

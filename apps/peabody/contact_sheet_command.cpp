@@ -107,6 +107,7 @@ CLI::App* add_contact_sheet_command(CLI::App& app, ContactSheetCliOptions& o) {
         ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
     cmd->add_option("--fps", o.fps, "Frames per second of the movie")
         ->capture_default_str()
+        ->check(finite_number())
         ->check(CLI::Range(1e-3, 1000.0))
         ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
     cmd->add_option("--columns", o.columns, "Tiles across (default: the number that makes the sheet nearest 16:9)")

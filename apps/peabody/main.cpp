@@ -111,10 +111,12 @@ int main(int argc, char** argv) {
         inspect->add_option("-f,--frame", inspect_opts.frame, "Pose the motions at this frame's time, FRAME/fps")
             ->check(CLI::Range(0, std::numeric_limits<int>::max()));
     inspect->add_option("--time", inspect_opts.time, "Pose the motions at this time in seconds")
+        ->check(finite_number())
         ->check(CLI::Range(-1e9, 1e9))
         ->excludes(inspect_frame);
     inspect->add_option("--fps", inspect_opts.fps, "Frames per second for --frame")
         ->capture_default_str()
+        ->check(finite_number())
         ->check(CLI::Range(1e-3, 1e6));
 
     std::string bps_in, bps_out;

@@ -104,6 +104,7 @@ CLI::App* add_render_command(CLI::App& app, RenderOptions& o) {
         ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
     cmd->add_option("--fps", o.fps, "Frames per second: frame f is at time f/fps")
         ->capture_default_str()
+        ->check(finite_number())
         ->check(CLI::Range(1e-3, 1e6))
         ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
     cmd->add_option("--progress", o.progress, "Progress: auto (a bar on a terminal), bar, json (a line per frame), none")
@@ -117,6 +118,7 @@ CLI::App* add_render_command(CLI::App& app, RenderOptions& o) {
                     "Camera global transform as a peabody expression, e.g. \"xyz(-20deg,30deg,0deg)*trans(100cm,150cm,400cm)\"")
         ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
     cmd->add_option("--fov", o.fov_deg, "Vertical field of view in degrees (default: the camera's, else 40)")
+        ->check(finite_number())
         ->check(CLI::Range(0.001, 179.0))
         ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
     cmd->add_option("--falloff", o.falloff, "Light falloff: none (Jack) or inverse-square (colour is the irradiance at 1 m)")
