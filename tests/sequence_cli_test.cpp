@@ -267,12 +267,16 @@ TEST(Sequence, InspectAtATime) {
     nlohmann::json k = nlohmann::json::parse(f.out);
     EXPECT_EQ(k["frame"], 36);
     for (const auto& fig : k["figures"])
-        if (fig["name"] == "desk") EXPECT_NEAR(fig["joints"][0]["displacement"][0].get<double>(), 22.5, 1e-9);
+        if (fig["name"] == "desk") {
+            EXPECT_NEAR(fig["joints"][0]["displacement"][0].get<double>(), 22.5, 1e-9);
+        }
     // Without a time: the description as written.
     nlohmann::json still = nlohmann::json::parse(run_peabody({"inspect", kShot, "--json"}).out);
     EXPECT_FALSE(still.contains("time"));
     for (const auto& fig : still["figures"])
-        if (fig["name"] == "desk") EXPECT_NEAR(fig["joints"][0]["displacement"][0].get<double>(), 30, 1e-9);
+        if (fig["name"] == "desk") {
+            EXPECT_NEAR(fig["joints"][0]["displacement"][0].get<double>(), 30, 1e-9);
+        }
 }
 
 // "nan" passes a numeric range check (every comparison with it is false), so
