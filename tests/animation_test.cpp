@@ -411,3 +411,34 @@ motiongroup ["straighten.mgp"] ((figure)right, 3sec, 4sec) late;
     EXPECT_EQ(a.span()->first, 1);
     EXPECT_EQ(a.span()->second, 7);
 }
+
+// A motion may be declared in pieces (A.3.9, "reading a file again resets
+// the fields it gives"): '->' statements and later blocks set the fields they
+// name and keep the others; the field order applies within one declaration,
+// and a motion that is still missing a field once everything is read is an
+// error.
+TEST(Animation, MotionsDeclaredInPieces) {
+    auto l = load_text(std::string(kElbow) + motion("m", "joint", 0, 1, "constant", elbow_to(10)) + R"(
+motion m->duration = 4sec;
+motion n->figure = (figure)arm;
+motion n->type = "joint";
+motion n->starttime = 0sec;
+motion n->duration = 2sec;
+motion n->data = (1, jointref((figure)arm, "elbow"), (30deg));
+motion n { duration = 3sec; }
+)");
+    ASSERT_FALSE(l->sink.has_errors()) << l->diagnostics();
+    ASSERT_EQ(l->scene.motions.size(), 2u);
+    EXPECT_EQ(l->scene.motions[0].duration, 4);
+    EXPECT_EQ(l->scene.motions[0].type, "joint");
+    EXPECT_EQ(l->scene.motions[1].duration, 3);
+    Animation a(l->scene);
+    // n (written later, same start) is in force: 90 -> 30 over [0, 3]; at 1 s, 70.
+    EXPECT_NEAR(elbow_deg(a, 1), 70, 1e-9);
+
+    auto lone = load_text(std::string(kElbow) + "motion lone->duration = 2sec;\n");
+    EXPECT_EQ(lone->messages(), (std::vector<std::string>{"main.env:15:1: error: motion 'lone' has no 'figure' field",
+                                                          "main.env:15:1: error: motion 'lone' has no 'type' field",
+                                                          "main.env:15:1: error: motion 'lone' has no 'starttime' field",
+                                                          "main.env:15:1: error: motion 'lone' has no 'data' field"}));
+}

@@ -434,7 +434,6 @@ private:
             return;
         }
         exec_all(s.body, inner);
-        if (inner.where == Where::Motion) check_motion_complete(scene_.motions[inner.motion]);
     }
 
     AttrSlot attribute_slot(const QualifiedName& n, const Ctx& ctx) {
@@ -496,11 +495,10 @@ private:
     size_t motion_slot(const std::string& group, const std::string& name, SourceLoc loc) {
         for (size_t i = 0; i < scene_.motions.size(); ++i)
             if (scene_.motions[i].group == group && scene_.motions[i].name == name) {
-                // Re-reading a motion resets it: its fields start over.
-                scene_.motions[i] = Motion{};
-                scene_.motions[i].name = name;
-                scene_.motions[i].group = group;
-                scene_.motions[i].loc = loc;
+                // Declared again (a block or a '->' statement): the fields it
+                // gives are set again, the others keep their values (A.3.9),
+                // and the field order applies within this declaration.
+                scene_.motions[i].declaration_begin = scene_.motions[i].fields.size();
                 return i;
             }
         Motion m;
@@ -763,14 +761,15 @@ private:
             return static_cast<size_t>(std::find(kMotionFieldOrder.begin(), kMotionFieldOrder.end(), f) -
                                        kMotionFieldOrder.begin());
         };
-        for (const auto& [seen, seen_loc] : m.fields)
-            if (seen == field) fail(loc, fmt::format("motion field '{}' is given twice", field));
+        const auto declaration = m.fields.begin() + static_cast<std::ptrdiff_t>(m.declaration_begin);
+        for (auto it = declaration; it != m.fields.end(); ++it)
+            if (it->first == field) fail(loc, fmt::format("motion field '{}' is given twice", field));
         // Out of order is an error, but the value is still kept so that the
         // motion is not also reported as missing the field.
-        for (const auto& [seen, seen_loc] : m.fields)
-            if (order(seen) > order(field)) {
-                sink_.error(loc, fmt::format("motion field '{}' must come before '{}' (A.3.11 order: {})", field, seen,
-                                             join(kMotionFieldOrder, ", ")));
+        for (auto it = declaration; it != m.fields.end(); ++it)
+            if (order(it->first) > order(field)) {
+                sink_.error(loc, fmt::format("motion field '{}' must come before '{}' (A.3.11 order: {})", field,
+                                             it->first, join(kMotionFieldOrder, ", ")));
                 break;
             }
         m.fields.emplace_back(field, loc);
@@ -819,13 +818,6 @@ private:
             } else {
                 m.data = v;
             }
-        }
-    }
-
-    void check_motion_complete(const Motion& m) {
-        for (std::string_view required : {"figure", "type", "starttime", "duration", "data"}) {
-            bool present = std::any_of(m.fields.begin(), m.fields.end(), [&](const auto& f) { return f.first == required; });
-            if (!present) sink_.error(m.loc, fmt::format("motion '{}' has no '{}' field", m.name, required));
         }
     }
 

@@ -1,6 +1,7 @@
 // Reading each motion's data field by its type (A.3.11) and binding the
 // figures, joints and segments it names, so that a motion that cannot run is
 // reported by `check`, not discovered frame by frame.
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <tuple>
@@ -129,9 +130,24 @@ private:
         return scene_.figures[static_cast<size_t>(m.segment_figure)].segments[static_cast<size_t>(m.segment)];
     }
 
+    // Checked once everything is read: a motion may be declared in pieces,
+    // by blocks and '->' statements (A.3.9).
+    bool complete(const Motion& m) {
+        bool ok = true;
+        for (std::string_view required : {"figure", "type", "starttime", "duration", "data"}) {
+            if (std::any_of(m.fields.begin(), m.fields.end(), [&](const auto& f) { return f.first == required; })) continue;
+            sink_.error(m.loc, fmt::format("motion '{}' has no '{}' field", m.name, required));
+            ok = false;
+        }
+        return ok;
+    }
+
     void resolve(Motion& m) {
         std::string what = fmt::format("motion '{}'", m.name);
-        if (!m.figure || !m.data) return;  // reported as missing fields already
+        if (!complete(m) || !m.figure || !m.data) {
+            m.figure_index = -1;
+            return;
+        }
         m.figure_index = figure_of(*m.figure, what);
         const Figure& fig = scene_.figures[static_cast<size_t>(m.figure_index)];
         if (m.type == "joint") {

@@ -204,7 +204,8 @@ struct Motion {
     bool off = false;
     std::string velocity_control = "constant";
     std::optional<Value> data;
-    std::vector<std::pair<std::string, SourceLoc>> fields;  // in the order written
+    std::vector<std::pair<std::string, SourceLoc>> fields;  // in the order written, every declaration
+    size_t declaration_begin = 0;  // fields[declaration_begin...] are the declaration being read
 
     // resolved: the data field read by the motion's type (A.3.11)
     int figure_index = -1;
