@@ -442,3 +442,20 @@ motion n { duration = 3sec; }
                                                           "main.env:15:1: error: motion 'lone' has no 'starttime' field",
                                                           "main.env:15:1: error: motion 'lone' has no 'data' field"}));
 }
+
+TEST(Animation, CameraMotionDepthCannotBeNegative) {
+    auto l = load_text(std::string(kLamp) +
+                       motion("dolly", "camera", 0, 1, "constant", "(trans(0cm,0cm,100cm), \"w\", -30cm)", "lamp"));
+    ASSERT_TRUE(l->sink.has_errors());
+    EXPECT_NE(l->diagnostics().find("motion 'dolly': vrpd is a depth and cannot be negative"), std::string::npos)
+        << l->diagnostics();
+}
+
+// A joint named in another figure that has no such joint is reported as
+// unknown there, not as belonging to it.
+TEST(Animation, UnknownJointOfAnotherFigure) {
+    auto l = load_text(std::string(kElbow) + std::string(kLamp) +
+                       motion("m", "joint", 0, 1, "constant", "(1, \"lamp.zz\", (10deg))"));
+    ASSERT_TRUE(l->sink.has_errors());
+    EXPECT_NE(l->diagnostics().find("names unknown joint 'zz' of figure 'lamp'"), std::string::npos) << l->diagnostics();
+}

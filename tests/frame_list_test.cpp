@@ -41,6 +41,8 @@ TEST(FrameList, ErrorsPointAtTheProblem) {
         {"1-10:0", 5, "the step of a range must be at least 1"},
         {"1,,2", 2, "expected a frame number"},
         {"1;2", 1, "expected ',', '-' or ':' after a frame number, found ';'"},
+        {"1-3:2:2", 5, "expected ',' after the step, found ':'"},
+        {"1-3-5", 3, "expected ',' or ':' after the range, found '-'"},
         {"1,", 2, "expected a frame number"},
         {"99999999999", 0, "frame numbers go up to 2147483647"},
         {"0-20000000", 0, "more than 10000000 frames; split the sequence"},

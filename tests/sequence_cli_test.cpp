@@ -293,3 +293,40 @@ TEST(Sequence, NotANumberIsRefusedForTimesAndRates) {
     }
     EXPECT_TRUE(files_in(dir.path()).empty());
 }
+
+// Under --progress json, stdout is JSON only, for one frame as for many.
+TEST(Sequence, ProgressJsonForOneFrameIsJsonOnly) {
+    TempDir dir;
+    RunResult r = render(dir.path(), {"--frame", "5", "--progress", "json"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    std::istringstream lines(r.out);
+    size_t count = 0;
+    for (std::string line; std::getline(lines, line); ++count) EXPECT_TRUE(nlohmann::json::accept(line)) << line;
+    EXPECT_EQ(count, 1u) << r.out;
+}
+
+TEST(Sequence, InspectTimeNeedsANumberAndFpsNeedsAFrame) {
+    RunResult text = run_peabody({"inspect", kShot, "--time", "abc"});
+    EXPECT_EQ(text.exit_code, 2);
+    EXPECT_NE(text.err.find("a number is needed, not 'abc'"), std::string::npos) << text.err;
+    RunResult fps = run_peabody({"inspect", kShot, "--fps", "30"});
+    EXPECT_EQ(fps.exit_code, 2);
+    EXPECT_NE(fps.err.find("--fps requires --frame"), std::string::npos) << fps.err;
+}
+
+// A shot longer than the frames the automatic camera samples: the view still
+// does not depend on which frames a run renders (frame 239 alone, and after
+// frame 0, of a 2401-frame span).
+TEST(Sequence, AutomaticCameraOfALongShotIsTheSameForEveryRun) {
+    TempDir dir, alone, pair;
+    const std::string scene = dir.write("long.env", R"(
+figure box { segment a { psurf = "cube.pss"; site base->location = trans(0,0,0); } }
+figure lamp { light bulb { site base->location = trans(0,0,0); } location = trans(50cm,300cm,400cm); }
+motion out { figure = (figure)box; type = "figure"; starttime = 0sec; duration = 100sec; data = (trans(10000cm,0cm,0cm)); }
+motion back { figure = (figure)box; type = "figure"; starttime = 10sec; duration = 0sec; data = (trans(0cm,0cm,0cm)); }
+)");
+    const std::string include = "-I" + std::string(PEABODY_SCENES) + "/reference";
+    ASSERT_EQ(render(alone.path(), {"--frames", "239", include}, scene).exit_code, 0);
+    ASSERT_EQ(render(pair.path(), {"--frames", "0,239", include}, scene).exit_code, 0);
+    EXPECT_TRUE(pixels(frame_name(alone.path(), 239)) == pixels(frame_name(pair.path(), 239)));
+}

@@ -24,8 +24,10 @@ LoadOptions load_options(const SceneOptions& opts) {
 CLI::Validator finite_number() {
     return CLI::Validator(
         [](std::string& text) -> std::string {
-            const double v = std::strtod(text.c_str(), nullptr);
-            return std::isnan(v) ? "a number is needed, not " + text : std::string();
+            char* end = nullptr;
+            const double v = std::strtod(text.c_str(), &end);
+            const bool whole = !text.empty() && end && *end == '\0';
+            return !whole || std::isnan(v) ? "a number is needed, not '" + text + "'" : std::string();
         },
         "");
 }

@@ -91,7 +91,9 @@ int render_frames(FrameJob& job, const std::vector<int>& frames) {
         job.meta.world_to_ndc = camera.world_to_ndc();
         job.meta.render_seconds = stats.seconds;
         report.mrays_per_s = (stats.primary_rays + stats.shadow_rays) / std::max(stats.seconds, 1e-9) / 1e6;
-        if (!sequence && !job.quiet)
+        // Under --progress json stdout carries JSON only.
+        const bool chatty = !sequence && !job.quiet && job.progress != ProgressMode::Json;
+        if (chatty)
             std::printf("rendered %dx%d, %d spp, %zu light%s, camera %s: %.2f s, %.1f Mrays/s on %d threads\n", job.width,
                         job.height, job.settings.spp, lights.size(), lights.size() == 1 ? "" : "s", job.camera.name.c_str(), stats.seconds,
                         report.mrays_per_s, job.threads);
@@ -103,7 +105,7 @@ int render_frames(FrameJob& job, const std::vector<int>& frames) {
                 std::fprintf(stderr, "peabody render: error: %s\n", error.c_str());
                 report.status = "failed";
                 report.error = report.error.empty() ? error : report.error + "; " + error;
-            } else if (!sequence && !job.quiet) {
+            } else if (chatty) {
                 std::printf("wrote %s\n", path.c_str());
             }
         }

@@ -115,6 +115,7 @@ int main(int argc, char** argv) {
         ->check(CLI::Range(-1e9, 1e9))
         ->excludes(inspect_frame);
     inspect->add_option("--fps", inspect_opts.fps, "Frames per second for --frame")
+        ->needs(inspect_frame)
         ->capture_default_str()
         ->check(finite_number())
         ->check(CLI::Range(1e-3, 1e6));

@@ -269,6 +269,7 @@ int run_render(const RenderOptions& o) {
         // Independent of which frames this run renders, so that a shot split
         // across processes is seen the same way: the still pose and every
         // frame of the motions' span at this fps.
+        embree->update(pose_scene(scene));  // the still pose, whatever frame comes first
         Imath::Box3d bounds = embree->world_bounds();
         if (animation.span()) {
             // At most kBoundsSamples evenly spread frames: a very long shot

@@ -159,6 +159,7 @@ private:
             m.goal = to_transform(items[0]);
             m.window = to_string_value(items[1], "the window name");
             m.vrpd = to_distance(items[2]);
+            if (m.vrpd < 0) fail(items[2].loc, fmt::format("{}: vrpd is a depth and cannot be negative", what));
         } else if (m.type == "light") {
             std::vector<Value> items = items_of(m, 3, 3, "(segment, (start r, g, b), (end r, g, b))");
             std::tie(m.segment_figure, m.segment) = segment_of(items[0], m.figure_index, what);
@@ -207,6 +208,10 @@ private:
             const Value& ref = items[1 + 2 * i];
             const Value& goal = items[2 + 2 * i];
             auto [f, name] = named_in(ref, CastKind::Joint, m.figure_index, what);
+            const Figure& named = scene_.figures[static_cast<size_t>(f)];
+            if (f != m.figure_index && !named.joint_index.count(name))
+                fail(ref.loc, fmt::format("{} names unknown joint '{}' of figure '{}'{}", what, name, named.name,
+                                          did_you_mean_name(name, named.joints)));
             if (f != m.figure_index)
                 fail(ref.loc, fmt::format("{} moves figure '{}', but joint '{}' belongs to figure '{}'", what, fig.name,
                                           name, scene_.figures[static_cast<size_t>(f)].name));

@@ -24,7 +24,9 @@ public:
             while (true) {
                 const long first = number("a frame number");
                 long last = first, step = 1;
+                bool range = false, stepped = false;
                 if (peek('-')) {
+                    range = true;
                     ++pos_;
                     const size_t at = pos_;
                     last = number("the last frame of the range");
@@ -32,6 +34,7 @@ public:
                         fail_at(at, fmt::format("the range ends at {} before it starts at {}", last, first));
                 }
                 if (peek(':')) {
+                    stepped = true;
                     ++pos_;
                     const size_t at = pos_;
                     step = number("the step of the range");
@@ -43,7 +46,13 @@ public:
                 for (long f = first; f <= last; f += step)
                     if (seen.insert(static_cast<int>(f)).second) out.frames.push_back(static_cast<int>(f));
                 if (pos_ == text_.size()) break;
-                if (!peek(',')) fail(fmt::format("expected ',', '-' or ':' after a frame number, found '{}'", text_[pos_]));
+                if (!peek(',')) {
+                    // Only what could still follow: a step ends a range.
+                    const char* expected = stepped ? "',' after the step"
+                                           : range ? "',' or ':' after the range"
+                                                   : "',', '-' or ':' after a frame number";
+                    fail(fmt::format("expected {}, found '{}'", expected, text_[pos_]));
+                }
                 ++pos_;
             }
         } catch (const FrameList& error) {
