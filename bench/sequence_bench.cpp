@@ -636,8 +636,9 @@ std::optional<ShotResult> print_results(const Shot& shot, const std::map<std::st
         std::printf("  pose alone (warm):    state_at %.4f + pose_scene %.4f + update %.4f ms (top-level commit %.4f ms) = %.4f ms\n",
                     p["state_at_ms"], p["pose_scene_ms"], p["update_ms"], p["top_commit_ms"], p["pose_ms"]);
     }
-    std::printf("  main-thread CPU / wall: %.2f (below about 0.95, another process took the CPU)\n",
-                g->cpu_per_wall[seq]);
+    const double cpu = g->cpu_per_wall[seq];
+    std::printf("  main-thread CPU / wall: %.2f%s\n", cpu,
+                cpu < 0.95 ? " (another process took the CPU: not comparable with an idle run)" : " (idle)");
     std::printf("  pose_share=%s (target < 0.01: %s)\n", significant(r.pose_share(), 4).c_str(),
                 r.pose_share() < 0.01 ? "met" : "NOT met");
     return r;
