@@ -1,13 +1,13 @@
 #include "frame_loop.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 
-#include <fmt/format.h>
-
-#include "core/posing.h"
 #include "cli_common.h"
+#include "core/posing.h"
 #include "interrupt.h"
 #include "motion/frame_list.h"
 #include "render/output_names.h"
@@ -58,7 +58,7 @@ int render_frames(FrameJob& job, const std::vector<int>& frames) {
         report.time = frame_time(frame, job.fps);
         for (const std::string& pattern : job.outputs) report.outputs.push_back(expand_frame_pattern(pattern, frame));
         if (job.resume && std::all_of(report.outputs.begin(), report.outputs.end(),
-                                    [&](const std::string& p) { return image_complete(p, job.width, job.height); })) {
+                                      [&](const std::string& p) { return image_complete(p, job.width, job.height); })) {
             report.status = "skipped";
             ++skipped;
             progress.report(report);
@@ -94,9 +94,9 @@ int render_frames(FrameJob& job, const std::vector<int>& frames) {
         // Under --progress json stdout carries JSON only.
         const bool chatty = !sequence && !job.quiet && job.progress != ProgressMode::Json;
         if (chatty)
-            std::printf("rendered %dx%d, %d spp, %zu light%s, camera %s: %.2f s, %.1f Mrays/s on %d threads\n", job.width,
-                        job.height, job.settings.spp, lights.size(), lights.size() == 1 ? "" : "s", job.camera.name.c_str(), stats.seconds,
-                        report.mrays_per_s, job.threads);
+            std::printf("rendered %dx%d, %d spp, %zu light%s, camera %s: %.2f s, %.1f Mrays/s on %d threads\n",
+                        job.width, job.height, job.settings.spp, lights.size(), lights.size() == 1 ? "" : "s",
+                        job.camera.name.c_str(), stats.seconds, report.mrays_per_s, job.threads);
         report.status = "rendered";
         for (const std::string& path : report.outputs) {
             std::string error = write_image(path, film, job.meta, job.image_options);
@@ -134,12 +134,12 @@ int render_frames(FrameJob& job, const std::vector<int>& frames) {
         std::printf("rendered %zu frame%s%s of %zu, %dx%d, %d spp, camera %s: %.2f s, %.2f frames/s, %.1f Mrays/s\n",
                     rendered, rendered == 1 ? "" : "s",
                     skipped ? fmt::format(" ({} skipped: already written)", skipped).c_str() : "", frames.size(),
-                    job.width, job.height, job.settings.spp, job.camera.name.c_str(), total, rendered / std::max(total, 1e-9),
-                    rendered ? mrays_sum / static_cast<double>(rendered) : 0.0);
+                    job.width, job.height, job.settings.spp, job.camera.name.c_str(), total,
+                    rendered / std::max(total, 1e-9), rendered ? mrays_sum / static_cast<double>(rendered) : 0.0);
     }
     if (!failed.empty() && sequence)
-        std::fprintf(stderr, "peabody render: error: %zu frame%s failed: %s\n", failed.size(), failed.size() == 1 ? "" : "s",
-                     frames_text(failed).c_str());
+        std::fprintf(stderr, "peabody render: error: %zu frame%s failed: %s\n", failed.size(),
+                     failed.size() == 1 ? "" : "s", frames_text(failed).c_str());
     std::fflush(stdout);
     return exit_status;
 }

@@ -1,9 +1,9 @@
 #include "progress.h"
 
-#include <cstdio>
+#include <fmt/format.h>
 #include <unistd.h>
 
-#include <fmt/format.h>
+#include <cstdio>
 #include <nlohmann/json.hpp>
 
 namespace peabody::cli {
@@ -12,7 +12,8 @@ namespace {
 
 std::string clock_text(double seconds) {
     const long s = static_cast<long>(seconds + 0.5);
-    return s >= 3600 ? fmt::format("{}:{:02}:{:02}", s / 3600, s / 60 % 60, s % 60) : fmt::format("{}:{:02}", s / 60, s % 60);
+    return s >= 3600 ? fmt::format("{}:{:02}:{:02}", s / 3600, s / 60 % 60, s % 60)
+                     : fmt::format("{}:{:02}", s / 60, s % 60);
 }
 
 }  // namespace
@@ -42,9 +43,9 @@ void Progress::report(const FrameReport& f) {
         rendered_seconds_ += f.seconds;
     }
     if (mode_ == ProgressMode::Json) {
-        nlohmann::ordered_json j{{"frame", f.frame},  {"time", f.time},       {"status", f.status},
-                                 {"done", done_},     {"total", total_},      {"seconds", f.seconds},
-                                 {"elapsed", elapsed()}, {"eta", eta()},      {"mrays_per_s", f.mrays_per_s},
+        nlohmann::ordered_json j{{"frame", f.frame},     {"time", f.time},  {"status", f.status},
+                                 {"done", done_},        {"total", total_}, {"seconds", f.seconds},
+                                 {"elapsed", elapsed()}, {"eta", eta()},    {"mrays_per_s", f.mrays_per_s},
                                  {"outputs", f.outputs}};
         if (!f.error.empty()) j["error"] = f.error;
         std::printf("%s\n", j.dump().c_str());
@@ -52,9 +53,10 @@ void Progress::report(const FrameReport& f) {
     } else if (mode_ == ProgressMode::Bar) {
         constexpr int kWidth = 24;
         const int filled = static_cast<int>(kWidth * done_ / std::max<size_t>(total_, 1));
-        std::string bar = std::string(static_cast<size_t>(filled), '#') + std::string(static_cast<size_t>(kWidth - filled), '-');
-        std::string line = fmt::format("\r[{}] frame {}/{} ({})  elapsed {}  ETA {}  {:.1f} Mrays/s", bar, done_, total_,
-                                       f.frame, clock_text(elapsed()), clock_text(eta()), f.mrays_per_s);
+        std::string bar =
+            std::string(static_cast<size_t>(filled), '#') + std::string(static_cast<size_t>(kWidth - filled), '-');
+        std::string line = fmt::format("\r[{}] frame {}/{} ({})  elapsed {}  ETA {}  {:.1f} Mrays/s", bar, done_,
+                                       total_, f.frame, clock_text(elapsed()), clock_text(eta()), f.mrays_per_s);
         // Pad over whatever a longer previous line left.
         std::fprintf(stderr, "%-90s", line.c_str());
         std::fflush(stderr);

@@ -21,12 +21,12 @@ ProgressMode progress_mode_named(const std::string& name);
 
 struct FrameReport {
     int frame = 0;
-    double time = 0;          // seconds in the shot
-    std::string status;       // "rendered", "skipped" (--resume) or "failed"
-    double seconds = 0;       // posing, tracing and writing this frame
+    double time = 0;     // seconds in the shot
+    std::string status;  // "rendered", "skipped" (--resume) or "failed"
+    double seconds = 0;  // posing, tracing and writing this frame
     double mrays_per_s = 0;
     std::vector<std::string> outputs;
-    std::string error;        // for "failed"
+    std::string error;  // for "failed"
 };
 
 class Progress {

@@ -24,7 +24,8 @@ JointState lerp(const JointState& a, const JointState& b, double s) {
 
 template <class Steps>
 void sort_by_start(Steps& steps) {
-    std::stable_sort(steps.begin(), steps.end(), [](const auto& a, const auto& b) { return a.timing.start < b.timing.start; });
+    std::stable_sort(steps.begin(), steps.end(),
+                     [](const auto& a, const auto& b) { return a.timing.start < b.timing.start; });
 }
 
 }  // namespace
@@ -32,7 +33,8 @@ void sort_by_start(Steps& steps) {
 template <class Value, class Goal>
 const Animation::Step<Value, Goal>* Animation::Channel<Value, Goal>::active(double t) const {
     // The last step started by t; steps are sorted by start.
-    auto it = std::upper_bound(steps.begin(), steps.end(), t, [](double v, const auto& s) { return v < s.timing.start; });
+    auto it =
+        std::upper_bound(steps.begin(), steps.end(), t, [](double v, const auto& s) { return v < s.timing.start; });
     return it == steps.begin() ? nullptr : &*(it - 1);
 }
 
@@ -84,7 +86,8 @@ void Animation::add_motion(const Motion& m) {
         for (const peabody::JointGoal& g : m.joint_goals) {
             const Joint& j = fig.joints[static_cast<size_t>(g.joint)];
             if (!j.valid || (j.has_type && j.values.size() != g.values.size())) continue;
-            auto it = std::find_if(fc.joints.begin(), fc.joints.end(), [&](const JointChannel& c) { return c.joint == g.joint; });
+            auto it = std::find_if(fc.joints.begin(), fc.joints.end(),
+                                   [&](const JointChannel& c) { return c.joint == g.joint; });
             if (it == fc.joints.end()) {
                 fc.joints.push_back(JointChannel{g.joint, {JointState{j.values, j.free_transform}, {}}});
                 it = fc.joints.end() - 1;
@@ -98,9 +101,11 @@ void Animation::add_motion(const Motion& m) {
         note_span();
     } else if (m.type == "light") {
         FigureChannels& lc = figures_[static_cast<size_t>(m.segment_figure)];
-        auto it = std::find_if(lc.lights.begin(), lc.lights.end(), [&](const LightChannel& c) { return c.segment == m.segment; });
+        auto it = std::find_if(lc.lights.begin(), lc.lights.end(),
+                               [&](const LightChannel& c) { return c.segment == m.segment; });
         if (it == lc.lights.end()) {
-            const Segment& s = scene_.figures[static_cast<size_t>(m.segment_figure)].segments[static_cast<size_t>(m.segment)];
+            const Segment& s =
+                scene_.figures[static_cast<size_t>(m.segment_figure)].segments[static_cast<size_t>(m.segment)];
             lc.lights.push_back(LightChannel{m.segment, {s.light_color, {}}});
             it = lc.lights.end() - 1;
         }
@@ -210,7 +215,8 @@ Transform Animation::path_point(int figure, int segment, double tau, const Scene
     return splines_.at({figure, segment}).transform(tau) * global[static_cast<size_t>(segment)];
 }
 
-Transform Animation::location_value(const Step<Transform, LocationGoal>& step, double t, const SceneState& state) const {
+Transform Animation::location_value(const Step<Transform, LocationGoal>& step, double t,
+                                    const SceneState& state) const {
     const double s = step.timing.progress(t);
     if (!step.goal.on_path) return interpolate_rigid(step.start, step.goal.target, s);
     return path_point(step.goal.path_figure, step.goal.path_segment, step.goal.reverse ? 1 - s : s, state);
@@ -224,14 +230,17 @@ void Animation::evaluate(double t, size_t upto, SceneState& state) const {
         fs = initial_.figures[f];
         for (const JointChannel& jc : fc.joints)
             if (const auto* step = jc.channel.active(t))
-                fs.joints[static_cast<size_t>(jc.joint)] = lerp(step->start, step->goal.target, step->timing.progress(t));
+                fs.joints[static_cast<size_t>(jc.joint)] =
+                    lerp(step->start, step->goal.target, step->timing.progress(t));
         for (const LightChannel& lc : fc.lights)
             if (const auto* step = lc.channel.active(t))
-                fs.light_colors[static_cast<size_t>(lc.segment)] = lerp(step->start, step->goal.end, step->timing.progress(t));
+                fs.light_colors[static_cast<size_t>(lc.segment)] =
+                    lerp(step->start, step->goal.end, step->timing.progress(t));
         for (const PointChannel& pc : fc.points)
             if (const auto* step = pc.channel.active(t)) {
                 const double s = step->timing.progress(t);
-                const Transform at = splines_.at({static_cast<int>(f), pc.segment}).transform(step->goal.reverse ? 1 - s : s);
+                const Transform at =
+                    splines_.at({static_cast<int>(f), pc.segment}).transform(step->goal.reverse ? 1 - s : s);
                 fs.moved_sites.push_back(SiteMove{pc.segment, pc.site, at});
             }
         // Figures this one follows come earlier in the order: already posed.
@@ -246,7 +255,8 @@ SceneState Animation::state_at(double t) const {
         if (const auto* step = cameras_[c].active(t)) {
             const double s = step->timing.progress(t);
             state.cameras[c].global = interpolate_rigid(step->start.global, step->goal.global, s);
-            state.cameras[c].vrpd = s >= 1 ? step->goal.vrpd : step->start.vrpd + (step->goal.vrpd - step->start.vrpd) * s;
+            state.cameras[c].vrpd =
+                s >= 1 ? step->goal.vrpd : step->start.vrpd + (step->goal.vrpd - step->start.vrpd) * s;
         }
     return state;
 }

@@ -116,7 +116,7 @@ private:
     SceneState initial_;
     std::vector<FigureChannels> figures_;
     std::vector<Channel<CameraValue, CameraValue>> cameras_;  // by camera in the state
-    std::map<std::pair<int, int>, PathSpline> splines_;  // by (figure, segment) of each path in use
+    std::map<std::pair<int, int>, PathSpline> splines_;       // by (figure, segment) of each path in use
     std::vector<size_t> order_;
     std::optional<std::pair<double, double>> span_;
     size_t executed_ = 0;
