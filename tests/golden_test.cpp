@@ -73,6 +73,7 @@ struct GoldenCase {
     std::string scene;  // under scenes/
     std::string res;    // WIDTHxHEIGHT
     int spp = 0;
+    std::string frame;  // empty: the "flags" line's
 };
 
 void PrintTo(const GoldenCase& c, std::ostream* os) { *os << c.name; }
@@ -95,7 +96,8 @@ std::vector<std::string> words(const std::string& line) {
 }
 
 // Reads golden/cases.txt, the settings scripts/update-golden renders with:
-// "name scene res spp" per case, "flags ..." for every case, '#' comments.
+// "name scene res spp [frame]" per case, "flags ..." for every case, '#'
+// comments. A frame, when given, comes after the flags, so it is the one used.
 CaseList read_case_list(const fs::path& path) {
     CaseList list;
     std::ifstream in(path);
@@ -115,16 +117,18 @@ CaseList read_case_list(const fs::path& path) {
             continue;
         }
         const std::string where = fmt::format("{}:{}", path.string(), number);
-        if (w.size() != 4 || !std::regex_match(w[0], kName) || !std::regex_match(w[2], kRes) ||
-            w[3].find_first_not_of("0123456789") != std::string::npos || std::stoi(w[3]) < 1) {
-            list.problems.push_back(fmt::format("{}: expected 'name scene WIDTHxHEIGHT spp', got '{}'", where, line));
+        auto whole = [](const std::string& t) { return !t.empty() && t.find_first_not_of("0123456789") == std::string::npos; };
+        if ((w.size() != 4 && w.size() != 5) || !std::regex_match(w[0], kName) || !std::regex_match(w[2], kRes) ||
+            !whole(w[3]) || std::stoi(w[3]) < 1 || (w.size() == 5 && !whole(w[4]))) {
+            list.problems.push_back(
+                fmt::format("{}: expected 'name scene WIDTHxHEIGHT spp [frame]', got '{}'", where, line));
             continue;
         }
         if (!names.insert(w[0]).second) {
             list.problems.push_back(fmt::format("{}: case '{}' is listed twice", where, w[0]));
             continue;
         }
-        list.cases.push_back(GoldenCase{w[0], w[1], w[2], std::stoi(w[3])});
+        list.cases.push_back(GoldenCase{w[0], w[1], w[2], std::stoi(w[3]), w.size() == 5 ? w[4] : std::string()});
     }
     return list;
 }
@@ -160,6 +164,7 @@ std::vector<std::string> render_args(const GoldenCase& c, const fs::path& out) {
     std::vector<std::string> args = {"render", (fs::path(PEABODY_SCENES) / c.scene).string(), "-o", out.string(),
                                      "--res",  c.res, "--spp", std::to_string(c.spp), "-q"};
     args.insert(args.end(), case_list().flags.begin(), case_list().flags.end());
+    if (!c.frame.empty()) args.insert(args.end(), {"--frame", c.frame});
     return args;
 }
 
