@@ -66,9 +66,11 @@ std::vector<Transform> pose_figure(const Figure& f, const FigureState& state) {
         if (step.forward) {
             Transform from_site =
                 site_location(from, j.from_segment, j.from_site, state) * global[static_cast<size_t>(j.from_segment)];
-            global[static_cast<size_t>(j.to_segment)] = inverse(site_location(to, j.to_segment, j.to_site, state)) * jt * from_site;
+            global[static_cast<size_t>(j.to_segment)] =
+                inverse(site_location(to, j.to_segment, j.to_site, state)) * jt * from_site;
         } else {
-            Transform to_site = site_location(to, j.to_segment, j.to_site, state) * global[static_cast<size_t>(j.to_segment)];
+            Transform to_site =
+                site_location(to, j.to_segment, j.to_site, state) * global[static_cast<size_t>(j.to_segment)];
             global[static_cast<size_t>(j.from_segment)] =
                 inverse(site_location(from, j.from_segment, j.from_site, state)) * inverse(jt) * to_site;
         }
@@ -96,8 +98,8 @@ PosedScene pose_scene(const Scene& scene, const SceneState& state) {
             ps.global = global[i];
             ps.sites.reserve(s.sites.size());
             for (size_t k = 0; k < s.sites.size(); ++k)
-                ps.sites.push_back(PosedSite{s.sites[k].name,
-                                             site_location(s, static_cast<int>(i), static_cast<int>(k), fs) * global[i]});
+                ps.sites.push_back(PosedSite{
+                    s.sites[k].name, site_location(s, static_cast<int>(i), static_cast<int>(k), fs) * global[i]});
             ps.psurf = s.psurf;
             ps.materials = s.materials;
             if (s.is_light) {

@@ -33,9 +33,9 @@ struct SiteMove {
 
 struct FigureState {
     Transform location;
-    std::vector<JointState> joints;       // by joint index
-    std::vector<SiteMove> moved_sites;    // few: one per animated path
-    std::vector<Imath::V3d> light_colors; // by segment index (used for lights)
+    std::vector<JointState> joints;        // by joint index
+    std::vector<SiteMove> moved_sites;     // few: one per animated path
+    std::vector<Imath::V3d> light_colors;  // by segment index (used for lights)
 };
 
 struct PosedCamera {
