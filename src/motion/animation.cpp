@@ -194,7 +194,7 @@ void Animation::compute_start_values() {
     }
     // Locations last, in dependency order: a step on a path needs the path's
     // figure posed at that time, whose own start values are then known.
-    SceneState scratch = initial_;
+    SceneState scratch;
     for (size_t pos = 0; pos < order_.size(); ++pos) {
         auto& channel = figures_[order_[pos]].location;
         for (size_t k = 0; k < channel.steps.size(); ++k) {
@@ -203,6 +203,7 @@ void Animation::compute_start_values() {
                 continue;
             }
             const double t = channel.steps[k].timing.start;
+            scratch = initial_;
             evaluate(t, pos, scratch);
             channel.steps[k].start = location_value(channel.steps[k - 1], t, scratch);
         }
@@ -226,8 +227,7 @@ void Animation::evaluate(double t, size_t upto, SceneState& state) const {
     for (size_t pos = 0; pos < upto; ++pos) {
         const size_t f = order_[pos];
         const FigureChannels& fc = figures_[f];
-        FigureState& fs = state.figures[f];
-        fs = initial_.figures[f];
+        FigureState& fs = state.figures[f];  // the initial state: the caller's copy
         for (const JointChannel& jc : fc.joints)
             if (const auto* step = jc.channel.active(t))
                 fs.joints[static_cast<size_t>(jc.joint)] =

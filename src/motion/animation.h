@@ -107,7 +107,8 @@ private:
     // Figures in the order the figure paths need them: a figure after the
     // figures it follows.
     void order_figures();
-    // The state of the figures at order positions [0, upto) at time t.
+    // The state of the figures at order positions [0, upto) at time t;
+    // `state` holds the initial state of those figures on entry.
     void evaluate(double t, size_t upto, SceneState& state) const;
     Transform location_value(const Step<Transform, LocationGoal>& step, double t, const SceneState& state) const;
     Transform path_point(int figure, int segment, double tau, const SceneState& state) const;
