@@ -116,16 +116,18 @@ EmbreeScene::EmbreeScene(const PosedScene& posed) : error_(std::make_unique<std:
     }
 
     top_ = rtcNewScene(device_);
-    // Dynamic + low quality: the top level is rebuilt every frame, over a few
-    // dozen instances, where a fast build beats a slightly better tree.
+    // Rebuilt every frame. Medium quality (the binned SAH builder), though
+    // "low" sounds faster: with Embree 3.13.5 a medium build of an instance
+    // level is 2.5 times faster than a low (Morton) one at 21, 102, 1,000 and
+    // 10,000 instances, and gives the better tree (docs/benchmarks.md).
     rtcSetSceneFlags(top_, RTC_SCENE_FLAG_DYNAMIC);
-    rtcSetSceneBuildQuality(top_, RTC_BUILD_QUALITY_LOW);
+    rtcSetSceneBuildQuality(top_, RTC_BUILD_QUALITY_MEDIUM);
     shadow_.assign(lights_.size(), nullptr);
     for (size_t l = 0; l < lights_.size(); ++l) {
         if (lights_[l].instance < 0) continue;
         shadow_[l] = rtcNewScene(device_);
         rtcSetSceneFlags(shadow_[l], RTC_SCENE_FLAG_DYNAMIC);
-        rtcSetSceneBuildQuality(shadow_[l], RTC_BUILD_QUALITY_LOW);
+        rtcSetSceneBuildQuality(shadow_[l], RTC_BUILD_QUALITY_MEDIUM);
     }
     for (size_t i = 0; i < instances_.size(); ++i) {
         RTCGeometry inst = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_INSTANCE);
