@@ -459,3 +459,23 @@ TEST(Animation, UnknownJointOfAnotherFigure) {
     ASSERT_TRUE(l->sink.has_errors());
     EXPECT_NE(l->diagnostics().find("names unknown joint 'zz' of figure 'lamp'"), std::string::npos) << l->diagnostics();
 }
+
+// A camera added for a window without one starts where the earliest of its
+// motions goes, whatever order they are written in; motions with no window
+// name share one camera, "camera".
+TEST(Animation, AddedCameraStartsAtItsEarliestMotionsGoal) {
+    auto l = load_text(std::string(kLamp) +
+                       motion("late", "camera", 2, 1, "constant", "(trans(0cm,0cm,900cm), \"w\", 0cm)", "lamp") +
+                       motion("early", "camera", 0, 1, "constant", "(trans(0cm,0cm,100cm), \"w\", 0cm)", "lamp") +
+                       motion("a", "camera", 0, 1, "constant", "(trans(0cm,10cm,0cm), \"\", 0cm)", "lamp") +
+                       motion("b", "camera", 1, 1, "constant", "(trans(0cm,30cm,0cm), \"\", 0cm)", "lamp"));
+    ASSERT_FALSE(l->sink.has_errors()) << l->diagnostics();
+    Animation a(l->scene);
+    ASSERT_EQ(a.state_at(0).cameras.size(), 2u);
+    auto z = [&](double t) { return a.state_at(t).cameras[0].global[3][2]; };
+    EXPECT_NEAR(z(-1), 100, 1e-9);
+    EXPECT_NEAR(z(1.5), 100, 1e-9);
+    EXPECT_NEAR(z(2.5), 500, 1e-9);  // halfway from 100 to 900
+    EXPECT_EQ(a.state_at(0).cameras[1].name, "camera");
+    EXPECT_NEAR(a.state_at(1.5).cameras[1].global[3][1], 20, 1e-9);  // halfway from 10 to 30
+}

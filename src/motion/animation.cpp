@@ -22,6 +22,11 @@ JointState lerp(const JointState& a, const JointState& b, double s) {
     return out;
 }
 
+// A camera moves as a figure does; its view reference point depth linearly.
+Animation::CameraValue lerp(const Animation::CameraValue& a, const Animation::CameraValue& b, double s) {
+    return {interpolate_rigid(a.global, b.global, s), s >= 1 ? b.vrpd : a.vrpd + (b.vrpd - a.vrpd) * s};
+}
+
 template <class Steps>
 void sort_by_start(Steps& steps) {
     std::stable_sort(steps.begin(), steps.end(),
@@ -40,7 +45,7 @@ const Animation::Step<Value, Goal>* Animation::Channel<Value, Goal>::active(doub
 
 Animation::Animation(const Scene& scene) : scene_(scene), initial_(initial_state(scene)) {
     figures_.resize(scene.figures.size());
-    for (size_t f = 0; f < scene.figures.size(); ++f) figures_[f].location.initial = scene.figures[f].location;
+    for (size_t f = 0; f < scene.figures.size(); ++f) figures_[f].location.initial = initial_.figures[f].location;
     for (const PosedCamera& c : initial_.cameras) cameras_.push_back({CameraValue{c.global, c.vrpd}, {}});
     for (const Motion& m : scene.motions) add_motion(m);
     for (FigureChannels& fc : figures_) {
@@ -50,6 +55,12 @@ Animation::Animation(const Scene& scene) : scene_(scene), initial_(initial_state
         sort_by_start(fc.location.steps);
     }
     for (auto& c : cameras_) sort_by_start(c.steps);
+    // A camera added by camera motions starts where the earliest of them goes.
+    for (size_t c = scene.cameras.size(); c < cameras_.size(); ++c) {
+        cameras_[c].initial = cameras_[c].steps.front().goal;
+        initial_.cameras[c].global = cameras_[c].initial.global;
+        initial_.cameras[c].vrpd = cameras_[c].initial.vrpd;
+    }
     order_figures();
     compute_start_values();
 }
@@ -80,8 +91,9 @@ void Animation::add_motion(const Motion& m) {
         splines_.emplace(std::pair{figure, segment}, std::move(*spline));
         return true;
     };
-    FigureChannels& fc = figures_[static_cast<size_t>(m.figure_index)];
-    const Figure& fig = scene_.figures[static_cast<size_t>(m.figure_index)];
+    const size_t fi = static_cast<size_t>(m.figure_index);
+    FigureChannels& fc = figures_[fi];
+    const Figure& fig = scene_.figures[fi];
     if (m.type == "joint") {
         for (const peabody::JointGoal& g : m.joint_goals) {
             const Joint& j = fig.joints[static_cast<size_t>(g.joint)];
@@ -89,7 +101,7 @@ void Animation::add_motion(const Motion& m) {
             auto it = std::find_if(fc.joints.begin(), fc.joints.end(),
                                    [&](const JointChannel& c) { return c.joint == g.joint; });
             if (it == fc.joints.end()) {
-                fc.joints.push_back(JointChannel{g.joint, {JointState{j.values, j.free_transform}, {}}});
+                fc.joints.push_back(JointChannel{g.joint, {initial_.figures[fi].joints[static_cast<size_t>(g.joint)], {}}});
                 it = fc.joints.end() - 1;
             }
             JointState target{g.values, j.has_type ? j.free_transform : g.transform};
@@ -104,9 +116,9 @@ void Animation::add_motion(const Motion& m) {
         auto it = std::find_if(lc.lights.begin(), lc.lights.end(),
                                [&](const LightChannel& c) { return c.segment == m.segment; });
         if (it == lc.lights.end()) {
-            const Segment& s =
-                scene_.figures[static_cast<size_t>(m.segment_figure)].segments[static_cast<size_t>(m.segment)];
-            lc.lights.push_back(LightChannel{m.segment, {s.light_color, {}}});
+            const Imath::V3d& color =
+                initial_.figures[static_cast<size_t>(m.segment_figure)].light_colors[static_cast<size_t>(m.segment)];
+            lc.lights.push_back(LightChannel{m.segment, {color, {}}});
             it = lc.lights.end() - 1;
         }
         it->channel.steps.push_back({timing, LightGoal{m.start_from_current, m.start_color, m.end_color}, {}});
@@ -122,22 +134,24 @@ void Animation::add_motion(const Motion& m) {
         // The cameras of the motion's window; else the camera of that name;
         // else a camera of its own for that window, which starts where the
         // window's earliest camera motion goes (docs/motion.md).
+        const CameraValue goal{m.goal, m.vrpd};
+        const std::string name = m.window.empty() ? "camera" : m.window;
         bool found = false;
         for (size_t c = 0; c < initial_.cameras.size(); ++c)
             if (initial_.cameras[c].window == m.window && !m.window.empty()) {
-                cameras_[c].steps.push_back({timing, CameraValue{m.goal, m.vrpd}, {}});
+                cameras_[c].steps.push_back({timing, goal, {}});
                 found = true;
             }
         for (size_t c = 0; c < initial_.cameras.size() && !found; ++c)
-            if (initial_.cameras[c].name == m.window) {
-                cameras_[c].steps.push_back({timing, CameraValue{m.goal, m.vrpd}, {}});
+            if (initial_.cameras[c].name == name) {
+                cameras_[c].steps.push_back({timing, goal, {}});
                 found = true;
             }
         if (!found) {
-            const std::string name = m.window.empty() ? "camera" : m.window;
+            // Its starting place is set once every motion is in (constructor).
             initial_.cameras.push_back(PosedCamera{name, m.goal, 40 * kDegree, m.vrpd, m.window});
-            cameras_.push_back({CameraValue{m.goal, m.vrpd}, {}});
-            cameras_.back().steps.push_back({timing, CameraValue{m.goal, m.vrpd}, {}});
+            cameras_.push_back({goal, {}});
+            cameras_.back().steps.push_back({timing, goal, {}});
         }
         note_span();
     }
@@ -187,9 +201,7 @@ void Animation::compute_start_values() {
                 continue;
             }
             const auto& prev = cc.steps[k - 1];
-            const double s = prev.timing.progress(cc.steps[k].timing.start);
-            cc.steps[k].start = CameraValue{interpolate_rigid(prev.start.global, prev.goal.global, s),
-                                            prev.start.vrpd + (prev.goal.vrpd - prev.start.vrpd) * std::min(s, 1.0)};
+            cc.steps[k].start = lerp(prev.start, prev.goal, prev.timing.progress(cc.steps[k].timing.start));
         }
     }
     // Locations last, in dependency order: a step on a path needs the path's
@@ -253,10 +265,9 @@ SceneState Animation::state_at(double t) const {
     evaluate(t, order_.size(), state);
     for (size_t c = 0; c < cameras_.size(); ++c)
         if (const auto* step = cameras_[c].active(t)) {
-            const double s = step->timing.progress(t);
-            state.cameras[c].global = interpolate_rigid(step->start.global, step->goal.global, s);
-            state.cameras[c].vrpd =
-                s >= 1 ? step->goal.vrpd : step->start.vrpd + (step->goal.vrpd - step->start.vrpd) * s;
+            const CameraValue v = lerp(step->start, step->goal, step->timing.progress(t));
+            state.cameras[c].global = v.global;
+            state.cameras[c].vrpd = v.vrpd;
         }
     return state;
 }

@@ -45,6 +45,11 @@ public:
         VelocityControl control = VelocityControl::Constant;
         double progress(double t) const { return motion_progress(control, start, duration, t); }
     };
+    // What a camera motion moves: the camera's transform and vrpd.
+    struct CameraValue {
+        Transform global;
+        double vrpd = 0;
+    };
 
 private:
     template <class Value, class Goal>
@@ -66,10 +71,6 @@ private:
     struct LightGoal {
         bool from_current = false;
         Imath::V3d start, end;
-    };
-    struct CameraValue {
-        Transform global;
-        double vrpd = 0;
     };
     struct PathGoal {
         bool reverse = false;
