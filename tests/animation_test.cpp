@@ -11,6 +11,7 @@
 using namespace peabody;
 using peabody::test::load_text;
 using peabody::test::matrix_near;
+using peabody::test::posed_segment;
 
 namespace {
 
@@ -46,14 +47,6 @@ std::string motion(const std::string& name, const std::string& type, double star
 std::string elbow_to(double deg) { return "(1, jointref((figure)arm, \"elbow\"), (" + std::to_string(deg) + "deg))"; }
 
 double elbow_deg(const Animation& a, double t) { return a.state_at(t).figures[0].joints[0].values[0] / kDeg; }
-
-const PosedSegment& segment(const PosedScene& p, const std::string& fig, const std::string& seg) {
-    for (const PosedFigure& f : p.figures)
-        if (f.name == fig)
-            for (const PosedSegment& s : f.segments)
-                if (s.name == seg) return s;
-    throw std::runtime_error("no segment " + fig + "." + seg);
-}
 
 // Rx(a) * trans(0,0,30) * trans(0,100,0): the lower arm with the elbow at a.
 std::vector<double> lower_arm_at(double deg) {
@@ -91,8 +84,8 @@ TEST(Animation, JointMotionPosesTheFigure) {
     Animation a(l->scene);
     // t = 0.5: a quarter of the way from 90 to 0, so 67.5 deg.
     PosedScene p = pose_scene(l->scene, a.state_at(0.5));
-    EXPECT_TRUE(matrix_near(segment(p, "arm", "lower_arm").global, lower_arm_at(67.5)));
-    EXPECT_TRUE(matrix_near(segment(p, "arm", "upper_arm").global, {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 100, 0, 1}));
+    EXPECT_TRUE(matrix_near(posed_segment(p, "arm", "lower_arm").global, lower_arm_at(67.5)));
+    EXPECT_TRUE(matrix_near(posed_segment(p, "arm", "upper_arm").global, {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 100, 0, 1}));
     EXPECT_NEAR(p.figures[0].joints[0].displacement.values[0], 67.5 * kDeg, 1e-12);
     EXPECT_TRUE(matrix_near(pose_scene(l->scene, a.state_at(2)).figures[0].segments[1].global, lower_arm_at(0)));
 }
@@ -155,7 +148,7 @@ TEST(Animation, FigureMotionSlerpsRotationAndLerpsTranslation) {
     EXPECT_TRUE(matrix_near(a.state_at(-1).figures[0].location, {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 100, 0, 1}));
     // The whole figure moves with its location: the upper arm is at it.
     PosedScene p = pose_scene(l->scene, a.state_at(1));
-    EXPECT_TRUE(matrix_near(segment(p, "arm", "upper_arm").global, {h, 0, -h, 0, 0, 1, 0, 0, h, 0, h, 0, 50, 100, 0, 1}));
+    EXPECT_TRUE(matrix_near(posed_segment(p, "arm", "upper_arm").global, {h, 0, -h, 0, 0, 1, 0, 0, h, 0, h, 0, 50, 100, 0, 1}));
 }
 
 namespace {
@@ -258,11 +251,11 @@ TEST(Animation, PathMovesThePointSiteThroughItsSites) {
         const bool forward = std::string(traversal) == "forward";
         for (int i = 0; i <= 4; ++i) {
             PosedScene p = pose_scene(l->scene, a.state_at(i));
-            const PosedSegment& paths = segment(p, "route", "paths");
+            const PosedSegment& paths = posed_segment(p, "route", "paths");
             const std::string key = "pnt" + std::to_string(forward ? i : 4 - i);
-            const Transform& want = site(segment(still, "route", "paths"), key).global;
+            const Transform& want = site(posed_segment(still, "route", "paths"), key).global;
             EXPECT_TRUE(site(paths, "point").global.equalWithAbsError(want, 1e-9)) << traversal << " t=" << i;
-            EXPECT_TRUE(segment(p, "route", "marker").global.equalWithAbsError(want, 1e-9)) << traversal << " t=" << i;
+            EXPECT_TRUE(posed_segment(p, "route", "marker").global.equalWithAbsError(want, 1e-9)) << traversal << " t=" << i;
         }
     }
 }
@@ -276,12 +269,12 @@ TEST(Animation, FigurePathPlacesTheFigureOnThePathPoint) {
     PosedScene still = pose_scene(l->scene);
     for (int i = 0; i <= 4; ++i) {
         PosedScene p = pose_scene(l->scene, a.state_at(i));
-        const Transform& want = site(segment(still, "route", "paths"), "pnt" + std::to_string(i)).global;
-        EXPECT_TRUE(segment(p, "rider", "body").global.equalWithAbsError(want, 1e-9)) << "t=" << i;
-        EXPECT_TRUE(site(segment(p, "route", "paths"), "point").global.equalWithAbsError(want, 1e-9)) << "t=" << i;
+        const Transform& want = site(posed_segment(still, "route", "paths"), "pnt" + std::to_string(i)).global;
+        EXPECT_TRUE(posed_segment(p, "rider", "body").global.equalWithAbsError(want, 1e-9)) << "t=" << i;
+        EXPECT_TRUE(site(posed_segment(p, "route", "paths"), "point").global.equalWithAbsError(want, 1e-9)) << "t=" << i;
     }
     // pnt2 = xyz(-180,-75,141) * trans(45,62,-86), moved by the route's location.
-    const Transform body = segment(pose_scene(l->scene, a.state_at(2)), "rider", "body").global;
+    const Transform body = posed_segment(pose_scene(l->scene, a.state_at(2)), "rider", "body").global;
     EXPECT_NEAR(body[3][0], 55, 1e-9);
     EXPECT_NEAR(body[3][1], 62, 1e-9);
     EXPECT_NEAR(body[3][2], -86, 1e-9);

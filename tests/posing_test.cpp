@@ -7,6 +7,7 @@
 using namespace peabody;
 using peabody::test::load_text;
 using peabody::test::matrix_near;
+using peabody::test::posed_segment;
 
 namespace {
 
@@ -30,25 +31,17 @@ figure arm {
 }
 )";
 
-const PosedSegment& segment(const PosedScene& p, const std::string& fig, const std::string& seg) {
-    for (const PosedFigure& f : p.figures)
-        if (f.name == fig)
-            for (const PosedSegment& s : f.segments)
-                if (s.name == seg) return s;
-    throw std::runtime_error("no segment " + fig + "." + seg);
-}
-
 }  // namespace
 
 TEST(Posing, CorrectedElbow) {
     auto l = load_text(kElbow);
     ASSERT_FALSE(l->sink.has_errors()) << l->diagnostics();
     PosedScene p = pose_scene(l->scene);
-    EXPECT_TRUE(matrix_near(segment(p, "arm", "upper_arm").global, translation(0, 100, 0)));
+    EXPECT_TRUE(matrix_near(posed_segment(p, "arm", "upper_arm").global, translation(0, 100, 0)));
     // Rx(90) * trans(0,0,30) * trans(0,100,0).
-    EXPECT_TRUE(matrix_near(segment(p, "arm", "lower_arm").global, {1, 0, 0, 0, 0, 0, 1, 0, 0, -1, 0, 0, 0, 100, 30, 1}));
+    EXPECT_TRUE(matrix_near(posed_segment(p, "arm", "lower_arm").global, {1, 0, 0, 0, 0, 0, 1, 0, 0, -1, 0, 0, 0, 100, 30, 1}));
     // The lower arm's distal site hangs straight down from the elbow.
-    const PosedSite& tip = segment(p, "arm", "lower_arm").sites[1];
+    const PosedSite& tip = posed_segment(p, "arm", "lower_arm").sites[1];
     EXPECT_NEAR(tip.global[3][0], 0, 1e-9);
     EXPECT_NEAR(tip.global[3][1], 75, 1e-9);
     EXPECT_NEAR(tip.global[3][2], 30, 1e-9);
@@ -60,12 +53,12 @@ TEST(Posing, ReRootingMovesTheOtherSideAndKeepsJointValues) {
     ASSERT_FALSE(l->sink.has_errors()) << l->diagnostics();
     EXPECT_EQ(l->figure("arm").joints[0].values[0], 90 * kPi / 180);
     PosedScene p = pose_scene(l->scene);
-    EXPECT_TRUE(matrix_near(segment(p, "arm", "lower_arm").global, translation(0, 0, 0)));
+    EXPECT_TRUE(matrix_near(posed_segment(p, "arm", "lower_arm").global, translation(0, 0, 0)));
     // loc(upper.distal)^-1 * Rx(90)^-1 * global(lower.proximal)
     //   = trans(0,0,-30) * Rx(-90): rows [1 0 0; 0 0 -1; 0 1 0], translation (0,-30,0).
-    EXPECT_TRUE(matrix_near(segment(p, "arm", "upper_arm").global, {1, 0, 0, 0, 0, 0, -1, 0, 0, 1, 0, 0, 0, -30, 0, 1}));
+    EXPECT_TRUE(matrix_near(posed_segment(p, "arm", "upper_arm").global, {1, 0, 0, 0, 0, 0, -1, 0, 0, 1, 0, 0, 0, -30, 0, 1}));
     // The elbow stays where both sites meet.
-    const PosedSite& distal = segment(p, "arm", "upper_arm").sites[1];
+    const PosedSite& distal = posed_segment(p, "arm", "upper_arm").sites[1];
     EXPECT_NEAR(distal.global[3][1], 0, 1e-9);
     EXPECT_NEAR(distal.global[3][2], 0, 1e-9);
 }
@@ -90,7 +83,7 @@ figure luceille {
     EXPECT_EQ(l->messages()[0], "main.env:10:18: warning: llimit of joint 'luceille_ball_joint' has 2 values for 3 "
                                 "degrees of freedom; the missing limits are unbounded");
     PosedScene p = pose_scene(l->scene);
-    EXPECT_TRUE(matrix_near(segment(p, "luceille", "arm").global, {0, 0.866025, 0.5, 0,                //
+    EXPECT_TRUE(matrix_near(posed_segment(p, "luceille", "arm").global, {0, 0.866025, 0.5, 0,                //
                                                                    -0.707107, -0.353553, 0.612372, 0,  //
                                                                    0.707107, -0.353553, 0.612372, 0,   //
                                                                    20, 55, 0, 1},
@@ -111,7 +104,7 @@ figure desk {
     // trans(0,0,20) * Ry(90) * trans(10,0,0): the rail's z axis is world +x
     // after Ry(90)? Ry(90) rows [0 0 -1; 0 1 0; 1 0 0]: local z maps to (1,0,0).
     // (0,0,20) * Ry(90) = (20,0,0), then + (10,0,0).
-    EXPECT_TRUE(matrix_near(segment(p, "desk", "drawer").global, {0, 0, -1, 0, 0, 1, 0, 0, 1, 0, 0, 0, 30, 0, 0, 1}));
+    EXPECT_TRUE(matrix_near(posed_segment(p, "desk", "drawer").global, {0, 0, -1, 0, 0, 1, 0, 0, 1, 0, 0, 0, 30, 0, 0, 1}));
 }
 
 TEST(Posing, ChainWalkedAgainstItsJoints) {
@@ -129,14 +122,14 @@ figure f {
 )");
     ASSERT_FALSE(l->sink.has_errors()) << l->diagnostics();
     PosedScene p = pose_scene(l->scene);
-    EXPECT_TRUE(matrix_near(segment(p, "f", "c").global, translation(100, 0, 0)));
+    EXPECT_TRUE(matrix_near(posed_segment(p, "f", "c").global, translation(100, 0, 0)));
     // global(b.p) = J_bc^-1 * global(c.base) = trans(-5,0,0) * trans(100,0,0);
     // global(b) = trans(0,-10,0) * that = trans(95,-10,0).
-    EXPECT_TRUE(matrix_near(segment(p, "f", "b").global, translation(95, -10, 0)));
+    EXPECT_TRUE(matrix_near(posed_segment(p, "f", "b").global, translation(95, -10, 0)));
     // global(a.p) = Rz(90)^-1 * global(b) = Rz(-90) then trans(95,-10,0);
     // global(a) = trans(0,-10,0) * Rz(-90) * trans(95,-10,0).
     // Rz(-90) rows [0 -1 0; 1 0 0; 0 0 1]; (0,-10,0) * Rz(-90) = (-10,0,0).
-    EXPECT_TRUE(matrix_near(segment(p, "f", "a").global, {0, -1, 0, 0, 1, 0, 0, 0, 0, 0, 1, 0, 85, -10, 0, 1}));
+    EXPECT_TRUE(matrix_near(posed_segment(p, "f", "a").global, {0, -1, 0, 0, 1, 0, 0, 0, 0, 0, 1, 0, 85, -10, 0, 1}));
 }
 
 TEST(Posing, FreeJointUsesItsTransform) {
@@ -148,7 +141,7 @@ figure f {
 }
 )");
     ASSERT_FALSE(l->sink.has_errors()) << l->diagnostics();
-    EXPECT_TRUE(matrix_near(segment(pose_scene(l->scene), "f", "b").global, translation(11, 2, 3)));
+    EXPECT_TRUE(matrix_near(posed_segment(pose_scene(l->scene), "f", "b").global, translation(11, 2, 3)));
 }
 
 TEST(Posing, DefaultRootIsTheFirstSiteOfTheFirstSegment) {
@@ -161,7 +154,7 @@ figure f {
     ASSERT_FALSE(l->sink.has_errors()) << l->diagnostics();
     EXPECT_EQ(l->figure("f").root_site, 0);
     // global(a) = loc(a.top)^-1 * location.
-    EXPECT_TRUE(matrix_near(segment(pose_scene(l->scene), "f", "a").global, translation(0, 50, 0)));
+    EXPECT_TRUE(matrix_near(posed_segment(pose_scene(l->scene), "f", "a").global, translation(0, 50, 0)));
 }
 
 TEST(Posing, RootSiteWithRotation) {
@@ -175,7 +168,7 @@ figure f {
     ASSERT_FALSE(l->sink.has_errors()) << l->diagnostics();
     // loc^-1 = trans(-10,0,0) * Rz(-90); times trans(0,0,5).
     // Rz(-90) rows [0 -1 0; 1 0 0; 0 0 1]; (-10,0,0) * Rz(-90) = (0,10,0).
-    EXPECT_TRUE(matrix_near(segment(pose_scene(l->scene), "f", "a").global, {0, -1, 0, 0, 1, 0, 0, 0, 0, 0, 1, 0, 0, 10, 5, 1}));
+    EXPECT_TRUE(matrix_near(posed_segment(pose_scene(l->scene), "f", "a").global, {0, -1, 0, 0, 1, 0, 0, 0, 0, 0, 1, 0, 0, 10, 5, 1}));
 }
 
 TEST(Posing, UnreachableSegmentWarnsAndSitsAtTheLocation) {
@@ -190,7 +183,7 @@ figure f {
     ASSERT_EQ(l->messages().size(), 1u);
     EXPECT_EQ(l->messages()[0], "main.env:4:13: warning: segment 'lost' of figure 'f' is not connected by joints to the "
                                 "root segment 'a'; placed at the figure's location");
-    EXPECT_TRUE(matrix_near(segment(pose_scene(l->scene), "f", "lost").global, translation(1, 2, 3)));
+    EXPECT_TRUE(matrix_near(posed_segment(pose_scene(l->scene), "f", "lost").global, translation(1, 2, 3)));
     EXPECT_FALSE(l->figure("f").reachable[1]);
 }
 

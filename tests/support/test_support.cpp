@@ -112,6 +112,14 @@ std::unique_ptr<Loaded> load_text(const std::string& text, const std::map<std::s
     return loaded;
 }
 
+const PosedSegment& posed_segment(const PosedScene& p, const std::string& figure, const std::string& segment) {
+    for (const PosedFigure& f : p.figures)
+        if (f.name == figure)
+            for (const PosedSegment& s : f.segments)
+                if (s.name == segment) return s;
+    throw std::runtime_error("no segment " + figure + "." + segment);
+}
+
 ::testing::AssertionResult matrix_near(const Transform& m, const std::vector<double>& expected, double tol) {
     if (expected.size() != 16) return ::testing::AssertionFailure() << "expected 16 numbers";
     for (int r = 0; r < 4; ++r)

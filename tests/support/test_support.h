@@ -46,6 +46,7 @@ std::string read_text(const std::string& path);
 #include "core/diagnostics.h"
 #include "core/file_search.h"
 #include "core/loader.h"
+#include "core/posing.h"
 #include "core/transform.h"
 
 namespace peabody::test {
@@ -67,5 +68,8 @@ std::unique_ptr<Loaded> load_text(const std::string& text, const std::map<std::s
 
 // Compares a transform with 16 numbers given row by row.
 ::testing::AssertionResult matrix_near(const Transform& m, const std::vector<double>& expected, double tol = 1e-6);
+
+// The posed segment FIGURE.SEGMENT; throws if there is none.
+const PosedSegment& posed_segment(const PosedScene& p, const std::string& figure, const std::string& segment);
 
 }  // namespace peabody::test
