@@ -330,3 +330,38 @@ motion back { figure = (figure)box; type = "figure"; starttime = 10sec; duration
     ASSERT_EQ(render(pair.path(), {"--frames", "0,239", include}, scene).exit_code, 0);
     EXPECT_TRUE(pixels(frame_name(alone.path(), 239)) == pixels(frame_name(pair.path(), 239)));
 }
+
+// inspect --json lists a path's n generated samples (A.3.3) in world
+// placement: the spline runs through the pnt sites at their times, so with
+// 31 samples over t = 0..1 samples 0, 15 and 30 are pnt0, pnt2 and pnt4 of
+// scenes/reference/path.env (route at the origin). Cameras name their window.
+TEST(Sequence, InspectShowsPathSamplesAndCameraWindows) {
+    RunResult r = run_peabody({"inspect", std::string(PEABODY_SCENES) + "/reference/path.env", "--json"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+    const nlohmann::json& path = j["figures"][0]["segments"][0]["path"];
+    ASSERT_EQ(path["generated"].size(), 31u);
+    auto translation = [&](size_t k) {
+        const nlohmann::json& m = path["generated"][k];
+        return std::vector<double>{m[12].get<double>(), m[13].get<double>(), m[14].get<double>()};
+    };
+    const std::vector<std::vector<double>> want = {{0, 0, 0}, {45, 62, -86}, {136, 62, 75}};
+    const size_t at[] = {0, 15, 30};
+    for (size_t i = 0; i < 3; ++i)
+        for (size_t c = 0; c < 3; ++c) EXPECT_NEAR(translation(at[i])[c], want[i][c], 1e-9) << "sample " << at[i];
+    const nlohmann::json shot = nlohmann::json::parse(run_peabody({"inspect", kShot, "--json"}).out);
+    EXPECT_EQ(shot["cameras"][0]["name"], "shot");
+    EXPECT_EQ(shot["cameras"][0]["window"], "main");
+}
+
+// --progress bar draws frame n/N on stderr even when it is not a terminal.
+TEST(Sequence, ProgressBarWhenAsked) {
+    TempDir dir;
+    RunResult r = render(dir.path(), {"--frames", "0-2", "--progress", "bar"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.err.find("frame 3/3 (2)"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("ETA"), std::string::npos) << r.err;
+    // Not asked and not on a terminal: nothing per frame.
+    RunResult quiet = render(dir.path(), {"--frames", "0-2"});
+    EXPECT_EQ(quiet.err.find("frame 1/3"), std::string::npos) << quiet.err;
+}
