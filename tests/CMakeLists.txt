@@ -22,3 +22,17 @@ foreach(source ${PEABODY_TEST_SOURCES})
   add_dependencies(${name} peabody)
   gtest_discover_tests(${name} TEST_PREFIX "${name}." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 endforeach()
+
+# A single-node Slurm cluster on localhost renders the demo shot through
+# scripts/slurm/render-array.sbatch and must match a local render
+# (tests/slurm/slurm_cluster_test.sh). Exit 77 = skipped (not root, Slurm or
+# munge missing, or the daemons cannot start), the reason on its output line
+# "SKIPPED: ..." (ctest -V, Testing/Temporary/LastTest.log).
+# Serial: it starts daemons and its tasks use every core.
+add_test(NAME slurm.render_array
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_cluster_test.sh $<TARGET_FILE:peabody> ${PROJECT_SOURCE_DIR})
+set_tests_properties(slurm.render_array PROPERTIES
+  SKIP_RETURN_CODE 77
+  TIMEOUT 600
+  RUN_SERIAL TRUE
+  LABELS slurm)

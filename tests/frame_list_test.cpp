@@ -45,7 +45,7 @@ TEST(FrameList, ErrorsPointAtTheProblem) {
         {"1-3-5", 3, "expected ',' or ':' after the range, found '-'"},
         {"1,", 2, "expected a frame number"},
         {"99999999999", 0, "frame numbers go up to 2147483647"},
-        {"0-20000000", 0, "more than 10000000 frames; split the sequence"},
+        {"0-20000000", 0, "more than 10000000 frames (the limit frames); split the sequence"},
     };
     for (const Case& c : cases) {
         const FrameList l = parse_frame_list(c.text);

@@ -179,7 +179,7 @@ const Case kCases[] = {
       {"bad.pss", "0 0 0\n1 0 0\n0 1 0\n;;\n1 2 9;\n;;\n"}},
      "bad.pss:5:5: error: face index 9 is out of range: the psurf has 3 nodes"},
     {"expression_too_deep", {{"main.env", deep_expression(10000)}},
-     "main.env:1:205: error: expression nested more than 200 deep"},
+     "main.env:1:261: error: expression nested more than 256 levels deep (the limit expression-depth)"},
     {"number_out_of_range", {{"main.env", "x = 1e999;\n"}}, "main.env:1:5: error: number '1e999' is out of range"},
     {"connect_outside_joint", {{"main.env", "figure f {\n    connect a.b to c.d;\n}\n"}},
      "main.env:2:5: error: 'connect' belongs inside a joint block"},

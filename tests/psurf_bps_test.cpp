@@ -58,9 +58,9 @@ Psurf parse_or_die(const std::string& text) {
 }
 
 // One error naming `path`, with exactly this message.
-void expect_corrupt(const std::string& bytes, const std::string& message) {
+void expect_corrupt(const std::string& bytes, const std::string& message, const InputLimits& limits = {}) {
     DiagnosticSink sink;
-    EXPECT_FALSE(decode_bps(bytes, "x.bps", sink));
+    EXPECT_FALSE(decode_bps(bytes, "x.bps", sink, limits));
     ASSERT_EQ(sink.error_count(), 1u);
     EXPECT_EQ(sink.diagnostics()[0].path, "x.bps");
     EXPECT_FALSE(sink.diagnostics()[0].loc.valid());
@@ -227,14 +227,29 @@ TEST(PsurfBpsCorrupt, HugeCountsAllocateNothing) {
     put_u64(b, 16, uint64_t{1} << 60);
     expect_corrupt(b, "bps node count 1152921504606846976 at byte 16 exceeds the limit of 4294967295");
 
-    // Counts within the limits but far beyond the file: caught by size
-    // before any array is allocated.
+    // Counts within the format's limits but beyond the default InputLimits.
+    b = good;
+    put_u64(b, 16, 16'000'001);
+    expect_corrupt(b, "bps node count 16000001 at byte 16 is more than the limit psurf-nodes (16000000)");
+    b = good;
+    put_u64(b, 24, 16'000'001);
+    expect_corrupt(b, "bps face count 16000001 at byte 24 is more than the limit psurf-faces (16000000)");
+    b = good;
+    put_u64(b, 32, 64'000'001);
+    expect_corrupt(b,
+                   "bps face vertex count 64000001 at byte 32 is more than the limit psurf-face-vertices (64000000)");
+
+    // Counts within every limit (raised here) but far beyond the file:
+    // caught by size before any array is allocated.
+    InputLimits raised;
+    raised.psurf_nodes = raised.psurf_faces = raised.psurf_face_vertices = UINT32_MAX;
     b = good;
     put_u64(b, 16, UINT32_MAX);
     g_largest_allocation = 0;
     expect_corrupt(b,
                    "truncated bps file: the node coordinates (12884901885 x 8 bytes) start at byte 48 but the file "
-                   "ends at byte 149");
+                   "ends at byte 149",
+                   raised);
     EXPECT_LT(g_largest_allocation.load(), size_t{1} << 16);
 
     b = good;
@@ -250,6 +265,10 @@ TEST(PsurfBpsCorrupt, HugeCountsAllocateNothing) {
     b = good;
     put_u64(b, 32, uint64_t{1} << 33);
     expect_corrupt(b, "bps face vertex count 8589934592 at byte 32 exceeds the limit of 4294967295");
+    // A bps file larger than the limit file-bytes is refused before its header is read.
+    InputLimits small;
+    small.file_bytes = 100;
+    expect_corrupt(good, "it is larger than the limit file-bytes (100 bytes)", small);
     b = good;
     put_u64(b, 40, 0);
     expect_corrupt(b, "bps component count 0 at byte 40 is not between 1 and the node count 3");

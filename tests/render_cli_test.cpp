@@ -92,6 +92,20 @@ TEST(RenderCli, WritesExrAndPngAndNothingElse) {
     EXPECT_EQ(files_in(s / "out"), (std::vector<std::string>{"wall.exr", "wall.png"})) << "no temporary file is left";
 }
 
+TEST(RenderCli, StampRecordsDateAndRenderTime) {
+    WallScene s;
+    ASSERT_EQ(s.render({"-o", "wall.exr", "--stamp"}).exit_code, 0);
+    const Image img = read_image(s / "wall.exr");
+    const std::string date = img.spec.get_string_attribute("DateTime");
+    // "YYYY:MM:DD HH:MM:SS", as EXIF and OIIO write it.
+    ASSERT_EQ(date.size(), 19u) << date;
+    EXPECT_EQ(date[4], ':');
+    EXPECT_EQ(date[10], ' ');
+    const OIIO::ParamValue* t = img.spec.find_attribute("peabody:render_time");
+    ASSERT_NE(t, nullptr);
+    EXPECT_GT(t->get_float(), 0.0f);
+}
+
 TEST(RenderCli, ExrLayersPrecisionAndMetadata) {
     WallScene s;
     ASSERT_EQ(s.render({"-o", "wall.exr"}).exit_code, 0);
@@ -107,7 +121,9 @@ TEST(RenderCli, ExrLayersPrecisionAndMetadata) {
     EXPECT_EQ(img.spec.channelformat(img.spec.channelindex("segment_id")), OIIO::TypeDesc::FLOAT);
     EXPECT_EQ(img.spec.get_string_attribute("compression"), "zip");
     EXPECT_EQ(std::string(img.spec.get_string_attribute("Software")).substr(0, 8), "peabody ");
-    EXPECT_EQ(img.spec.get_string_attribute("peabody:scene"), "wall.env");
+    // The scene as an absolute path, so farm and local renders record the same.
+    EXPECT_EQ(img.spec.get_string_attribute("peabody:scene"),
+              std::filesystem::weakly_canonical(s / "wall.env").string());
     EXPECT_EQ(img.spec.get_string_attribute("peabody:camera"), "front");
     EXPECT_EQ(img.spec.get_int_attribute("peabody:frame"), 1);
     EXPECT_EQ(img.spec.get_string_attribute("peabody:segment_ids"), "1=wall.s");
@@ -119,7 +135,9 @@ TEST(RenderCli, ExrLayersPrecisionAndMetadata) {
     EXPECT_FLOAT_EQ(m[14], 100.0f);
     EXPECT_FLOAT_EQ(m[10], -1.0f);
     EXPECT_NE(img.spec.find_attribute("worldToNDC", OIIO::TypeMatrix44), nullptr);
-    EXPECT_NE(img.spec.find_attribute("peabody:render_time"), nullptr);
+    // Nothing that changes between identical renders, unless --stamp asks.
+    EXPECT_EQ(img.spec.find_attribute("peabody:render_time"), nullptr);
+    EXPECT_EQ(img.spec.get_string_attribute("DateTime"), "");
     // The middle pixel: the ambient value, depth 100 cm, the wall's ids.
     const int x = 16, y = 12;
     EXPECT_NEAR(img.at(x, y, 0), 0.21586, 2e-4);  // half precision

@@ -12,10 +12,14 @@ void add_scene_options(CLI::App* cmd, SceneOptions& opts) {
     cmd->add_option("-I,--include-dir", opts.include_dirs,
                     "A folder to search for named files after the naming file's own folder (repeatable)")
         ->allow_extra_args(false);
+    add_limit_option(cmd, opts.limit_overrides);
 }
+
+Limits limits_of(const SceneOptions& opts) { return resolve_limits(opts.limit_overrides); }
 
 LoadOptions load_options(const SceneOptions& opts) {
     LoadOptions lo;
+    lo.limits = limits_of(opts).input();
     lo.search.include_dirs = opts.include_dirs;
     if (const char* path = std::getenv("PEABODY_PATH")) lo.search.peabody_path = split_search_path(path);
     return lo;

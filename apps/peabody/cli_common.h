@@ -10,6 +10,7 @@
 #include "core/diagnostics.h"
 #include "core/loader.h"
 #include "core/source.h"
+#include "limits.h"
 
 namespace peabody::cli {
 
@@ -20,6 +21,7 @@ constexpr int kExitBadInput = 2;  // bad input or usage
 struct SceneOptions {
     std::string scene;
     std::vector<std::string> include_dirs;
+    std::vector<std::string> limit_overrides;  // --limit NAME=VALUE, validated when parsed
 };
 
 void add_scene_options(CLI::App* cmd, SceneOptions& opts);
@@ -28,6 +30,7 @@ void add_scene_options(CLI::App* cmd, SceneOptions& opts);
 // false); "inf" is refused by the ranges themselves.
 CLI::Validator finite_number();
 LoadOptions load_options(const SceneOptions& opts);
+Limits limits_of(const SceneOptions& opts);
 void print_diagnostics(const DiagnosticSink& sink, const SourceManager& sources);
 
 // An error in the text of a command-line option, printed like one in a file:

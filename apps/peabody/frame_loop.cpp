@@ -1,9 +1,11 @@
 #include "frame_loop.h"
 
+#include <fmt/chrono.h>
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 
 #include "cli_common.h"
@@ -90,6 +92,7 @@ int render_frames(FrameJob& job, const std::vector<int>& frames) {
         job.meta.world_to_camera = camera.world_to_camera_exr();
         job.meta.world_to_ndc = camera.world_to_ndc();
         job.meta.render_seconds = stats.seconds;
+        if (job.meta.stamped) job.meta.date_time = fmt::format("{:%Y:%m:%d %H:%M:%S}", fmt::localtime(std::time(nullptr)));
         report.mrays_per_s = (stats.primary_rays + stats.shadow_rays) / std::max(stats.seconds, 1e-9) / 1e6;
         // Under --progress json stdout carries JSON only.
         const bool chatty = !sequence && !job.quiet && job.progress != ProgressMode::Json;

@@ -81,11 +81,11 @@ int run_inspect(const InspectOptions& o) {
     return kExitOk;
 }
 
-int run_bps(const std::string& in, std::string out) {
+int run_bps(const std::string& in, std::string out, const std::vector<std::string>& limit_overrides) {
     if (out.empty()) out = default_bps_path(in);
     SourceManager sources;
     DiagnosticSink sink;
-    bool ok = write_bps_file(in, out, sources, sink);
+    bool ok = write_bps_file(in, out, sources, sink, resolve_limits(limit_overrides).input());
     print_diagnostics(sink, sources);
     return ok && !sink.has_errors() ? kExitOk : kExitBadInput;
 }
@@ -124,6 +124,10 @@ int main(int argc, char** argv) {
     CLI::App* bps = app.add_subcommand("bps", "Convert a text psurf (.pss) to a binary psurf (.bps)");
     bps->add_option("input", bps_in, "The text psurf")->required();
     bps->add_option("output", bps_out, "The binary psurf (default: the input's name with .bps)");
+    std::vector<std::string> bps_limits;
+    add_limit_option(bps, bps_limits);
+
+    CLI::App* limits = app.add_subcommand("limits", "Print every --limit: its name, default, ceiling and what it bounds");
 
     RenderOptions render_opts;
     CLI::App* render = add_render_command(app, render_opts);
@@ -140,7 +144,14 @@ int main(int argc, char** argv) {
     try {
         if (*check) return run_check(check_opts, werror);
         if (*inspect) return run_inspect(inspect_opts);
-        if (*bps) return run_bps(bps_in, bps_out);
+        if (*bps) return run_bps(bps_in, bps_out, bps_limits);
+        if (*limits) {
+            std::fputs(fmt::format("{:<20} {:>12} {:>14}  {}\n{}", "limit", "default", "ceiling", "bounds",
+                                   limits_table())
+                           .c_str(),
+                       stdout);
+            return kExitOk;
+        }
         if (*render) return run_render(render_opts);
         if (*sheet) return run_contact_sheet(sheet_opts);
     } catch (const std::bad_alloc&) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <limits>
 #include <optional>
 #include <sstream>
@@ -29,26 +30,25 @@ namespace peabody::cli {
 
 namespace {
 
-// Limits that keep a typo from asking for more memory than any machine has;
-// the film holds up to ~30 floats per pixel.
-constexpr int kMaxDimension = 32768;
-constexpr long kMaxPixels = 1L << 28;
-constexpr int kMaxSpp = 1 << 16;
-
 struct UsageError {
     std::string message;
 };
 
-std::pair<int, int> parse_resolution(const std::string& text) {
-    int w = 0, h = 0;
+// Limits (--limit resolution=, pixels=) keep a typo from asking for more
+// memory than any machine has.
+std::pair<int, int> parse_resolution(const std::string& text, const Limits& limits) {
+    long long w = 0, h = 0;
     char x = 0, rest = 0;
     std::istringstream in(text);
     if (!(in >> w >> x >> h) || (x != 'x' && x != 'X') || (in >> rest))
         throw UsageError{fmt::format("--res: expected WIDTHxHEIGHT such as 1920x1080, not '{}'", text)};
-    if (w < 1 || h < 1 || w > kMaxDimension || h > kMaxDimension || static_cast<long>(w) * h > kMaxPixels)
-        throw UsageError{fmt::format("--res {}: each side must be 1 to {} pixels and the image at most {} pixels", text,
-                                     kMaxDimension, kMaxPixels)};
-    return {w, h};
+    const auto side = static_cast<long long>(limits.resolution);
+    if (w < 1 || h < 1 || w > side || h > side)
+        throw UsageError{fmt::format("--res {}: each side must be 1 to {} pixels (the limit resolution)", text, side)};
+    if (static_cast<uint64_t>(w) * static_cast<uint64_t>(h) > limits.pixels)
+        throw UsageError{fmt::format("--res {}: the image has {} pixels, more than {} (the limit pixels)", text,
+                                     w * h, limits.pixels)};
+    return {static_cast<int>(w), static_cast<int>(h)};
 }
 
 AovSelection parse_aovs(const std::string& text) {
@@ -89,7 +89,7 @@ CLI::App* add_render_command(CLI::App& app, RenderOptions& o) {
         ->allow_extra_args(false);
     cmd->add_option("--res", o.resolution, "Resolution WIDTHxHEIGHT")->capture_default_str()
         ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
-    cmd->add_option("--spp", o.spp, "Samples per pixel")->capture_default_str()->check(CLI::Range(1, kMaxSpp))
+    cmd->add_option("--spp", o.spp, "Samples per pixel")->capture_default_str()->check(CLI::PositiveNumber)
         ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
     cmd->add_option("-t,--threads", o.threads, "Threads; 0 = all cores")
         ->capture_default_str()
@@ -137,6 +137,8 @@ CLI::App* add_render_command(CLI::App& app, RenderOptions& o) {
     cmd->add_option("--view", o.view, "OpenColorIO view (default: the display's default)")
         ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
     cmd->add_flag("-q,--quiet", o.quiet, "Print only errors and warnings");
+    cmd->add_flag("--stamp", o.stamp,
+                  "Record the date and the render time in each image (identical renders then differ in those bytes)");
     cmd->callback([cmd, &o] {
         o.camera_given = cmd->count("--camera") > 0;
         o.camera_xform_given = cmd->count("--camera-xform") > 0;
@@ -149,8 +151,11 @@ CLI::App* add_render_command(CLI::App& app, RenderOptions& o) {
 int run_render(const RenderOptions& o) {
     int width = 0, height = 0;
     AovSelection aovs;
+    const Limits limits = limits_of(o.scene);
     try {
-        std::tie(width, height) = parse_resolution(o.resolution);
+        std::tie(width, height) = parse_resolution(o.resolution, limits);
+        if (static_cast<uint64_t>(o.spp) > limits.spp)
+            throw UsageError{fmt::format("--spp {}: more than {} samples per pixel (the limit spp)", o.spp, limits.spp)};
         aovs = parse_aovs(o.aovs);
     } catch (const UsageError& e) {
         std::fprintf(stderr, "peabody render: error: %s\n", e.message.c_str());
@@ -178,7 +183,7 @@ int run_render(const RenderOptions& o) {
     DiagnosticSink sink;
     FrameList frames;
     if (o.frames_given) {
-        frames = parse_frame_list(o.frames);
+        frames = parse_frame_list(o.frames, limits.frames);
         if (!frames.ok()) {
             print_option_error("--frames", o.frames, frames.error_offset, frames.error);
             return kExitBadInput;
@@ -195,7 +200,7 @@ int run_render(const RenderOptions& o) {
     const Animation animation(scene);
     if (!o.frames_given) {
         if (o.frame_given || !animation.span()) frames.frames = {o.frame};
-        else frames = frames_spanning(animation.span()->first, animation.span()->second, o.fps);
+        else frames = frames_spanning(animation.span()->first, animation.span()->second, o.fps, limits.frames);
         if (!frames.ok()) {
             print_diagnostics(sink, sources);
             std::fprintf(stderr, "peabody render: error: %s\n", frames.error.c_str());
@@ -295,7 +300,12 @@ int run_render(const RenderOptions& o) {
 
     ImageMetadata meta;
     meta.software = fmt::format("peabody {}", kVersion);
-    meta.scene = o.scene.scene;
+    // Absolute, so that a farm task and a local render of the same file,
+    // started from different folders, record the same scene.
+    std::error_code ec;
+    meta.scene = std::filesystem::weakly_canonical(std::filesystem::absolute(o.scene.scene), ec).string();
+    if (ec) meta.scene = o.scene.scene;
+    meta.stamped = o.stamp;
     meta.camera = choice.name;
     meta.spp = o.spp;
     meta.fps = o.fps;

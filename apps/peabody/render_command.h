@@ -31,6 +31,7 @@ struct RenderOptions {
     std::string aovs = "all";
     std::string display, view;
     bool quiet = false;
+    bool stamp = false;  // record the date and render time in the images
     bool camera_given = false, camera_xform_given = false;  // even when empty
     bool frame_given = false, frames_given = false;
 };

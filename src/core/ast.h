@@ -44,6 +44,7 @@ struct Expr {
     BinaryOp op = BinaryOp::Add;
     CastKind cast = CastKind::Site;
     std::vector<ExprPtr> items;  // Vector/Call: elements; Paren/Negate/Cast: [0]; Binary: [0],[1]
+    int height = 1;              // levels in this tree (a leaf is 1); bounded by InputLimits::expression_depth
 };
 
 // Where an expression begins (a Binary's own loc is its operator).

@@ -61,10 +61,20 @@ std::string format_diagnostic(const Diagnostic& d, const SourceManager& sources)
     }
     out += fmt::format("{}: {}: {}\n", format_location(d.loc, sources), severity, printable(d.message));
     std::string line = printable(sources.line_text(d.loc));
-    uint32_t col = sources.line_col(d.loc).col;
+    size_t col0 = sources.line_col(d.loc).col - 1;  // 0-based byte in the line
+    // A generated file may put megabytes on one line: show a window around
+    // the column, with "..." where the line goes on.
+    constexpr size_t kShown = 160;
+    if (line.size() > kShown) {
+        size_t first = col0 > kShown / 2 ? std::min(col0 - kShown / 2, line.size() - kShown) : 0;
+        std::string window = line.substr(first, kShown);
+        const bool cut_left = first > 0, cut_right = first + kShown < line.size();
+        line = (cut_left ? "..." : "") + window + (cut_right ? "..." : "");
+        col0 = col0 - first + (cut_left ? 3 : 0);
+    }
     out += fmt::format("{}\n", line);
     std::string caret;
-    for (uint32_t i = 0; i + 1 < col && i < line.size(); ++i) caret += line[i] == '\t' ? '\t' : ' ';
+    for (size_t i = 0; i < col0 && i < line.size(); ++i) caret += line[i] == '\t' ? '\t' : ' ';
     caret += '^';
     out += caret + "\n";
     return out;

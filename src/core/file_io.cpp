@@ -1,5 +1,7 @@
 #include "core/file_io.h"
 
+#include <fmt/format.h>
+
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -12,16 +14,26 @@
 
 namespace peabody {
 
-std::variant<std::string, FileReadError> read_file(const std::string& path) {
+std::string too_large_message(uint64_t max_bytes) {
+    return fmt::format("it is larger than the limit file-bytes ({} bytes)", max_bytes);
+}
+
+std::variant<std::string, FileReadError> read_file(const std::string& path, uint64_t max_bytes) {
     struct stat st {};
     if (::stat(path.c_str(), &st) != 0) return FileReadError{std::strerror(errno)};
     if (S_ISDIR(st.st_mode)) return FileReadError{"is a directory"};
+    if (S_ISREG(st.st_mode) && static_cast<uint64_t>(st.st_size) > max_bytes)
+        return FileReadError{too_large_message(max_bytes)};
     int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
     if (fd < 0) return FileReadError{std::strerror(errno)};
     std::string text;
     if (S_ISREG(st.st_mode)) text.reserve(static_cast<size_t>(st.st_size));
     char buffer[1 << 16];
     for (;;) {
+        if (text.size() > max_bytes) {  // grew while read, or not a regular file
+            ::close(fd);
+            return FileReadError{too_large_message(max_bytes)};
+        }
         ssize_t n = ::read(fd, buffer, sizeof buffer);
         if (n < 0) {
             if (errno == EINTR) continue;

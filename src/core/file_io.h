@@ -1,6 +1,7 @@
 // Reading whole files, with errors as messages rather than exceptions.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <variant>
 
@@ -11,8 +12,12 @@ struct FileReadError {
 };
 
 // Reads the whole file in binary mode. A directory, a missing or unreadable
-// file gives an error message fit to follow "cannot read 'path': ".
-std::variant<std::string, FileReadError> read_file(const std::string& path);
+// file, or one of more than `max_bytes` (a device or pipe is read only that
+// far), gives an error message fit to follow "cannot read 'path': ".
+std::variant<std::string, FileReadError> read_file(const std::string& path, uint64_t max_bytes = UINT64_MAX);
+
+// "it is larger than the limit file-bytes (N bytes)".
+std::string too_large_message(uint64_t max_bytes);
 
 // Writes atomically: a temporary file in the same folder, then rename, so a
 // crash never leaves a truncated file under the final name. Returns an empty

@@ -18,7 +18,9 @@ bool DiskFiles::is_directory(const std::string& path) const {
     return ::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode);
 }
 
-std::variant<std::string, FileReadError> DiskFiles::read(const std::string& path) const { return read_file(path); }
+std::variant<std::string, FileReadError> DiskFiles::read(const std::string& path, uint64_t max_bytes) const {
+    return read_file(path, max_bytes);
+}
 
 std::string DiskFiles::identity(const std::string& path) const {
     std::error_code ec;
@@ -30,9 +32,10 @@ bool MemoryFiles::is_file(const std::string& path) const {
     return files_.count(fs::path(path).lexically_normal().string()) > 0;
 }
 
-std::variant<std::string, FileReadError> MemoryFiles::read(const std::string& path) const {
+std::variant<std::string, FileReadError> MemoryFiles::read(const std::string& path, uint64_t max_bytes) const {
     auto it = files_.find(fs::path(path).lexically_normal().string());
     if (it == files_.end()) return FileReadError{"No such file or directory"};
+    if (it->second.size() > max_bytes) return FileReadError{too_large_message(max_bytes)};
     return it->second;
 }
 

@@ -20,7 +20,8 @@ public:
     virtual ~FileProvider() = default;
     virtual bool is_file(const std::string& path) const = 0;
     virtual bool is_directory(const std::string& path) const { return false; }
-    virtual std::variant<std::string, FileReadError> read(const std::string& path) const = 0;
+    // The whole file, or an error; more than `max_bytes` is an error.
+    virtual std::variant<std::string, FileReadError> read(const std::string& path, uint64_t max_bytes) const = 0;
     // A key that is equal for two paths naming the same file (cycle checks).
     virtual std::string identity(const std::string& path) const = 0;
 };
@@ -29,7 +30,7 @@ class DiskFiles final : public FileProvider {
 public:
     bool is_file(const std::string& path) const override;
     bool is_directory(const std::string& path) const override;
-    std::variant<std::string, FileReadError> read(const std::string& path) const override;
+    std::variant<std::string, FileReadError> read(const std::string& path, uint64_t max_bytes) const override;
     std::string identity(const std::string& path) const override;
 };
 
@@ -37,7 +38,7 @@ class MemoryFiles final : public FileProvider {
 public:
     void add(std::string path, std::string text) { files_[std::move(path)] = std::move(text); }
     bool is_file(const std::string& path) const override;
-    std::variant<std::string, FileReadError> read(const std::string& path) const override;
+    std::variant<std::string, FileReadError> read(const std::string& path, uint64_t max_bytes) const override;
     std::string identity(const std::string& path) const override;
 
 private:

@@ -121,7 +121,7 @@ public:
         if (text) {
             body = std::move(*text);
         } else {
-            auto read = files_.read(path);
+            auto read = files_.read(path, options_.limits.file_bytes);
             if (auto* err = std::get_if<FileReadError>(&read)) {
                 sink_.file_error(path, fmt::format("cannot read '{}': {}", path, err->message));
                 return;
@@ -130,7 +130,7 @@ public:
         }
         uint32_t file = sources_.add_file(path, std::move(body));
         uint32_t inclusion = sources_.add_inclusion(file, InclusionKind::Root, SourceLoc{});
-        ParsedFile parsed = parse_file(sources_.file(file).text, inclusion, sink_);
+        ParsedFile parsed = parse_file(sources_.file(file).text, inclusion, sink_, options_.limits);
         stack_.push_back(files_.identity(path));
         display_stack_.push_back(path);
         Ctx ctx;
@@ -172,14 +172,14 @@ private:
             sink_.error(named_at, fmt::format("files nested more than {} levels deep: {}{}", kMaxFileNesting, chain, *path));
             return std::nullopt;
         }
-        auto read = files_.read(*path);
+        auto read = files_.read(*path, options_.limits.file_bytes);
         if (auto* err = std::get_if<FileReadError>(&read)) {
             sink_.error(named_at, fmt::format("cannot read '{}': {}", *path, err->message));
             return std::nullopt;
         }
         uint32_t file = sources_.add_file(*path, std::move(std::get<std::string>(read)));
         uint32_t inclusion = sources_.add_inclusion(file, kind, named_at);
-        OpenedFile opened{parse_file(sources_.file(file).text, inclusion, sink_), *path};
+        OpenedFile opened{parse_file(sources_.file(file).text, inclusion, sink_, options_.limits), *path};
         stack_.push_back(id);
         display_stack_.push_back(*path);
         return opened;

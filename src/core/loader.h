@@ -7,6 +7,7 @@
 
 #include "core/diagnostics.h"
 #include "core/file_search.h"
+#include "core/limits.h"
 #include "core/scene.h"
 
 namespace peabody {
@@ -15,6 +16,7 @@ struct LoadOptions {
     SearchPath search;
     const FileProvider* files = nullptr;  // null: the disk
     bool load_psurfs = true;               // false: psurfs are found but not read
+    InputLimits limits;
 };
 
 // Reads the environment at `path` with everything it names, then resolves it

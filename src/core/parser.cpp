@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+
 #include "core/lexer.h"
 
 namespace peabody {
@@ -43,7 +45,8 @@ bool is_cast_keyword(std::string_view s, CastKind* kind) {
 
 class Parser {
 public:
-    Parser(std::vector<Token> tokens, DiagnosticSink& sink) : tokens_(std::move(tokens)), sink_(sink) {}
+    Parser(std::vector<Token> tokens, DiagnosticSink& sink, const InputLimits& limits)
+        : tokens_(std::move(tokens)), sink_(sink), limits_(limits) {}
 
     // One expression filling the whole text (command-line values).
     ExprPtr run_expression() {
@@ -231,8 +234,8 @@ private:
     void block_body(Stmt& s) {
         SourceLoc open = cur().loc;
         advance();  // '{'
-        if (++block_depth_ > kMaxBlockDepth) {
-            error(open, fmt::format("blocks nested more than {} deep", kMaxBlockDepth));
+        if (++block_depth_ > limits_.block_depth) {
+            error(open, fmt::format("blocks nested more than {} deep (the limit block-depth)", limits_.block_depth));
             throw ParseAbort{};
         }
         s.has_body = true;
@@ -322,16 +325,32 @@ private:
 
     // ---- expressions, loosest first: +, -, *, /, ^, unary -, primary ----
 
+    // Two guards share the one limit. DepthGuard bounds the recursion while
+    // parsing (parentheses, unary minus, casts, right-nested ^); finish()
+    // bounds the finished tree's height, which also grows along flat chains
+    // such as 1+1+...+1 that parse in a loop but evaluate recursively.
+    [[noreturn]] void too_deep(SourceLoc at) {
+        error(at, fmt::format("expression nested more than {} levels deep (the limit expression-depth)",
+                              limits_.expression_depth));
+        throw ParseAbort{};
+    }
     struct DepthGuard {
         Parser& p;
         explicit DepthGuard(Parser& parser) : p(parser) {
-            if (++p.expr_depth_ > kMaxExpressionDepth) {
-                p.error(p.cur().loc, fmt::format("expression nested more than {} deep", kMaxExpressionDepth));
-                throw ParseAbort{};
+            if (++p.expr_depth_ > p.limits_.expression_depth) {
+                --p.expr_depth_;
+                p.too_deep(p.cur().loc);
             }
         }
         ~DepthGuard() { --p.expr_depth_; }
     };
+    ExprPtr finish(ExprPtr e) {
+        int below = 0;
+        for (const ExprPtr& item : e->items) below = std::max(below, item->height);
+        e->height = below + 1;
+        if (e->height > limits_.expression_depth) too_deep(e->loc);
+        return e;
+    }
 
     ExprPtr binary(BinaryOp op, SourceLoc loc, ExprPtr lhs, ExprPtr rhs) {
         auto e = std::make_unique<Expr>();
@@ -340,7 +359,7 @@ private:
         e->loc = loc;
         e->items.push_back(std::move(lhs));
         e->items.push_back(std::move(rhs));
-        return e;
+        return finish(std::move(e));
     }
 
     ExprPtr expression() {
@@ -394,7 +413,7 @@ private:
             e->kind = ExprKind::Negate;
             e->loc = advance().loc;
             e->items.push_back(unary());
-            return e;
+            return finish(std::move(e));
         }
         return primary();
     }
@@ -423,7 +442,7 @@ private:
                     e->kind = ExprKind::Call;
                     e->text = std::string(advance().text);
                     e->items = argument_list();
-                    return e;
+                    return finish(std::move(e));
                 }
                 e->kind = ExprKind::Name;
                 e->name = qualified_name("");
@@ -438,8 +457,9 @@ private:
                     advance();
                     e->kind = ExprKind::Cast;
                     e->cast = cast;
+                    DepthGuard guard(*this);
                     e->items.push_back(unary());
-                    return e;
+                    return finish(std::move(e));
                 }
                 advance();
                 if (at(TokenKind::RParen)) {  // () is the empty vector
@@ -456,7 +476,7 @@ private:
                 }
                 expect(TokenKind::RParen, comma ? "or ',' in the vector" : "to close '('");
                 e->kind = comma ? ExprKind::Vector : ExprKind::Paren;
-                return e;
+                return finish(std::move(e));
             }
             default:
                 fail(fmt::format("expected a value, found {}", describe(cur())));
@@ -466,18 +486,19 @@ private:
     std::vector<Token> tokens_;
     DiagnosticSink& sink_;
     size_t pos_ = 0;
+    const InputLimits& limits_;
     int expr_depth_ = 0;
     int block_depth_ = 0;
 };
 
 }  // namespace
 
-ParsedFile parse_file(std::string_view text, uint32_t inclusion, DiagnosticSink& sink) {
-    return Parser(tokenize(text, inclusion, sink), sink).run();
+ParsedFile parse_file(std::string_view text, uint32_t inclusion, DiagnosticSink& sink, const InputLimits& limits) {
+    return Parser(tokenize(text, inclusion, sink), sink, limits).run();
 }
 
-ExprPtr parse_expression(std::string_view text, uint32_t inclusion, DiagnosticSink& sink) {
-    return Parser(tokenize(text, inclusion, sink), sink).run_expression();
+ExprPtr parse_expression(std::string_view text, uint32_t inclusion, DiagnosticSink& sink, const InputLimits& limits) {
+    return Parser(tokenize(text, inclusion, sink), sink, limits).run_expression();
 }
 
 }  // namespace peabody

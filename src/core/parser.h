@@ -11,15 +11,17 @@
 
 #include "core/ast.h"
 #include "core/diagnostics.h"
+#include "core/limits.h"
 
 namespace peabody {
 
-// Limits that keep hostile input from exhausting the stack.
-inline constexpr int kMaxExpressionDepth = 200;
-inline constexpr int kMaxBlockDepth = 64;
-
-ParsedFile parse_file(std::string_view text, uint32_t inclusion, DiagnosticSink& sink);
+// `limits` bounds the height of each expression and the nesting of blocks, so
+// that hostile input cannot exhaust the stack (here, when evaluating, or when
+// freeing the tree).
+ParsedFile parse_file(std::string_view text, uint32_t inclusion, DiagnosticSink& sink,
+                      const InputLimits& limits = {});
 // A text holding exactly one expression; null after reporting a syntax error.
-ExprPtr parse_expression(std::string_view text, uint32_t inclusion, DiagnosticSink& sink);
+ExprPtr parse_expression(std::string_view text, uint32_t inclusion, DiagnosticSink& sink,
+                         const InputLimits& limits = {});
 
 }  // namespace peabody

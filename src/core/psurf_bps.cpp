@@ -11,6 +11,7 @@
 #include <memory>
 #include <type_traits>
 
+#include "core/file_io.h"
 #include "core/psurf_text.h"
 
 namespace peabody {
@@ -207,8 +208,9 @@ void read_finite(const Source& src, const Span& span, void* out, const char* wha
 }
 
 template <typename Source>
-Psurf decode(const Source& src) {
+Psurf decode(const Source& src, const InputLimits& limits) {
     const uint64_t file_size = src.size();
+    if (file_size > limits.file_bytes) fail(too_large_message(limits.file_bytes));
     char magic[8] = {};
     if (file_size >= kBpsMagic.size()) src.read(0, kBpsMagic.size(), magic);
     if (file_size < kBpsMagic.size() || std::string_view(magic, sizeof magic) != kBpsMagic)
@@ -240,6 +242,13 @@ Psurf decode(const Source& src) {
     if (vertex_count > UINT32_MAX)
         fail(fmt::format("bps face vertex count {} at byte {} exceeds the limit of {}", vertex_count, kVertexCountAt,
                          UINT32_MAX));
+    auto within = [](uint64_t count, uint64_t limit, const char* what, size_t at, const char* name) {
+        if (count > limit)
+            fail(fmt::format("bps {} count {} at byte {} is more than the limit {} ({})", what, count, at, name, limit));
+    };
+    within(node_count, limits.psurf_nodes, "node", kNodeCountAt, "psurf-nodes");
+    within(face_count, limits.psurf_faces, "face", kFaceCountAt, "psurf-faces");
+    within(vertex_count, limits.psurf_face_vertices, "face vertex", kVertexCountAt, "psurf-face-vertices");
     if (component_count == 0 || component_count > node_count)
         fail(fmt::format("bps component count {} at byte {} is not between 1 and the node count {}", component_count,
                          kComponentCountAt, node_count));
@@ -409,18 +418,20 @@ std::string encode_bps(const Psurf& p) {
     return out;
 }
 
-std::optional<Psurf> decode_bps(std::string_view bytes, const std::string& path, DiagnosticSink& sink) {
+std::optional<Psurf> decode_bps(std::string_view bytes, const std::string& path, DiagnosticSink& sink,
+                                const InputLimits& limits) {
     try {
-        return decode(MemorySource(bytes));
+        return decode(MemorySource(bytes), limits);
     } catch (BpsFailure& failure) {
         sink.file_error(path, std::move(failure.message));
         return std::nullopt;
     }
 }
 
-std::optional<Psurf> decode_bps_file(int fd, uint64_t size, const std::string& path, DiagnosticSink& sink) {
+std::optional<Psurf> decode_bps_file(int fd, uint64_t size, const std::string& path, DiagnosticSink& sink,
+                                     const InputLimits& limits) {
     try {
-        return decode(FileSource(fd, size));
+        return decode(FileSource(fd, size), limits);
     } catch (BpsFailure& failure) {
         sink.file_error(path, std::move(failure.message));
         return std::nullopt;

@@ -9,6 +9,7 @@
 #include <string_view>
 
 #include "core/diagnostics.h"
+#include "core/limits.h"
 #include "core/psurf.h"
 
 namespace peabody {
@@ -29,14 +30,17 @@ std::string encode_bps(const Psurf& psurf);
 // bytes, face starts not increasing, faces over 256 vertices, node indices out
 // of range, non-finite numbers) is one sink.file_error(path, ...) naming the
 // byte offset, and gives nullopt. Sizes are checked against the file before
-// anything is allocated, so a corrupt count cannot exhaust memory.
-std::optional<Psurf> decode_bps(std::string_view bytes, const std::string& path, DiagnosticSink& sink);
+// anything is allocated, so a corrupt count cannot exhaust memory; counts and
+// the file's size are also held to `limits`.
+std::optional<Psurf> decode_bps(std::string_view bytes, const std::string& path, DiagnosticSink& sink,
+                                const InputLimits& limits = {});
 
 // decode_bps over an open file: reads each array with pread straight into the
 // psurf's vectors, so a large file is copied once and never buffered whole.
 // `size` is the file's size (fstat); a file that shrinks while being read, or
 // a read error, is reported like a corrupt file.
-std::optional<Psurf> decode_bps_file(int fd, uint64_t size, const std::string& path, DiagnosticSink& sink);
+std::optional<Psurf> decode_bps_file(int fd, uint64_t size, const std::string& path, DiagnosticSink& sink,
+                                     const InputLimits& limits = {});
 
 // True when `bytes` starts with kBpsMagic.
 bool has_bps_magic(std::string_view bytes);

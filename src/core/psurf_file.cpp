@@ -33,8 +33,8 @@ bool has_extension(const std::string& path, std::string_view ext) {
 
 class Loader {
 public:
-    Loader(SourceManager& sources, DiagnosticSink& sink, SourceLoc named_at)
-        : sources_(sources), sink_(sink), named_at_(named_at) {}
+    Loader(SourceManager& sources, DiagnosticSink& sink, SourceLoc named_at, const InputLimits& limits)
+        : sources_(sources), sink_(sink), named_at_(named_at), limits_(limits) {}
 
     void read_error(const std::string& path, const std::string& why) {
         std::string message = fmt::format("cannot read '{}': {}", path, why);
@@ -57,18 +57,18 @@ public:
         struct stat st {};
         if (fd >= 0 && ::fstat(fd, &st) == 0 && S_ISREG(st.st_mode)) {
             // A regular file: the arrays are read straight into the psurf.
-            p = decode_bps_file(fd, static_cast<uint64_t>(st.st_size), path, into);
+            p = decode_bps_file(fd, static_cast<uint64_t>(st.st_size), path, into, limits_);
             ::close(fd);
         } else {
             if (fd >= 0) ::close(fd);
             // Missing, a directory, a pipe: the general reader gives the
             // right message, or the whole contents.
-            auto r = read_file(path);
+            auto r = read_file(path, limits_.file_bytes);
             if (auto* e = std::get_if<FileReadError>(&r)) {
                 read_error(path, e->message);
                 return nullptr;
             }
-            p = decode_bps(std::get<std::string>(r), path, into);
+            p = decode_bps(std::get<std::string>(r), path, into, limits_);
         }
         if (!p) return nullptr;
         return std::make_shared<const Psurf>(std::move(*p));
@@ -76,19 +76,19 @@ public:
 
     // Text, or a bps under another extension (found by its magic).
     std::shared_ptr<const Psurf> text(const std::string& path) {
-        auto r = read_file(path);
+        auto r = read_file(path, limits_.file_bytes);
         if (auto* e = std::get_if<FileReadError>(&r)) {
             read_error(path, e->message);
             return nullptr;
         }
         std::string& bytes = std::get<std::string>(r);
         if (has_bps_magic(bytes)) {
-            std::optional<Psurf> p = decode_bps(bytes, path, sink_);
+            std::optional<Psurf> p = decode_bps(bytes, path, sink_, limits_);
             return p ? std::make_shared<const Psurf>(std::move(*p)) : nullptr;
         }
         uint32_t file = sources_.add_file(path, std::move(bytes));
         uint32_t inclusion = sources_.add_inclusion(file, InclusionKind::Psurf, named_at_);
-        std::optional<Psurf> p = parse_psurf_text(sources_.file(file).text, inclusion, sink_);
+        std::optional<Psurf> p = parse_psurf_text(sources_.file(file).text, inclusion, sink_, limits_);
         return p ? std::make_shared<const Psurf>(std::move(*p)) : nullptr;
     }
 
@@ -119,6 +119,7 @@ private:
     SourceManager& sources_;
     DiagnosticSink& sink_;
     SourceLoc named_at_;
+    const InputLimits& limits_;
 };
 
 }  // namespace
@@ -128,21 +129,21 @@ std::string default_bps_path(const std::string& pss_path) {
 }
 
 std::shared_ptr<const Psurf> load_psurf_file(const std::string& path, SourceManager& sources, DiagnosticSink& sink,
-                                             SourceLoc named_at) {
-    Loader loader(sources, sink, named_at);
+                                             SourceLoc named_at, const InputLimits& limits) {
+    Loader loader(sources, sink, named_at, limits);
     if (has_extension(path, ".bps")) return loader.bps(path, sink);
     if (has_extension(path, ".pss")) return loader.pss(path);
     return loader.text(path);
 }
 
 bool write_bps_file(const std::string& pss_path, const std::string& bps_path, SourceManager& sources,
-                    DiagnosticSink& sink) {
+                    DiagnosticSink& sink, const InputLimits& limits) {
     std::error_code ec;
     if (pss_path == bps_path || fs::equivalent(pss_path, bps_path, ec)) {
         sink.file_error(bps_path, fmt::format("refusing to overwrite the text psurf '{}' with its bps", pss_path));
         return false;
     }
-    auto r = read_file(pss_path);
+    auto r = read_file(pss_path, limits.file_bytes);
     if (auto* e = std::get_if<FileReadError>(&r)) {
         sink.file_error(pss_path, fmt::format("cannot read '{}': {}", pss_path, e->message));
         return false;
@@ -154,7 +155,7 @@ bool write_bps_file(const std::string& pss_path, const std::string& bps_path, So
     }
     uint32_t file = sources.add_file(pss_path, std::move(text));
     uint32_t inclusion = sources.add_inclusion(file, InclusionKind::Root, SourceLoc{});
-    std::optional<Psurf> p = parse_psurf_text(sources.file(file).text, inclusion, sink);
+    std::optional<Psurf> p = parse_psurf_text(sources.file(file).text, inclusion, sink, limits);
     if (!p) return false;
     std::string message = write_file_atomic(bps_path, encode_bps(*p));
     if (!message.empty()) {

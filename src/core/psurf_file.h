@@ -6,6 +6,7 @@
 #include <string>
 
 #include "core/diagnostics.h"
+#include "core/limits.h"
 #include "core/psurf.h"
 #include "core/source.h"
 
@@ -22,13 +23,13 @@ namespace peabody {
 // A file that cannot be read is an error at `named_at` when it is valid, else
 // a file_error on the path. Returns null after any error.
 std::shared_ptr<const Psurf> load_psurf_file(const std::string& path, SourceManager& sources, DiagnosticSink& sink,
-                                             SourceLoc named_at);
+                                             SourceLoc named_at, const InputLimits& limits = {});
 
 // Parses the text psurf at `pss_path` (never a .bps beside it) and writes its
 // bps encoding to `bps_path` atomically. On any error writes nothing and
 // returns false; warnings (e.g. degenerate faces) still go to `sink`.
 bool write_bps_file(const std::string& pss_path, const std::string& bps_path, SourceManager& sources,
-                    DiagnosticSink& sink);
+                    DiagnosticSink& sink, const InputLimits& limits = {});
 
 // `pss_path` with its extension replaced by ".bps" (added when it has none).
 std::string default_bps_path(const std::string& pss_path);

@@ -46,9 +46,9 @@ struct ParseFailure {
 
 class PsurfParser {
 public:
-    PsurfParser(std::string_view text, uint32_t inclusion, DiagnosticSink& sink)
+    PsurfParser(std::string_view text, uint32_t inclusion, DiagnosticSink& sink, const InputLimits& limits)
         : begin_(text.data()), p_(text.data()), end_(text.data() + text.size()), inclusion_(inclusion),
-          sink_(sink) {}
+          sink_(sink), limits_(limits) {}
 
     Psurf parse();
     SourceLoc loc(const char* at) const { return SourceLoc{inclusion_, static_cast<uint32_t>(at - begin_)}; }
@@ -79,6 +79,7 @@ private:
     const char* end_;
     uint32_t inclusion_;
     DiagnosticSink& sink_;
+    const InputLimits& limits_;
     Psurf out_;
 
     // Degenerate faces: the first kDegenerateShown get a warning each, the rest
@@ -289,6 +290,9 @@ void PsurfParser::parse_nodes(uint32_t component) {
         xyz[coord] = parse_real("a node coordinate or ';;'");
         if (++coord == 3) {
             coord = 0;
+            if (out_.nodes.size() >= limits_.psurf_nodes)
+                fail(coord_begin[0], fmt::format("the psurf has more than {} nodes (the limit psurf-nodes)",
+                                                 limits_.psurf_nodes));
             out_.nodes.emplace_back(xyz[0], xyz[1], xyz[2]);
             if (coloring_) out_.node_colors.emplace_back(1.0f, 1.0f, 1.0f);
             note_node_done(coord_begin[0]);
@@ -462,6 +466,13 @@ void PsurfParser::parse_faces(uint32_t component, size_t first_node) {
                                  out_.face_count() + 1, describe(p_)));
         }
         ++p_;
+        if (out_.face_count() >= limits_.psurf_faces)
+            fail(face_begin, fmt::format("the psurf has more than {} faces (the limit psurf-faces)",
+                                         limits_.psurf_faces));
+        if (out_.face_vertices.size() > limits_.psurf_face_vertices)
+            fail(face_begin, fmt::format("the psurf's faces have more than {} vertices in all (the limit "
+                                         "psurf-face-vertices)",
+                                         limits_.psurf_face_vertices));
         out_.face_start.push_back(static_cast<uint32_t>(out_.face_vertices.size()));
         out_.face_attribute.push_back(attribute);
         out_.face_smooth.push_back(smooth ? 1 : 0);
@@ -471,8 +482,9 @@ void PsurfParser::parse_faces(uint32_t component, size_t first_node) {
 
 }  // namespace
 
-std::optional<Psurf> parse_psurf_text(std::string_view text, uint32_t inclusion, DiagnosticSink& sink) {
-    PsurfParser parser(text, inclusion, sink);
+std::optional<Psurf> parse_psurf_text(std::string_view text, uint32_t inclusion, DiagnosticSink& sink,
+                                      const InputLimits& limits) {
+    PsurfParser parser(text, inclusion, sink, limits);
     try {
         return parser.parse();
     } catch (ParseFailure& failure) {

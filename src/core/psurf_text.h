@@ -6,6 +6,7 @@
 #include <string_view>
 
 #include "core/diagnostics.h"
+#include "core/limits.h"
 #include "core/psurf.h"
 
 namespace peabody {
@@ -31,6 +32,8 @@ constexpr uint32_t kMaxPsurfAttribute = 65535;
 // nodes without a colour in a node-coloured psurf (they become white). On the
 // first error it stops and returns nullopt: in a generated file one precise
 // error is worth more than the cascade that follows it.
-std::optional<Psurf> parse_psurf_text(std::string_view text, uint32_t inclusion, DiagnosticSink& sink);
+// `limits` bounds the nodes, faces and face vertices (InputLimits).
+std::optional<Psurf> parse_psurf_text(std::string_view text, uint32_t inclusion, DiagnosticSink& sink,
+                                      const InputLimits& limits = {});
 
 }  // namespace peabody

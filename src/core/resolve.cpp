@@ -294,7 +294,7 @@ private:
         std::string id = files_.identity(*path);
         auto cached = psurf_cache_.find(id);
         if (cached == psurf_cache_.end()) {
-            std::shared_ptr<const Psurf> psurf = load_psurf_file(*path, sources_, sink_, s.psurf_loc);
+            std::shared_ptr<const Psurf> psurf = load_psurf_file(*path, sources_, sink_, s.psurf_loc, options_.limits);
             if (psurf) check_psurf_orientation(*psurf, s.psurf_loc, sink_);
             cached = psurf_cache_.emplace(id, psurf).first;
             if (psurf) scene_.psurfs.push_back(PsurfEntry{*path, psurf});

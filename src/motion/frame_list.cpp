@@ -14,7 +14,7 @@ namespace {
 
 class Reader {
 public:
-    explicit Reader(std::string_view text) : text_(text) {}
+    Reader(std::string_view text, size_t max_frames) : text_(text), max_frames_(max_frames) {}
 
     FrameList run() {
         FrameList out;
@@ -41,8 +41,8 @@ public:
                     if (step < 1) fail_at(at, "the step of a range must be at least 1");
                 }
                 // Counted before listing, so a typo like 1-20000000 fails at once.
-                if (out.frames.size() + static_cast<size_t>((last - first) / step + 1) > kMaxFrames)
-                    fail_at(0, fmt::format("more than {} frames; split the sequence", kMaxFrames));
+                if (out.frames.size() + static_cast<size_t>((last - first) / step + 1) > max_frames_)
+                    fail_at(0, fmt::format("more than {} frames (the limit frames); split the sequence", max_frames_));
                 for (long f = first; f <= last; f += step)
                     if (seen.insert(static_cast<int>(f)).second) out.frames.push_back(static_cast<int>(f));
                 if (pos_ == text_.size()) break;
@@ -85,14 +85,15 @@ private:
     }
 
     std::string_view text_;
+    size_t max_frames_;
     size_t pos_ = 0;
 };
 
 }  // namespace
 
-FrameList parse_frame_list(std::string_view text) { return Reader(text).run(); }
+FrameList parse_frame_list(std::string_view text, size_t max_frames) { return Reader(text, max_frames).run(); }
 
-FrameList frames_spanning(double t0, double t1, double fps) {
+FrameList frames_spanning(double t0, double t1, double fps, size_t max_frames) {
     FrameList out;
     // A frame time computed as f / fps may land a hair off the motion's end:
     // a tolerance keeps 2.5 s at 24 fps ending at frame 60, not 61.
@@ -103,9 +104,10 @@ FrameList frames_spanning(double t0, double t1, double fps) {
         return out;
     }
     if (!std::isfinite(last) || last > std::numeric_limits<int>::max() ||
-        last - first + 1 > static_cast<double>(kMaxFrames)) {
-        out.error = fmt::format("the motions span {:g} s to {:g} s, more than {} frames at {:g} fps; give --frames",
-                                t0, t1, kMaxFrames, fps);
+        last - first + 1 > static_cast<double>(max_frames)) {
+        out.error = fmt::format(
+            "the motions span {:g} s to {:g} s, more than {} frames (the limit frames) at {:g} fps; give --frames", t0,
+            t1, max_frames, fps);
         return out;
     }
     for (double f = first; f <= last; ++f) out.frames.push_back(static_cast<int>(f));

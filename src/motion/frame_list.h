@@ -21,13 +21,14 @@ struct FrameList {
     bool ok() const { return error.empty(); }
 };
 
-FrameList parse_frame_list(std::string_view text);
+// More than `max_frames` frames is an error (the limit frames).
+FrameList parse_frame_list(std::string_view text, size_t max_frames = kMaxFrames);
 
 // The time of frame f at `fps` frames per second: f / fps (docs/motion.md).
 inline double frame_time(int frame, double fps) { return frame / fps; }
 
 // Every frame whose time lies in [t0, t1], widened to whole frames: from
 // floor(t0 * fps) to ceil(t1 * fps), and never before frame 0.
-FrameList frames_spanning(double t0, double t1, double fps);
+FrameList frames_spanning(double t0, double t1, double fps, size_t max_frames = kMaxFrames);
 
 }  // namespace peabody

@@ -79,15 +79,22 @@ std::string join_names(const std::vector<std::string>& names) {
     return s;
 }
 
-void add_metadata(OIIO::ImageSpec& spec, const ImageMetadata& meta, const std::string& colorspace) {
+void add_metadata(OIIO::ImageSpec& spec, const ImageMetadata& meta, const std::string& colorspace, bool exr) {
     spec.attribute("Software", meta.software);
+    if (meta.stamped) {
+        spec.attribute("DateTime", meta.date_time);
+        spec.attribute("peabody:render_time", static_cast<float>(meta.render_seconds));
+    } else if (exr) {
+        // OIIO's EXR writer stamps capDate with the current time unless
+        // DateTime is given; an empty one keeps identical renders identical.
+        spec.attribute("DateTime", "");
+    }
     spec.attribute("peabody:scene", meta.scene);
     spec.attribute("peabody:camera", meta.camera);
     spec.attribute("peabody:frame", meta.frame);
     spec.attribute("peabody:spp", meta.spp);
     spec.attribute("peabody:time", static_cast<float>(meta.time));  // seconds: frame / fps
     spec.attribute("peabody:fps", static_cast<float>(meta.fps));
-    spec.attribute("peabody:render_time", static_cast<float>(meta.render_seconds));
     Imath::M44f w2c(meta.world_to_camera), w2n(meta.world_to_ndc);
     spec.attribute("worldToCamera", OIIO::TypeMatrix44, &w2c);
     spec.attribute("worldToNDC", OIIO::TypeMatrix44, &w2n);
@@ -147,7 +154,7 @@ std::string write_scene_linear(const fs::path& target, Output out, const Film& f
     }
     spec.alpha_channel = nch > 3 ? 3 : -1;
     spec.z_channel = -1;
-    add_metadata(spec, meta, "Linear Rec.709 (sRGB)");
+    add_metadata(spec, meta, "Linear Rec.709 (sRGB)", is_exr(target.string()));
     std::vector<float> pixels(film.pixels() * nch);
     for (size_t p = 0; p < film.pixels(); ++p)
         for (size_t c = 0; c < nch; ++c) pixels[p * nch + c] = ch.sources[c][p * ch.strides[c]];
@@ -184,7 +191,7 @@ std::string write_display(const fs::path& target, Output out, const Film& film, 
     }
     OIIO::ImageSpec spec(film.width, film.height, nch, OIIO::TypeDesc::UINT8);
     if (alpha) spec.attribute("oiio:UnassociatedAlpha", 1);
-    add_metadata(spec, meta, encoding);
+    add_metadata(spec, meta, encoding, false);
     return write_pixels(target, std::move(out), spec, pixels);
 }
 

@@ -30,6 +30,11 @@ struct ImageMetadata {
     double time = 0, fps = 0;  // the frame's time in seconds, at fps frames per second
     int spp = 0;
     Imath::M44d world_to_camera, world_to_ndc;
+    // Recorded only when stamped (render --stamp): these two change between
+    // identical renders, and without them identical renders give
+    // byte-identical files.
+    bool stamped = false;
+    std::string date_time;  // "YYYY:MM:DD HH:MM:SS", local time
     double render_seconds = 0;
     std::vector<std::string> segment_names;  // by segment_id - 1, "figure.segment"
     std::vector<std::string> figure_names;   // by figure_id - 1

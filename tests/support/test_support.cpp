@@ -1,7 +1,14 @@
 #include "support/test_support.h"
 
+#include <fcntl.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <csignal>
+#include <thread>
 
 #include <cmath>
 #include <cstdlib>
@@ -45,35 +52,76 @@ std::string read_text(const std::string& path) {
     return ss.str();
 }
 
-static std::string shell_quote(const std::string& s) {
-    std::string q = "'";
-    for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-    return q + "'";
+static double now_seconds() {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-RunResult run_peabody(const std::vector<std::string>& args, const std::string& cwd, const std::vector<std::string>& env) {
-    TempDir capture;
-    std::string out_path = (capture.path() / "out").string();
-    std::string err_path = (capture.path() / "err").string();
-    std::string command;
-    if (!cwd.empty()) command += "cd " + shell_quote(cwd) + " && ";
-    if (!env.empty()) {
-        command += "env";
-        for (const std::string& e : env) command += " " + shell_quote(e);
-        command += " ";
+PeabodyProcess::PeabodyProcess(const std::vector<std::string>& args, const std::string& cwd,
+                               const std::vector<std::string>& env) {
+    const std::string out_path = (capture_.path() / "out").string(), err_path = (capture_.path() / "err").string();
+    std::vector<std::string> argv_strings{PEABODY_EXE};
+    argv_strings.insert(argv_strings.end(), args.begin(), args.end());
+    start_ = now_seconds();
+    pid_ = fork();
+    if (pid_ < 0) throw std::runtime_error("fork failed");
+    if (pid_ == 0) {
+        // The child: only async-signal-safe work and exec from here.
+        int in = ::open("/dev/null", O_RDONLY);
+        int out = ::open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        int err = ::open(err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        if (in < 0 || out < 0 || err < 0) _exit(126);
+        ::dup2(in, 0), ::dup2(out, 1), ::dup2(err, 2);
+        if (!cwd.empty() && ::chdir(cwd.c_str()) != 0) _exit(126);
+        for (const std::string& e : env) ::putenv(const_cast<char*>(e.c_str()));
+        std::vector<char*> argv;
+        for (std::string& a : argv_strings) argv.push_back(a.data());
+        argv.push_back(nullptr);
+        ::execv(argv[0], argv.data());
+        _exit(127);
     }
-    command += shell_quote(PEABODY_EXE);
-    for (const std::string& a : args) command += " " + shell_quote(a);
-    command += " </dev/null >" + shell_quote(out_path) + " 2>" + shell_quote(err_path);
-    int status = std::system(command.c_str());
+}
+
+PeabodyProcess::~PeabodyProcess() {
+    if (pid_ > 0) {
+        ::kill(pid_, SIGKILL);
+        ::waitpid(pid_, nullptr, 0);
+    }
+}
+
+void PeabodyProcess::signal(int sig) const {
+    if (pid_ > 0) ::kill(pid_, sig);
+}
+
+RunResult PeabodyProcess::wait(double timeout_seconds) {
     RunResult r;
+    int status = 0;
+    struct rusage usage {};
+    const double deadline = start_ + timeout_seconds;
+    for (;;) {
+        pid_t done = ::wait4(pid_, &status, WNOHANG, &usage);
+        if (done == pid_) break;
+        if (done < 0 && errno != EINTR) throw std::runtime_error("wait4 failed");
+        if (now_seconds() > deadline && !r.timed_out) {
+            r.timed_out = true;
+            ::kill(pid_, SIGKILL);
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    pid_ = -1;
+    r.seconds = now_seconds() - start_;
+    r.max_rss_kb = usage.ru_maxrss;
     if (WIFEXITED(status))
         r.exit_code = WEXITSTATUS(status);
     else if (WIFSIGNALED(status))
         r.exit_code = 128 + WTERMSIG(status);
-    r.out = read_text(out_path);
-    r.err = read_text(err_path);
+    r.out = read_text((capture_.path() / "out").string());
+    r.err = read_text((capture_.path() / "err").string());
     return r;
+}
+
+RunResult run_peabody(const std::vector<std::string>& args, const std::string& cwd, const std::vector<std::string>& env,
+                      double timeout_seconds) {
+    return PeabodyProcess(args, cwd, env).wait(timeout_seconds);
 }
 
 }  // namespace peabody::test

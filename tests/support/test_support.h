@@ -27,12 +27,36 @@ struct RunResult {
     int exit_code = -1;  // exit status, or 128 + signal when killed
     std::string out;
     std::string err;
+    double seconds = 0;      // wall time
+    long max_rss_kb = 0;     // the process's peak resident memory (getrusage)
+    bool timed_out = false;  // killed by the harness's deadline
+};
+
+// The built peabody executable running in the background, its streams going
+// to files; for tests that signal it mid-run. Killed if still running when
+// destroyed.
+class PeabodyProcess {
+public:
+    PeabodyProcess(const std::vector<std::string>& args, const std::string& cwd = {},
+                   const std::vector<std::string>& env = {});
+    ~PeabodyProcess();
+    PeabodyProcess(const PeabodyProcess&) = delete;
+    PeabodyProcess& operator=(const PeabodyProcess&) = delete;
+    void signal(int sig) const;
+    // Waits for the exit; past `timeout_seconds` kills it (SIGKILL) and
+    // reports timed_out.
+    RunResult wait(double timeout_seconds = 300);
+
+private:
+    TempDir capture_;
+    int pid_ = -1;
+    double start_ = 0;
 };
 
 // Runs the built peabody executable with `args` in folder `cwd` (empty: the
 // current one), capturing both streams; `env` holds extra "NAME=value"s.
 RunResult run_peabody(const std::vector<std::string>& args, const std::string& cwd = {},
-                      const std::vector<std::string>& env = {});
+                      const std::vector<std::string>& env = {}, double timeout_seconds = 300);
 
 std::string read_text(const std::string& path);
 

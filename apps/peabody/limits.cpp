@@ -1,0 +1,106 @@
+#include "limits.h"
+
+#include <fmt/format.h>
+
+#include <charconv>
+#include <stdexcept>
+
+#include "core/suggest.h"
+
+namespace peabody::cli {
+
+namespace {
+
+struct LimitSpec {
+    const char* name;
+    uint64_t Limits::*field;
+    uint64_t ceiling;  // the most an override may ask for
+    const char* bounds;
+};
+
+const LimitSpec kSpecs[] = {
+    {"expression-depth", &Limits::expression_depth, kMaxSafeExpressionDepth,
+     "levels in one expression's tree (operators, parentheses, minus signs)"},
+    {"block-depth", &Limits::block_depth, kMaxSafeBlockDepth, "blocks nested inside blocks"},
+    {"file-bytes", &Limits::file_bytes, uint64_t{1} << 40,
+     "bytes in any one file read (environment, include, figure, psurf, ...)"},
+    {"psurf-nodes", &Limits::psurf_nodes, UINT32_MAX, "nodes in one psurf file"},
+    {"psurf-faces", &Limits::psurf_faces, UINT32_MAX - 1, "faces in one psurf file"},
+    {"psurf-face-vertices", &Limits::psurf_face_vertices, UINT32_MAX,
+     "face vertices summed over one psurf file's faces"},
+    {"resolution", &Limits::resolution, 1u << 20, "pixels along either side of an image"},
+    {"pixels", &Limits::pixels, uint64_t{1} << 34, "pixels in one image (width x height)"},
+    {"spp", &Limits::spp, 1u << 24, "samples per pixel"},
+    {"frames", &Limits::frames, INT32_MAX, "frames rendered by one run"},
+};
+
+// Applies one "NAME=VALUE"; returns the error message, empty when it applied.
+std::string apply_override(const std::string& text, Limits& limits) {
+    const size_t eq = text.find('=');
+    if (eq == std::string::npos) return fmt::format("expected NAME=VALUE such as expression-depth=1000, not '{}'", text);
+    const std::string name = text.substr(0, eq), value_text = text.substr(eq + 1);
+    const LimitSpec* spec = nullptr;
+    std::vector<std::string_view> names;
+    for (const LimitSpec& s : kSpecs) {
+        names.push_back(s.name);
+        if (name == s.name) spec = &s;
+    }
+    if (!spec) {
+        std::string known;
+        for (std::string_view n : names) known += fmt::format("{}{}", known.empty() ? "" : " ", n);
+        return fmt::format("unknown limit '{}' (known: {}){}", name, known, did_you_mean(name, names));
+    }
+    uint64_t value = 0;
+    const char* end = value_text.data() + value_text.size();
+    auto [ptr, ec] = std::from_chars(value_text.data(), end, value);
+    if (value_text.empty() || ec != std::errc() || ptr != end || value == 0)
+        return fmt::format("limit {}: expected a whole number from 1 to {}, not '{}'", name, spec->ceiling,
+                           value_text);
+    if (value > spec->ceiling)
+        return fmt::format("limit {}: {} is more than its ceiling {}", name, value, spec->ceiling);
+    limits.*(spec->field) = value;
+    return {};
+}
+
+}  // namespace
+
+void add_limit_option(CLI::App* cmd, std::vector<std::string>& overrides) {
+    cmd->add_option("--limit", overrides,
+                    "Change a limit, NAME=VALUE (repeatable): expression-depth block-depth file-bytes psurf-nodes "
+                    "psurf-faces psurf-face-vertices resolution pixels spp frames (docs/limits.md)")
+        ->allow_extra_args(false)
+        ->check(CLI::Validator(
+            [](std::string& text) {
+                Limits scratch;
+                return apply_override(text, scratch);
+            },
+            "NAME=VALUE"));
+}
+
+Limits resolve_limits(const std::vector<std::string>& overrides) {
+    Limits limits;
+    for (const std::string& o : overrides)
+        if (std::string message = apply_override(o, limits); !message.empty()) throw std::invalid_argument(message);
+    return limits;
+}
+
+InputLimits Limits::input() const {
+    InputLimits in;
+    in.expression_depth = static_cast<int>(expression_depth);  // ceilings keep both ints small
+    in.block_depth = static_cast<int>(block_depth);
+    in.file_bytes = file_bytes;
+    in.psurf_nodes = psurf_nodes;
+    in.psurf_faces = psurf_faces;
+    in.psurf_face_vertices = psurf_face_vertices;
+    return in;
+}
+
+std::string limits_table() {
+    const Limits defaults;
+    std::string out;
+    for (const LimitSpec& s : kSpecs)
+        out += fmt::format("{:<20} {:>12} {:>14}  {}\n", s.name, defaults.*(s.field), s.ceiling, s.bounds);
+    return out;
+}
+
+}  // namespace peabody::cli
