@@ -36,8 +36,9 @@
 # preemption or the time limit). Frames already complete are skipped
 # (--resume), so requeueing or resubmitting a task (scontrol requeue JOB_TASK,
 # sbatch --array=2,5 ..., or RequeueExitHold=1 / RequeueExit=1 in slurm.conf)
-# renders only what is missing. Writes are atomic and pixels do not depend on
-# chunking or threads. See docs/farm.md.
+# renders only what is missing. Writes are atomic, and the files do not
+# depend on chunking or threads (byte-identical without --stamp). See
+# docs/farm.md.
 #
 #SBATCH --job-name=peabody
 #SBATCH --requeue

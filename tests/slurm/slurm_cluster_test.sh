@@ -6,19 +6,16 @@
 # folder), renders the demo shot scenes/shot/shot.env (frames 0-96) through
 # scripts/slurm/render-array.sbatch as a 4-task job array, and checks that
 #   - every task ends COMPLETED with ExitCode 0:0,
-#   - every frame 0..96 is present and byte-identical (cmp) to the same frames
-#     rendered locally in one process with a different thread count (PNG; the
-#     EXRs too, see below),
+#   - every frame 0..96 is present and byte-identical (cmp), EXR and PNG, to
+#     the same frames rendered locally in one process with a different thread
+#     count (peabody writes no date or render time unless --stamp, and records
+#     peabody:scene as an absolute path, so identical renders give identical
+#     files),
 #   - no temporary file is left in the shared folder,
 #   - a task whose frame fails exits 1 and, requeued (RequeueExitHold=1, then
 #     scontrol release), renders only the missing frame (--resume), while a
 #     task beyond the last frame exits 0 doing nothing,
 #   - bad input fails the task with ExitCode 2:0 and is not requeued.
-# EXRs carry two values that change between identical renders (OIIO's
-# capDate/DateTime and peabody:render_time, docs/rendering.md "Metadata"), so
-# an EXR that is not byte-identical passes only when its pixels are identical
-# (oiiotool --diff) and those two are its only differing metadata; set
-# PEABODY_SLURM_STRICT_EXR=1 to require byte-identical EXRs as well.
 #
 # Exit status: 0 pass, 1 failure, 77 skipped (not root, Slurm or munge not
 # installed, or the daemons cannot start here: the reason is printed after
@@ -327,57 +324,24 @@ strays() { find "$T/farm" -mindepth 1 ! -regex '.*/shot\.[0-9][0-9][0-9][0-9]\.\
 
 frame_name() { printf 'shot.%04d.%s' "$1" "$2"; }
 
-exr_note=
-# same_frame F: the farm's frame F equals the local one: byte-identical PNG,
-# and an EXR byte-identical or (unless strict) differing only in the known
-# nondeterministic metadata with identical pixels.
-same_frame() {
-    local f=$1 ext a b
-    for ext in png exr; do
-        a=$T/farm/$(frame_name "$f" $ext) b=$T/local/$(frame_name "$f" $ext)
-        [[ -f $a ]] || fail "frame $f: $a is missing"
-        [[ -f $b ]] || fail "frame $f: $b (local render) is missing"
-    done
-    a=$T/farm/$(frame_name "$f" png) b=$T/local/$(frame_name "$f" png)
-    cmp -s "$a" "$b" || fail "frame $f: the Slurm PNG differs from the local render: $(cmp "$a" "$b" 2>&1)"
-    a=$T/farm/$(frame_name "$f" exr) b=$T/local/$(frame_name "$f" exr)
-    cmp -s "$a" "$b" || exr_differs+=("$f")
-}
-
+# check_frames A B: frames A..B of the farm, EXR and PNG, are byte-identical
+# to the local render; otherwise fails naming every differing file and
+# showing cmp's first differing byte of the first few.
 check_frames() {
-    local f
-    exr_differs=()
-    for ((f = $1; f <= $2; ++f)); do same_frame "$f"; done
-    ((${#exr_differs[@]} == 0)) && return 0
-    if [[ ${PEABODY_SLURM_STRICT_EXR:-0} == 1 ]]; then
-        fail "${#exr_differs[@]} EXR frames (${exr_differs[*]:0:10}...) are not byte-identical to the local render (PEABODY_SLURM_STRICT_EXR=1): $(cmp "$T/farm/$(frame_name "${exr_differs[0]}" exr)" "$T/local/$(frame_name "${exr_differs[0]}" exr)" 2>&1)"
-    fi
-    if ! command -v oiiotool >/dev/null || ! command -v iinfo >/dev/null; then
-        exr_note="EXR frames ${exr_differs[*]} are not byte-identical; oiiotool/iinfo (openimageio-tools) are not installed to check their pixels"
-        return 0
-    fi
-    local args=() farm=() local_=() line names=''
-    for f in "${exr_differs[@]}"; do
-        farm+=("$T/farm/$(frame_name "$f" exr)") local_+=("$T/local/$(frame_name "$f" exr)")
-        args+=("${farm[-1]}" "${local_[-1]}" --diff --pop --pop)
+    local f ext a b differs=() shown=''
+    for ((f = $1; f <= $2; ++f)); do
+        for ext in exr png; do
+            a=$T/farm/$(frame_name "$f" $ext) b=$T/local/$(frame_name "$f" $ext)
+            [[ -f $a ]] || fail "frame $f: $a is missing"
+            [[ -f $b ]] || fail "frame $f: $b (local render) is missing"
+            cmp -s "$a" "$b" || differs+=("$(frame_name "$f" $ext)")
+        done
     done
-    oiiotool --fail 0 --warn 0 "${args[@]}" >"$T/log/exr-diff.txt" 2>&1 ||
-        fail "EXR pixels differ from the local render: $(grep -B1 -A6 FAIL "$T/log/exr-diff.txt" | head -n 20)"
-    # The metadata of every pair, one iinfo run a side, folders blanked out.
-    diff <(iinfo -v "${farm[@]}" | sed "s|^$T/farm/||") <(iinfo -v "${local_[@]}" | sed "s|^$T/local/||") >"$T/log/exr-meta.txt"
-    while read -r line; do
-        case $line in
-        [\<\>]*) ;;
-        *) continue ;;
-        esac
-        line=$(sed 's/^[<>][[:space:]]*//' <<<"$line")
-        case $line in
-        DateTime:* | peabody:render_time:*) names+=" ${line%%: *}" ;;
-        *) fail "EXR metadata differs from the local render beyond DateTime and peabody:render_time: '$line' ($(head -n 12 "$T/log/exr-meta.txt"))" ;;
-        esac
-    done <"$T/log/exr-meta.txt"
-    names=$(tr ' ' '\n' <<<"$names" | grep . | sort -u | paste -sd ' ')
-    exr_note="EXR: ${#exr_differs[@]} of the frames are not byte-identical, pixels identical (oiiotool --diff, all channels), differing metadata only: ${names} (the nondeterministic values of docs/rendering.md)"
+    ((${#differs[@]} == 0)) && return 0
+    for f in "${differs[@]:0:3}"; do
+        shown+=$'\n'"  $(cmp "$T/farm/$f" "$T/local/$f" 2>&1)"
+    done
+    fail "${#differs[@]} files of frames $1-$2 are not byte-identical to the local render: ${differs[*]}${shown}"
 }
 
 # --- the render --------------------------------------------------------------
@@ -406,8 +370,7 @@ check_frames "$first" "$last"
 n=$(find "$T/farm" -type f | wc -l)
 ((n == 2 * (last - first + 1))) || fail "the shared folder holds $n files, expected $((2 * (last - first + 1)))"
 [[ -z $(strays) ]] || fail "the shared folder holds more than frames: $(strays)"
-log "frames $first-$last present and identical to the local render (PNG byte-identical)"
-[[ -n $exr_note ]] && log "NOTE: $exr_note"
+log "frames $first-$last present, EXR and PNG byte-identical to the local render"
 
 # --- a failed frame: exit 1, requeue, only that frame is rendered again --------
 # Frame 30 cannot be written while a folder stands under its name; 31 can.
@@ -452,12 +415,12 @@ check_frames 25 49
 n=$(find "$T/farm" -type f | wc -l)
 ((n == 2 * (last - first + 1))) || fail "after the requeue the shared folder holds $n files"
 [[ -z $(strays) ]] || fail "after the requeue the shared folder holds more than frames: $(strays)"
-log "requeued task 1 rendered only frame 30 (skipped $skipped), COMPLETED 0:0; frames 25-49 identical"
+log "requeued task 1 rendered only frame 30 (skipped $skipped), COMPLETED 0:0; frames 25-49 byte-identical"
 
 wait_for "$bad" 60 all_final
 mapfile -t recs < <(records "$bad")
 [[ ${recs[0]} == "0 FAILED 2:0 0" ]] || fail "task ${bad}_0 with a missing scene: expected FAILED with ExitCode 2:0 and no restart, got '${recs[0]}'"
 log "bad input: FAILED with ExitCode 2:0, not requeued"
 
-log "PASSED: $((last - first + 1)) frames through Slurm ($tasks tasks) identical to the local render"
+log "PASSED: $((last - first + 1)) frames through Slurm ($tasks tasks), EXR and PNG byte-identical to the local render"
 exit 0
