@@ -1,23 +1,88 @@
-// Malformed input, as a user meets it: `peabody check` prints a positioned
-// diagnostic (path:line:col: error: message, the line, a caret), exits with
-// status 2, and never crashes. Each expected position was counted by hand.
+// Malformed input of every file kind (environments, includes, figure files,
+// postures, motion groups, text and binary psurfs), as a user meets it:
+// `peabody render` prints a positioned diagnostic (path:line:col: error:
+// message, the line, a caret; for a binary psurf the byte offset), exits with
+// status 2, writes no image, and stays within a time and a memory bound
+// measured by the harness. Each expected position was counted by hand.
 #include <gtest/gtest.h>
 
-#include <filesystem>
+#include <unistd.h>
 
+#include <cstring>
+#include <filesystem>
+#include <limits>
+
+#include "core/psurf_bps.h"
 #include "support/test_support.h"
 
 using peabody::test::run_peabody;
 using peabody::test::TempDir;
 
+namespace fs = std::filesystem;
+
 namespace {
+
+// Bounds on one run of a malformed input: far above what any case needs
+// (a fraction of a second, under 100 MiB even under ASan), far below what a
+// hang or a runaway allocation reaches.
+constexpr double kTimeBoundSeconds = 30;
+constexpr long kMemoryBoundKb = 768 * 1024;
 
 struct Case {
     const char* name;
     std::map<std::string, std::string> files;  // main.env and whatever it names
-    const char* diagnostic;                     // the exact first line expected
+    const char* diagnostic;                     // the exact first line expected (with any "in ... from" lines)
     const char* source_line = nullptr;          // the line printed under it, when worth checking
+    std::vector<std::string> args = {};         // extra arguments to render
 };
+
+// A text psurf (one triangle) and the figure naming it, for psurf cases.
+const char* const kTriangle = "0 0 0\n10 0 0\n0 10 0\n;;\n1 2 3;\n;\n";
+const char* const kPsurfFigure =
+    "figure f {\n    segment s {\n        psurf = \"p.pss\";\n        site base->location = trans(0cm,0cm,0cm);\n    }\n}\n";
+const char* const kBpsFigure = "figure f {\n    segment s {\n        psurf = \"t.bps\";\n    }\n}\n";
+
+// The same triangle as a bps (docs/bps.md): a 48-byte header, then the node
+// coordinates at byte 48, face starts at 120, face vertices at 128,
+// attributes at 140, component starts at 144, smooth flags at 148; 149 bytes.
+std::string triangle_bps() {
+    peabody::Psurf p;
+    p.nodes = {{0, 0, 0}, {10, 0, 0}, {0, 10, 0}};
+    p.face_start = {0, 3};
+    p.face_vertices = {0, 1, 2};
+    p.face_attribute = {0};
+    p.face_smooth = {0};
+    p.component_first_face = {0};
+    return peabody::encode_bps(p);
+}
+template <typename T>
+std::string patched(std::string bytes, size_t at, T value) {
+    std::memcpy(bytes.data() + at, &value, sizeof value);  // little-endian host, as the format
+    return bytes;
+}
+std::string repeated(const std::string& s, int n) {
+    std::string out;
+    for (int i = 0; i < n; ++i) out += s;
+    return out;
+}
+std::string numbered_nodes(int n) {
+    std::string out;
+    for (int i = 0; i < n; ++i) out += std::to_string(i) + " 0 0\n";
+    return out;
+}
+std::string face_of(int n) {
+    std::string out;
+    for (int i = 1; i <= n; ++i) out += std::to_string(i) + (i == n ? ";\n" : " ");
+    return out;
+}
+std::string sum_of_ones(int n) {
+    std::string out = "x = 1";
+    for (int i = 1; i < n; ++i) out += "+1";
+    return out + ";\n";
+}
+const char* const kTwoSegmentJoint =
+    "figure f {\n    segment a { site p->location = trans(0,0,0); }\n    segment b { site p->location = trans(0,0,0); }\n"
+    "    joint j { connect a.p to b.p; type = R(1,0,0); }\n    posture [\"p.post\"] up;\n}\n";
 
 // Printed by name, so that test listings (and ctest's names) stay stable
 // instead of showing the struct's bytes.
@@ -196,38 +261,172 @@ const Case kCases[] = {
     {"negative_glossiness",
      {{"main.env", "attribute shiny {\n    glossiness = -2;\n}\n"}},
      "main.env:2:18: error: glossiness is an exponent and cannot be negative, not -2"},
+    // ---- numbers ----
+    {"nan_literal", {{"main.env", "x = nan;\n"}},
+     "main.env:1:5: error: 'nan' is not a number in peabody: numbers must be finite (and no variable 'nan' has been "
+     "assigned)",
+     "x = nan;"},
+    {"inf_literal", {{"main.env", "site f.s.p->location = trans(inf, 0, 0);\n"}},
+     "main.env:1:30: error: 'inf' is not a number in peabody: numbers must be finite (and no variable 'inf' has been "
+     "assigned)"},
+    {"overflowing_product", {{"main.env", "x = 1e300 * 1e300;\n"}},
+     "main.env:1:11: error: the result is not a finite number"},
+    {"overflowing_power", {{"main.env", "x = 10 ^ 400;\n"}}, "main.env:1:8: error: the result is not a finite number"},
+    {"distance_beyond_rendering",
+     {{"main.env", std::string(kPsurfFigure).replace(std::string(kPsurfFigure).find("trans(0cm"), 9, "trans(1e300cm")},
+      {"p.pss", kTriangle}},
+     "main.env:4:37: error: distance 1e+300 cm is beyond the +-1e+15 cm that peabody can place and render",
+     "        site base->location = trans(1e300cm,0cm,0cm);"},
+    {"zero_over_zero_distance", {{"main.env", "x = 0cm / 0cm;\n"}}, "main.env:1:9: error: division by zero"},
+    {"angle_for_distance", {{"main.env", "site f.s.p->location = trans(1deg, 0, 0);\n"}},
+     "main.env:1:30: error: expected a distance, found an angle"},
+    {"time_minus_distance", {{"main.env", "x = 1sec - 1cm;\n"}},
+     "main.env:1:10: error: cannot subtract a distance from a time"},
+    // ---- depth: each level is counted, never recursed past the limit ----
+    {"sum_of_300000_terms", {{"main.env", sum_of_ones(300000)}},
+     "main.env:1:516: error: expression nested more than 256 levels deep (the limit expression-depth)"},
+    {"casts_100000_deep", {{"main.env", "x = " + repeated("(site)", 100000) + "a;\n"}},
+     "main.env:1:1541: error: expression nested more than 256 levels deep (the limit expression-depth)"},
+    {"blocks_70_deep", {{"main.env", "figure f {\n" + repeated("segment s {\n", 70) + repeated("}\n", 71)}},
+     "main.env:65:11: error: blocks nested more than 64 deep (the limit block-depth)", "segment s {"},
+    {"expression_depth_lowered", {{"main.env", "x = ((1));\n"}},
+     "main.env:1:7: error: expression nested more than 2 levels deep (the limit expression-depth)", nullptr,
+     {"--limit", "expression-depth=2"}},
+    // ---- bytes ----
+    {"nul_byte", {{"main.env", std::string("x = 1;\ny = \0;\n", 13)}}, "main.env:2:5: error: unexpected byte 0x00",
+     "y = ?;"},
+    {"invalid_utf8", {{"main.env", "x = 1;\n\xff\xfe = 2;\n"}}, "main.env:2:1: error: unexpected byte 0xff"},
+    {"newline_in_string", {{"main.env", "figure f {\n    segment s {\n        psurf = \"a\nb.pss\";\n    }\n}\n"}},
+     "main.env:3:17: error: unterminated string"},
+    // ---- files ----
+    {"include_empty_name", {{"main.env", "include \"\";\n"}},
+     "main.env:1:9: error: the name of the include file is empty"},
+    {"include_self", {{"main.env", "include \"main.env\";\n"}},
+     "main.env:1:9: error: include file cycle: main.env -> main.env"},
+    {"include_device", {{"main.env", "include \"/dev/zero\";\n"}},
+     "main.env:1:9: error: cannot read '/dev/zero': is a device, not a file"},
+    {"include_over_file_bytes", {{"main.env", "x = 1;\ninclude \"big.env\";\n"}, {"big.env", repeated("y = 2;\n", 100)}},
+     "main.env:2:9: error: cannot read 'big.env': it is larger than the limit file-bytes (100 bytes)", nullptr,
+     {"--limit", "file-bytes=100"}},
+    {"environment_missing", {}, "main.env: error: cannot read 'main.env': No such file or directory"},
+    {"environment_is_directory", {{"main.env/x", ""}}, "main.env: error: cannot read 'main.env': is a directory"},
+    {"figure_file_missing", {{"main.env", "figure [\"nofile.fig\"] a;\n"}},
+     "main.env:1:9: error: cannot find figure file 'nofile.fig' (looked for nofile.fig)"},
+    {"figure_file_directory", {{"main.env", "figure [\"dir.fig\"] a;\n"}, {"dir.fig/x", ""}},
+     "main.env:1:9: error: cannot read 'dir.fig': is a directory"},
+    // ---- postures and motion groups ----
+    {"posture_missing_semicolon",
+     {{"main.env", kTwoSegmentJoint}, {"p.post", "posture {\n    joint j->displacement = (10deg)\n}\n"}},
+     "in posture file instantiated from main.env:5:14:\np.post:3:1: error: expected ';' after the assignment, found '}'"},
+    {"posture_wrong_count",
+     {{"main.env", kTwoSegmentJoint}, {"p.post", "posture {\n    joint j->displacement = (10deg, 20deg);\n}\n"}},
+     "in posture file instantiated from main.env:5:14:\np.post:2:29: error: joint 'j' has 1 degree of freedom "
+     "(R(1,0,0)), but its displacement has 2 values"},
+    {"motion_group_missing", {{"main.env", "motiongroup [\"gone.mgp\"] g;\n"}},
+     "main.env:1:14: error: cannot find motion group file 'gone.mgp' (looked for gone.mgp)"},
+    {"motion_group_parameters", {{"main.env", "motiongroup [\"w.mgp\"] (1, 2) g;\n"}, {"w.mgp", "motiongroup (a) {\n}\n"}},
+     "main.env:1:24: error: 'w.mgp' takes 1 parameter (a), but 2 were given"},
+    {"motion_group_syntax",
+     {{"main.env", "motiongroup [\"w.mgp\"] g;\n"},
+      {"w.mgp", "motiongroup {\n    motion m {\n        figure = (figure)f\n    }\n}\n"}},
+     "in motion group file instantiated from main.env:1:14:\nw.mgp:4:5: error: expected ';' after the assignment, "
+     "found '}'"},
+    {"motion_negative_duration",
+     {{"main.env", "figure f {\n    segment a { site p->location = trans(0,0,0); }\n    segment b { site p->location = "
+                   "trans(0,0,0); }\n    joint j { connect a.p to b.p; type = R(1,0,0); }\n}\nmotion m {\n    figure = "
+                   "(figure)f;\n    type = \"joint\";\n    starttime = 0;\n    duration = -1;\n    data = ((joint)j, "
+                   "(10deg));\n}\n"}},
+     "main.env:10:16: error: a motion's duration cannot be negative"},
+    {"camera_negative_fov", {{"main.env", "camera c {\n    fov = -10deg;\n}\n"}},
+     "main.env:2:11: error: a camera's fov must lie between 0deg and 180deg, not -10deg"},
+    // ---- text psurfs ----
+    {"psurf_truncated_in_nodes", {{"main.env", kPsurfFigure}, {"p.pss", "0 0 0\n10 0 0\n0 10"}},
+     "in psurf named from main.env:3:17:\np.pss:3:5: error: unexpected end of file in the node table: expected ';;' "
+     "after the nodes"},
+    {"psurf_truncated_in_faces", {{"main.env", kPsurfFigure}, {"p.pss", "0 0 0\n10 0 0\n0 10 0\n;;\n1 2 3"}},
+     "in psurf named from main.env:3:17:\np.pss:5:6: error: unexpected end of file in face 1: expected ';'"},
+    {"psurf_node_of_two_coordinates", {{"main.env", kPsurfFigure}, {"p.pss", "0 0 0\n10 0\n;;\n1 2;\n;\n"}},
+     "in psurf named from main.env:3:17:\np.pss:2:1: error: node 2 has only 2 coordinates; a node needs 3 (x y z)"},
+    {"psurf_face_index_zero", {{"main.env", kPsurfFigure}, {"p.pss", "0 0 0\n10 0 0\n0 10 0\n;;\n0 1 2;\n;\n"}},
+     "in psurf named from main.env:3:17:\np.pss:5:1: error: face index 0 is out of range: indices start at 1"},
+    {"psurf_face_of_257_vertices", {{"main.env", kPsurfFigure}, {"p.pss", numbered_nodes(300) + ";;\n" + face_of(257) + ";\n"}},
+     "in psurf named from main.env:3:17:\np.pss:302:1: error: face 1 has 257 vertices; the limit is 256"},
+    {"psurf_nan", {{"main.env", kPsurfFigure}, {"p.pss", "0 0 nan\n10 0 0\n0 10 0\n;;\n1 2 3;\n;\n"}},
+     "in psurf named from main.env:3:17:\np.pss:1:5: error: 'nan' is not allowed: psurf numbers must be finite"},
+    {"psurf_inf", {{"main.env", kPsurfFigure}, {"p.pss", "0 0 inf\n10 0 0\n0 10 0\n;;\n1 2 3;\n;\n"}},
+     "in psurf named from main.env:3:17:\np.pss:1:5: error: 'inf' is not allowed: psurf numbers must be finite"},
+    {"psurf_number_out_of_range", {{"main.env", kPsurfFigure}, {"p.pss", "0 0 1e999\n10 0 0\n0 10 0\n;;\n1 2 3;\n;\n"}},
+     "in psurf named from main.env:3:17:\np.pss:1:5: error: number '1e999' is out of range"},
+    {"psurf_unknown_face_option", {{"main.env", kPsurfFigure}, {"p.pss", "0 0 0\n10 0 0\n0 10 0\n;;\n1 2 3 [shiny];\n;\n"}},
+     "in psurf named from main.env:3:17:\np.pss:5:7: error: unknown face option '[shiny]': expected [smooth] or "
+     "[attribute N]"},
+    {"psurf_empty", {{"main.env", kPsurfFigure}, {"p.pss", ""}},
+     "in psurf named from main.env:3:17:\np.pss:1:1: error: psurf file is empty"},
+    {"psurf_is_directory", {{"main.env", kPsurfFigure}, {"p.pss/x", ""}},
+     "main.env:3:17: error: cannot read 'p.pss': is a directory"},
+    {"psurf_attribute_index_huge",
+     {{"main.env", kPsurfFigure}, {"p.pss", "0 0 0\n10 0 0\n0 10 0\n;;\n1 2 3 [attribute 99999999];\n;\n"}},
+     "in psurf named from main.env:3:17:\np.pss:5:18: error: attribute index 99999999 is too large; the limit is 65535"},
+    {"psurf_rgb_of_two", {{"main.env", kPsurfFigure}, {"p.pss", "0 0 0 [rgb(1,0)]\n10 0 0\n0 10 0\n;;\n1 2 3;\n;\n"}},
+     "in psurf named from main.env:3:17:\np.pss:1:15: error: expected 3 numbers in rgb(...), found 2 before ')'"},
+    {"psurf_over_node_limit", {{"main.env", kPsurfFigure}, {"p.pss", kTriangle}},
+     "in psurf named from main.env:3:17:\np.pss:3:1: error: the psurf has more than 2 nodes (the limit psurf-nodes)",
+     nullptr, {"--limit", "psurf-nodes=2"}},
+    {"psurf_over_face_limit", {{"main.env", kPsurfFigure}, {"p.pss", "0 0 0\n10 0 0\n0 10 0\n;;\n1 2 3;\n3 2 1;\n;\n"}},
+     "in psurf named from main.env:3:17:\np.pss:6:1: error: the psurf has more than 1 faces (the limit psurf-faces)",
+     nullptr, {"--limit", "psurf-faces=1"}},
+    // ---- binary psurfs: no lines, so the byte offset ----
+    {"bps_bad_magic", {{"main.env", kBpsFigure}, {"t.bps", patched(triangle_bps(), 0, 'X')}},
+     "in psurf named from main.env:3:17:\nt.bps: error: not a bps file: wrong magic at byte 0"},
+    {"bps_empty", {{"main.env", kBpsFigure}, {"t.bps", ""}},
+     "in psurf named from main.env:3:17:\nt.bps: error: not a bps file: wrong magic at byte 0"},
+    {"bps_truncated_header", {{"main.env", kBpsFigure}, {"t.bps", triangle_bps().substr(0, 20)}},
+     "in psurf named from main.env:3:17:\nt.bps: error: truncated bps file: 20 bytes, shorter than the 48-byte header"},
+    {"bps_unknown_version", {{"main.env", kBpsFigure}, {"t.bps", patched(triangle_bps(), 8, uint32_t{7})}},
+     "in psurf named from main.env:3:17:\nt.bps: error: unsupported bps version 7 at byte 8: this peabody reads "
+     "version 1; regenerate the file with 'peabody bps'"},
+    {"bps_truncated_arrays", {{"main.env", kBpsFigure}, {"t.bps", triangle_bps().substr(0, 139)}},
+     "in psurf named from main.env:3:17:\nt.bps: error: truncated bps file: the face vertices (3 x 4 bytes) start at "
+     "byte 128 but the file ends at byte 139"},
+    {"bps_trailing_bytes", {{"main.env", kBpsFigure}, {"t.bps", triangle_bps() + "xx"}},
+     "in psurf named from main.env:3:17:\nt.bps: error: 2 trailing bytes after the end of the bps data at byte 149"},
+    {"bps_vertex_out_of_range", {{"main.env", kBpsFigure}, {"t.bps", patched(triangle_bps(), 136, uint32_t{9})}},
+     "in psurf named from main.env:3:17:\nt.bps: error: face vertex 3 at byte 136 is node index 9 (0-based), out of "
+     "range: the psurf has 3 nodes"},
+    {"bps_nan_coordinate",
+     {{"main.env", kBpsFigure}, {"t.bps", patched(triangle_bps(), 48, std::numeric_limits<double>::quiet_NaN())}},
+     "in psurf named from main.env:3:17:\nt.bps: error: node 1 has a non-finite coordinate at byte 48"},
+    {"bps_huge_node_count", {{"main.env", kBpsFigure}, {"t.bps", patched(triangle_bps(), 16, uint64_t{1} << 60)}},
+     "in psurf named from main.env:3:17:\nt.bps: error: bps node count 1152921504606846976 at byte 16 exceeds the "
+     "limit of 4294967295"},
+    {"bps_face_of_257_vertices", {{"main.env", kBpsFigure}, {"t.bps", patched(triangle_bps(), 124, uint32_t{257})}},
+     "in psurf named from main.env:3:17:\nt.bps: error: face 1 has 257 vertices; the limit is 256 (face starts at "
+     "byte 124)"},
 };
 
 INSTANTIATE_TEST_SUITE_P(Inputs, Malformed, ::testing::ValuesIn(kCases),
                          [](const ::testing::TestParamInfo<Case>& param_info) { return std::string(param_info.param.name); });
 
-TEST_P(Malformed, ReportsPreciselyAndExitsTwo) {
+TEST_P(Malformed, ReportsPreciselyExitsTwoAndWritesNothing) {
     const Case& c = GetParam();
     TempDir dir;
     for (const auto& [path, text] : c.files) dir.write(path, text);
-    peabody::test::RunResult r = run_peabody({"check", "main.env"}, dir.path().string());
+    std::vector<std::string> args = {"render", "main.env", "-o", "out/img.####.png", "-o", "out/img.####.exr",
+                                     "--res",  "16x9",     "--spp", "1", "-f", "0"};
+    args.insert(args.end(), c.args.begin(), c.args.end());
+    peabody::test::RunResult r = run_peabody(args, dir.path().string(), {}, kTimeBoundSeconds);
+    EXPECT_FALSE(r.timed_out) << "still running after " << kTimeBoundSeconds << " s";
     EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_LT(r.max_rss_kb, kMemoryBoundKb) << "peak memory";
     EXPECT_NE(r.err.find(std::string(c.diagnostic) + "\n"), std::string::npos)
         << "expected: " << c.diagnostic << "\nstderr:\n"
-        << r.err;
+        << r.err.substr(0, 4000);
     if (c.source_line) {
-        EXPECT_NE(r.err.find(std::string(c.diagnostic) + "\n" + c.source_line + "\n"), std::string::npos) << r.err;
+        EXPECT_NE(r.err.find(std::string(c.diagnostic) + "\n" + c.source_line + "\n"), std::string::npos)
+            << r.err.substr(0, 4000);
     }
-}
-
-TEST(MalformedFiles, MissingEnvironment) {
-    TempDir dir;
-    peabody::test::RunResult r = run_peabody({"check", "nothere.env"}, dir.path().string());
-    EXPECT_EQ(r.exit_code, 2);
-    EXPECT_EQ(r.err.substr(0, r.err.find('\n')), "nothere.env: error: cannot read 'nothere.env': No such file or directory");
-}
-
-TEST(MalformedFiles, EnvironmentIsADirectory) {
-    TempDir dir;
-    std::filesystem::create_directory(dir.path() / "scene.env");
-    peabody::test::RunResult r = run_peabody({"check", "scene.env"}, dir.path().string());
-    EXPECT_EQ(r.exit_code, 2);
-    EXPECT_EQ(r.err.substr(0, r.err.find('\n')), "scene.env: error: cannot read 'scene.env': is a directory");
+    // No image and no temporary: the output folder was never even made.
+    EXPECT_FALSE(fs::exists(dir.path() / "out"));
 }
 
 TEST(MalformedFiles, CaretUnderTheColumn) {

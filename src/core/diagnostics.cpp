@@ -48,17 +48,24 @@ static std::string printable(std::string_view s) {
 
 std::string format_diagnostic(const Diagnostic& d, const SourceManager& sources) {
     const char* severity = d.severity == Severity::Error ? "error" : "warning";
-    if (!d.loc.valid()) {
-        if (d.path.empty()) return fmt::format("peabody: {}: {}\n", severity, printable(d.message));
-        return fmt::format("{}: {}: {}\n", d.path, severity, printable(d.message));
-    }
     std::string out;
-    // The chain of reads that led here, nearest first, as compilers print it.
-    for (uint32_t inc = d.loc.inclusion; sources.inclusion(inc).from.valid();
-         inc = sources.inclusion(inc).from.inclusion) {
-        const Inclusion& link = sources.inclusion(inc);
-        out += fmt::format("{} {}:\n", inclusion_phrase(link.kind), format_location(link.from, sources));
+    // The chain of reads that led to `loc`, nearest first, as compilers print it.
+    auto chain = [&](SourceLoc loc) {
+        for (uint32_t inc = loc.inclusion; sources.inclusion(inc).from.valid();
+             inc = sources.inclusion(inc).from.inclusion) {
+            const Inclusion& link = sources.inclusion(inc);
+            out += fmt::format("{} {}:\n", inclusion_phrase(link.kind), format_location(link.from, sources));
+        }
+    };
+    if (!d.loc.valid()) {
+        if (d.named_at.valid()) {
+            out += fmt::format("{} {}:\n", inclusion_phrase(d.named_as), format_location(d.named_at, sources));
+            chain(d.named_at);
+        }
+        if (d.path.empty()) return out + fmt::format("peabody: {}: {}\n", severity, printable(d.message));
+        return out + fmt::format("{}: {}: {}\n", d.path, severity, printable(d.message));
     }
+    chain(d.loc);
     out += fmt::format("{}: {}: {}\n", format_location(d.loc, sources), severity, printable(d.message));
     std::string line = printable(sources.line_text(d.loc));
     size_t col0 = sources.line_col(d.loc).col - 1;  // 0-based byte in the line

@@ -20,6 +20,10 @@ struct Diagnostic {
     SourceLoc loc;     // valid when the problem has a position
     std::string path;  // used when loc is invalid (may be empty)
     std::string message;
+    // For a diagnostic without a position (a binary psurf has no lines): where
+    // the file was named, printed first as "in psurf named from a.env:3:17:".
+    SourceLoc named_at;
+    InclusionKind named_as = InclusionKind::Psurf;
 };
 
 class DiagnosticSink {
@@ -28,10 +32,18 @@ public:
     // broken million-face psurf cannot exhaust memory with messages.
     static constexpr size_t kMaxStored = 1000;
 
-    void error(SourceLoc loc, std::string message) { add({Severity::Error, loc, {}, std::move(message)}); }
-    void warning(SourceLoc loc, std::string message) { add({Severity::Warning, loc, {}, std::move(message)}); }
+    void error(SourceLoc loc, std::string message) { add(make(Severity::Error, loc, {}, std::move(message))); }
+    void warning(SourceLoc loc, std::string message) { add(make(Severity::Warning, loc, {}, std::move(message))); }
     void file_error(std::string path, std::string message) {
-        add({Severity::Error, {}, std::move(path), std::move(message)});
+        add(make(Severity::Error, {}, std::move(path), std::move(message)));
+    }
+    static Diagnostic make(Severity severity, SourceLoc loc, std::string path, std::string message) {
+        Diagnostic d;
+        d.severity = severity;
+        d.loc = loc;
+        d.path = std::move(path);
+        d.message = std::move(message);
+        return d;
     }
     void add(Diagnostic d);
 

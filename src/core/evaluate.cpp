@@ -1,8 +1,11 @@
 #include "core/evaluate.h"
 
+#include <fmt/format.h>
+
+#include <cctype>
 #include <cmath>
 
-#include <fmt/format.h>
+#include "core/limits.h"
 
 namespace peabody {
 
@@ -205,6 +208,13 @@ Value Evaluator::eval_name(const Expr& e, const Scope& scope) {
         copy.loc = e.loc;
         return copy;
     }
+    // Written as a number, these are not one: peabody's numbers are finite.
+    std::string lower;
+    for (char c : name) lower += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (lower == "nan" || lower == "inf" || lower == "infinity")
+        fail(e.loc, fmt::format("'{}' is not a number in peabody: numbers must be finite (and no variable '{}' has "
+                                "been assigned)",
+                                name, name));
     // A.2.1: using a variable before assigning it is a warning, not an error.
     sink_.warning(e.loc, fmt::format("variable '{}' is used before it is assigned a value; taken as 0", name));
     return Value::make_number(0, Dim{}, e.loc);
@@ -245,7 +255,15 @@ Value Evaluator::eval_call(const Expr& e, const Scope& scope) {
     };
     if (e.text == "trans") {
         want(3, "distances");
-        return Value::make_transform(translate(to_distance(args[0]), to_distance(args[1]), to_distance(args[2])), e.loc);
+        double d[3];
+        for (int i = 0; i < 3; ++i) {
+            d[i] = to_distance(args[i]);
+            if (std::abs(d[i]) > kMaxDistanceCm)
+                fail(args[i].loc, fmt::format("distance {:g} cm is beyond the +-{:g} cm that peabody can place and "
+                                              "render",
+                                              d[i], kMaxDistanceCm));
+        }
+        return Value::make_transform(translate(d[0], d[1], d[2]), e.loc);
     }
     if (e.text == "xyz") {
         want(3, "angles");

@@ -22,10 +22,17 @@ std::variant<std::string, FileReadError> read_file(const std::string& path, uint
     struct stat st {};
     if (::stat(path.c_str(), &st) != 0) return FileReadError{std::strerror(errno)};
     if (S_ISDIR(st.st_mode)) return FileReadError{"is a directory"};
+    // A device (/dev/zero, a disk) is never a peabody file; a pipe is, so
+    // that `peabody check <(generate)` works.
+    if (S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode)) return FileReadError{"is a device, not a file"};
+    if (S_ISSOCK(st.st_mode)) return FileReadError{"is a socket, not a file"};
     if (S_ISREG(st.st_mode) && static_cast<uint64_t>(st.st_size) > max_bytes)
         return FileReadError{too_large_message(max_bytes)};
-    int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    // O_NONBLOCK so that opening a named pipe nobody writes to does not hang;
+    // reads then block as usual (and a pipe without a writer reads as empty).
+    int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
     if (fd < 0) return FileReadError{std::strerror(errno)};
+    ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) & ~O_NONBLOCK);
     std::string text;
     if (S_ISREG(st.st_mode)) text.reserve(static_cast<size_t>(st.st_size));
     char buffer[1 << 16];

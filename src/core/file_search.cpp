@@ -60,6 +60,7 @@ std::string folder_of(const std::string& path) {
 }
 
 std::string not_found_message(const char* what, const std::string& name, const std::vector<std::string>& tried) {
+    if (name.empty()) return "the name of the " + std::string(what) + " is empty";
     std::string looked;
     for (const std::string& t : tried) looked += (looked.empty() ? "" : ", ") + t;
     return "cannot find " + std::string(what) + " '" + name + "' (looked for " + looked + ")";
@@ -67,6 +68,7 @@ std::string not_found_message(const char* what, const std::string& name, const s
 
 std::optional<std::string> find_file(const FileProvider& files, const std::string& name, const std::string& from_dir,
                                      const SearchPath& search, std::vector<std::string>* tried) {
+    if (name.empty()) return std::nullopt;  // not the naming file's own folder
     fs::path n(name);
     if (n.is_absolute()) {
         if (tried) tried->push_back(name);

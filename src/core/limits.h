@@ -26,6 +26,12 @@ struct InputLimits {
     uint64_t psurf_face_vertices = 64'000'000;
 };
 
+// Not a limit but a bound of precision: a distance beyond it (10^10 km) leaves
+// no bits for a centimetre, and Embree's float geometry cannot hold it. Written
+// distances are held to it where they are read; the renderer checks the
+// posed extent against it too.
+inline constexpr double kMaxDistanceCm = 1e15;
+
 // The largest value an override may set a depth to: deeper recursion than
 // this could overflow the default 8 MiB stack whatever the limit says.
 inline constexpr int kMaxSafeExpressionDepth = 4000;

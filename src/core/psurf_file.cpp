@@ -48,12 +48,29 @@ public:
         if (named_at_.valid())
             sink_.warning(named_at_, std::move(message));
         else
-            sink_.add(Diagnostic{Severity::Warning, {}, path, std::move(message)});
+            sink_.add(DiagnosticSink::make(Severity::Warning, {}, path, std::move(message)));
+    }
+
+    // A bps has no lines to point at: its problems name the file and byte,
+    // and say where it was named.
+    void forward(const DiagnosticSink& from, DiagnosticSink& into) const {
+        for (Diagnostic d : from.diagnostics()) {
+            if (!d.loc.valid()) d.named_at = named_at_;
+            into.add(std::move(d));
+        }
     }
 
     std::shared_ptr<const Psurf> bps(const std::string& path, DiagnosticSink& into) {
+        DiagnosticSink decoding;
+        std::shared_ptr<const Psurf> p = decode_bps_path(path, decoding);
+        forward(decoding, into);
+        return p;
+    }
+
+    std::shared_ptr<const Psurf> decode_bps_path(const std::string& path, DiagnosticSink& into) {
         std::optional<Psurf> p;
-        int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+        // O_NONBLOCK: opening a named pipe must not wait for a writer.
+        int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
         struct stat st {};
         if (fd >= 0 && ::fstat(fd, &st) == 0 && S_ISREG(st.st_mode)) {
             // A regular file: the arrays are read straight into the psurf.
@@ -83,7 +100,9 @@ public:
         }
         std::string& bytes = std::get<std::string>(r);
         if (has_bps_magic(bytes)) {
-            std::optional<Psurf> p = decode_bps(bytes, path, sink_, limits_);
+            DiagnosticSink decoding;
+            std::optional<Psurf> p = decode_bps(bytes, path, decoding, limits_);
+            forward(decoding, sink_);
             return p ? std::make_shared<const Psurf>(std::move(*p)) : nullptr;
         }
         uint32_t file = sources_.add_file(path, std::move(bytes));

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "core/limits.h"
 #include "render/camera.h"
 #include "render/embree_scene.h"
 #include "render/film.h"
@@ -40,7 +41,7 @@ RenderLight default_light(const RenderCamera& camera);
 // Embree traces rays only within about +-1.8e18 and float coordinates that
 // far out are centimetres apart anyway: a scene, camera or light beyond this
 // is refused with a message rather than handed to Embree.
-inline constexpr double kMaxCoordinate = 1e15;  // cm
+inline constexpr double kMaxCoordinate = kMaxDistanceCm;  // cm
 
 // An error message when something to render lies beyond kMaxCoordinate or
 // is not finite; empty when the render can go ahead.
