@@ -59,6 +59,9 @@ int render_frames(FrameJob& job, const std::vector<int>& frames) {
         report.frame = frame;
         report.time = frame_time(frame, job.fps);
         for (const std::string& pattern : job.outputs) report.outputs.push_back(expand_frame_pattern(pattern, frame));
+        // What a killed run on this host left half-written goes first.
+        if (job.resume)
+            for (const std::string& p : report.outputs) remove_stale_temporaries(p);
         if (job.resume && std::all_of(report.outputs.begin(), report.outputs.end(),
                                       [&](const std::string& p) { return image_complete(p, job.width, job.height); })) {
             report.status = "skipped";
@@ -105,6 +108,7 @@ int render_frames(FrameJob& job, const std::vector<int>& frames) {
             std::string error = write_image(path, film, job.meta, job.image_options);
             if (!error.empty()) {
                 progress.interrupt_line();
+                if (sequence) error = fmt::format("frame {}: {}", frame, error);
                 std::fprintf(stderr, "peabody render: error: %s\n", error.c_str());
                 report.status = "failed";
                 report.error = report.error.empty() ? error : report.error + "; " + error;

@@ -1,10 +1,14 @@
 #include "render/image_output.h"
 
+#include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <sstream>
 
@@ -103,19 +107,47 @@ void add_metadata(OIIO::ImageSpec& spec, const ImageMetadata& meta, const std::s
     spec.attribute("peabody:figure_ids", join_names(meta.figure_names));
 }
 
+std::string host_name() {
+    char name[256] = {};
+    if (::gethostname(name, sizeof name - 1) != 0 || name[0] == '\0') return "localhost";
+    for (char* c = name; *c; ++c)
+        if (*c == '/' || *c == '.') *c = '_';  // one path component, no dots to split on
+    return name;
+}
+
+// ".NAME.HOST.PID.tmp": same folder, so the final rename never crosses file
+// systems; hidden, so no output pattern matches it; host and process, so
+// writers sharing a folder (a farm) never collide and a stale one is known.
 fs::path temporary_path(const fs::path& target) {
-    // Same folder, so the final rename never crosses file systems; a hidden
-    // name that no output pattern matches.
-    return target.parent_path() / fmt::format(".{}.{}.tmp", target.filename().string(), static_cast<long>(getpid()));
+    return target.parent_path() /
+           fmt::format(".{}.{}.{}.tmp", target.filename().string(), host_name(), static_cast<long>(getpid()));
+}
+
+// The file's bytes on disk before it is renamed into place, so that a crash
+// of the machine (not only of peabody) never leaves an empty frame under the
+// final name.
+bool sync_file(const fs::path& path) {
+    int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) return false;
+    bool ok = ::fsync(fd) == 0;
+    return ::close(fd) == 0 && ok;
 }
 
 using Output = std::unique_ptr<OIIO::ImageOutput>;
 
 std::string write_pixels(const fs::path& target, Output out, OIIO::ImageSpec spec, const std::vector<float>& pixels) {
     const fs::path temp = temporary_path(target);
+    errno = 0;
     bool ok = out->open(temp.string(), spec) && out->write_image(OIIO::TypeDesc::FLOAT, pixels.data()) && out->close();
     if (!ok) {
+        // OIIO's message for a failed write may not say why ("Failed to write
+        // pixel data"); the system's reason, when it is one a user can act on,
+        // is added.
+        const int why = errno;
         std::string error = out->geterror();
+        if ((why == ENOSPC || why == EFBIG || why == EDQUOT || why == EIO || why == EROFS) &&
+            error.find(std::strerror(why)) == std::string::npos)
+            error += fmt::format("{}{}", error.empty() ? "" : ": ", std::strerror(why));
         out.reset();
         std::error_code ignored;
         fs::remove(temp, ignored);
@@ -123,6 +155,11 @@ std::string write_pixels(const fs::path& target, Output out, OIIO::ImageSpec spe
     }
     out.reset();
     std::error_code ec;
+    if (!sync_file(temp)) {
+        const std::string error = std::strerror(errno);
+        fs::remove(temp, ec);
+        return fmt::format("cannot write '{}': {}", target.string(), error);
+    }
     fs::rename(temp, target, ec);
     if (ec) {
         std::error_code ignored;
@@ -256,6 +293,29 @@ std::string describe_displays() {
     } catch (const OCIO::Exception& e) {
         return fmt::format("OpenColorIO: {}", e.what());
     }
+}
+
+size_t remove_stale_temporaries(const std::string& path) {
+    const fs::path target(path);
+    const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+    const std::string prefix = fmt::format(".{}.{}.", target.filename().string(), host_name());
+    size_t removed = 0;
+    std::error_code ec;
+    for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+        const std::string name = it->path().filename().string();
+        if (name.size() <= prefix.size() + 4 || name.compare(0, prefix.size(), prefix) != 0 ||
+            name.compare(name.size() - 4, 4, ".tmp") != 0)
+            continue;
+        const std::string pid_text = name.substr(prefix.size(), name.size() - prefix.size() - 4);
+        char* end_ptr = nullptr;
+        const long pid = std::strtol(pid_text.c_str(), &end_ptr, 10);
+        if (pid <= 0 || *end_ptr != '\0') continue;
+        // Another live process on this host may be writing it right now.
+        if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;
+        std::error_code ignored;
+        if (fs::remove(it->path(), ignored)) ++removed;
+    }
+    return removed;
 }
 
 }  // namespace peabody

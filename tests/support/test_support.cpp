@@ -57,7 +57,7 @@ static double now_seconds() {
 }
 
 PeabodyProcess::PeabodyProcess(const std::vector<std::string>& args, const std::string& cwd,
-                               const std::vector<std::string>& env) {
+                               const std::vector<std::string>& env, long file_size_limit) {
     const std::string out_path = (capture_.path() / "out").string(), err_path = (capture_.path() / "err").string();
     std::vector<std::string> argv_strings{PEABODY_EXE};
     argv_strings.insert(argv_strings.end(), args.begin(), args.end());
@@ -73,6 +73,11 @@ PeabodyProcess::PeabodyProcess(const std::vector<std::string>& args, const std::
         ::dup2(in, 0), ::dup2(out, 1), ::dup2(err, 2);
         if (!cwd.empty() && ::chdir(cwd.c_str()) != 0) _exit(126);
         for (const std::string& e : env) ::putenv(const_cast<char*>(e.c_str()));
+        if (file_size_limit >= 0) {
+            ::signal(SIGXFSZ, SIG_IGN);  // kept across exec: writes fail with EFBIG instead
+            struct rlimit limit {static_cast<rlim_t>(file_size_limit), static_cast<rlim_t>(file_size_limit)};
+            if (::setrlimit(RLIMIT_FSIZE, &limit) != 0) _exit(126);
+        }
         std::vector<char*> argv;
         for (std::string& a : argv_strings) argv.push_back(a.data());
         argv.push_back(nullptr);

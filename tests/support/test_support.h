@@ -37,8 +37,10 @@ struct RunResult {
 // destroyed.
 class PeabodyProcess {
 public:
+    // `file_size_limit` (bytes, when >= 0) is set as the child's RLIMIT_FSIZE,
+    // with SIGXFSZ ignored, so that its writes fail like on a full disk.
     PeabodyProcess(const std::vector<std::string>& args, const std::string& cwd = {},
-                   const std::vector<std::string>& env = {});
+                   const std::vector<std::string>& env = {}, long file_size_limit = -1);
     ~PeabodyProcess();
     PeabodyProcess(const PeabodyProcess&) = delete;
     PeabodyProcess& operator=(const PeabodyProcess&) = delete;

@@ -1,0 +1,247 @@
+// Faults during a render, as a farm meets them: a process killed mid-frame
+// (SIGKILL: no chance to clean up; SIGTERM: a clean stop), resumed with
+// --resume, must end byte-identical to a render never interrupted; the thread
+// count must not change a byte; a full disk or a read-only folder gives an
+// error per frame, a non-zero exit and no partial file under an output name.
+#include <gtest/gtest.h>
+
+#include <sys/mount.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <csignal>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <regex>
+#include <set>
+#include <thread>
+
+#include "support/test_support.h"
+
+namespace fs = std::filesystem;
+using peabody::test::PeabodyProcess;
+using peabody::test::read_text;
+using peabody::test::RunResult;
+using peabody::test::run_peabody;
+using peabody::test::TempDir;
+
+namespace {
+
+const std::string kShot = std::string(PEABODY_SCENES) + "/shot/shot.env";
+
+// Frames 0-11 of the demo shot, big enough (about 0.1 s a frame) that a
+// signal lands mid-frame, into DIR/f.####.exr and DIR/f.####.png.
+std::vector<std::string> shot_args(const fs::path& dir, const std::vector<std::string>& more = {}) {
+    std::vector<std::string> args = {"render", kShot, "-o", (dir / "f.####.exr").string(), "-o",
+                                     (dir / "f.####.png").string(), "--res", "240x135", "--spp", "8",
+                                     "--frames", "0-11", "-q"};
+    args.insert(args.end(), more.begin(), more.end());
+    return args;
+}
+
+std::map<std::string, std::string> files_in(const fs::path& dir) {
+    std::map<std::string, std::string> out;
+    if (!fs::exists(dir)) return out;
+    for (const auto& e : fs::directory_iterator(dir)) out[e.path().filename().string()] = read_text(e.path().string());
+    return out;
+}
+
+std::set<std::string> names_of(const std::map<std::string, std::string>& files) {
+    std::set<std::string> out;
+    for (const auto& [name, bytes] : files) out.insert(name);
+    return out;
+}
+
+bool is_output_name(const std::string& name) { return std::regex_match(name, std::regex(R"(f\.\d{4}\.(exr|png))")); }
+
+// A process id that is certainly not running: a child that has exited and
+// been reaped.
+long dead_pid() {
+    pid_t pid = fork();
+    if (pid == 0) _exit(0);
+    waitpid(pid, nullptr, 0);
+    return pid;
+}
+
+std::string host_name() {
+    char name[256] = {};
+    gethostname(name, sizeof name - 1);
+    std::string s = name[0] ? name : "localhost";
+    for (char& c : s)
+        if (c == '/' || c == '.') c = '_';
+    return s;
+}
+
+class Faults : public ::testing::Test {
+protected:
+    // The uninterrupted render every other run must equal, byte for byte.
+    static void SetUpTestSuite() {
+        reference_dir_ = new TempDir;
+        RunResult r = run_peabody(shot_args(reference_dir_->path()));
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        reference_ = new std::map<std::string, std::string>(files_in(reference_dir_->path()));
+        ASSERT_EQ(reference_->size(), 24u);
+    }
+    static void TearDownTestSuite() {
+        delete reference_;
+        delete reference_dir_;
+    }
+
+    // Starts the shot into `dir`, waits for frame 2, signals `sig` and waits.
+    static RunResult interrupt_after_two_frames(const fs::path& dir, int sig) {
+        PeabodyProcess p(shot_args(dir, {"-t", "2"}));
+        const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+        while (!fs::exists(dir / "f.0002.png") && std::chrono::steady_clock::now() < deadline)
+            std::this_thread::sleep_for(std::chrono::milliseconds(2));
+        std::this_thread::sleep_for(std::chrono::milliseconds(30));  // into frame 3
+        p.signal(sig);
+        return p.wait(120);
+    }
+
+    // After the interruption: whatever stands under an output name is
+    // already the reference's bytes; anything else is a hidden temporary.
+    static void expect_only_whole_frames(const fs::path& dir) {
+        for (const auto& [name, bytes] : files_in(dir)) {
+            if (is_output_name(name)) {
+                ASSERT_TRUE(reference_->count(name)) << name;
+                EXPECT_TRUE(bytes == reference_->at(name)) << name << " differs from the uninterrupted render";
+            } else {
+                EXPECT_TRUE(std::regex_match(name, std::regex(R"(\.f\.\d{4}\.(exr|png)\..+\.\d+\.tmp)"))) << name;
+            }
+        }
+    }
+
+    static void expect_identical_to_reference(const fs::path& dir) {
+        const std::map<std::string, std::string> got = files_in(dir);
+        EXPECT_EQ(names_of(got), names_of(*reference_));
+        for (const auto& [name, bytes] : got)
+            if (reference_->count(name)) EXPECT_TRUE(bytes == reference_->at(name)) << name << " differs";
+    }
+
+    static TempDir* reference_dir_;
+    static std::map<std::string, std::string>* reference_;
+};
+TempDir* Faults::reference_dir_ = nullptr;
+std::map<std::string, std::string>* Faults::reference_ = nullptr;
+
+// SIGKILL mid-frame: nothing runs after it, so at worst a hidden temporary
+// is left; --resume removes this host's dead temporaries (never another
+// host's: a farm shares the folder), renders what is missing, and the folder
+// ends byte-identical to the uninterrupted render.
+TEST_F(Faults, KilledMidFrameResumesByteIdentical) {
+    TempDir dir;
+    const RunResult killed = interrupt_after_two_frames(dir.path(), SIGKILL);
+    EXPECT_EQ(killed.exit_code, 128 + SIGKILL);
+    expect_only_whole_frames(dir.path());
+    const std::map<std::string, std::string> left = files_in(dir.path());
+    const auto whole = static_cast<size_t>(
+        std::count_if(left.begin(), left.end(), [](const auto& f) { return is_output_name(f.first); }));
+    EXPECT_GE(whole, 6u);   // frames 0-2, both outputs
+    EXPECT_LT(whole, 24u);  // stopped before the end
+    // What a kill during a write leaves, made certain here.
+    const std::string stale = ".f.0005.exr." + host_name() + "." + std::to_string(dead_pid()) + ".tmp";
+    const std::string foreign = ".f.0005.exr.another-host.12345.tmp";
+    std::ofstream(dir.path() / stale) << "half a frame";
+    std::ofstream(dir.path() / foreign) << "another machine's frame in progress";
+
+    const RunResult resumed = run_peabody(shot_args(dir.path(), {"--resume", "-t", "1"}));
+    ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+    EXPECT_FALSE(fs::exists(dir.path() / stale));
+    ASSERT_TRUE(fs::exists(dir.path() / foreign));
+    fs::remove(dir.path() / foreign);
+    expect_identical_to_reference(dir.path());
+}
+
+// SIGTERM (a scheduler's preemption): the render stops between tiles,
+// writes no partial frame and leaves no temporary, exits 143, and resumes
+// to the same bytes.
+TEST_F(Faults, TerminatedMidFrameResumesByteIdentical) {
+    TempDir dir;
+    const RunResult terminated = interrupt_after_two_frames(dir.path(), SIGTERM);
+    EXPECT_EQ(terminated.exit_code, 128 + SIGTERM) << terminated.err;
+    for (const auto& [name, bytes] : files_in(dir.path())) EXPECT_TRUE(is_output_name(name)) << name << " left behind";
+    expect_only_whole_frames(dir.path());
+    const RunResult resumed = run_peabody(shot_args(dir.path(), {"--resume"}));
+    ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+    expect_identical_to_reference(dir.path());
+}
+
+// The thread count changes how tiles are shared out, never a byte.
+TEST_F(Faults, OneThreadAndTwoThreadsWriteIdenticalFiles) {
+    for (const char* threads : {"1", "2"}) {
+        TempDir dir;
+        const RunResult r = run_peabody(shot_args(dir.path(), {"-t", threads}));
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        expect_identical_to_reference(dir.path());
+    }
+}
+
+// Checks a run whose every write fails: an error naming each frame and its
+// file, exit 1, the failed frames listed, nothing under an output name and
+// no temporary left.
+void expect_every_frame_failed(const RunResult& r, const fs::path& dir, const std::string& reason) {
+    EXPECT_EQ(r.exit_code, 1) << r.err;
+    for (int frame : {0, 1, 2}) {
+        const std::string line = "peabody render: error: frame " + std::to_string(frame) + ": cannot write '" +
+                                 (dir / ("f.000" + std::to_string(frame) + ".exr")).string() + "'";
+        EXPECT_NE(r.err.find(line), std::string::npos) << line << "\n" << r.err;
+    }
+    EXPECT_NE(r.err.find(reason), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("3 frames failed: 0, 1, 2"), std::string::npos) << r.err;
+    if (fs::exists(dir))
+        for (const auto& e : fs::directory_iterator(dir)) ADD_FAILURE() << e.path() << " left behind";
+}
+
+std::vector<std::string> three_exr_frames(const fs::path& dir) {
+    return {"render", kShot, "-o", (dir / "f.####.exr").string(), "--res", "240x135", "--spp", "1",
+            "--frames", "0-2", "-q"};
+}
+
+// A full disk, simulated where any user can: the file size limit makes every
+// write past 4 KiB fail (EFBIG), as ENOSPC would.
+TEST(DiskFull, FileSizeLimitFailsEachFrameCleanly) {
+    TempDir dir;
+    const fs::path out = dir.path() / "out";
+    PeabodyProcess p(three_exr_frames(out), {}, {}, 4096);
+    expect_every_frame_failed(p.wait(120), out, "File too large");
+}
+
+// A mount point of the test's own: a real full disk (tmpfs of 64 KiB, where
+// one 240x135 EXR is about 180 KiB) and a read-only folder. Needs the
+// right to mount (root in CI); skipped, with the reason, without it.
+class MountedFolder : public ::testing::Test {
+protected:
+    void mount_tmpfs(bool read_only) {
+        point_ = dir_.path() / "mnt";
+        fs::create_directories(point_);
+        if (::mount("tmpfs", point_.c_str(), "tmpfs", read_only ? MS_RDONLY : 0, "size=64k") != 0)
+            GTEST_SKIP() << "cannot mount a tmpfs here (" << std::strerror(errno) << "): needs root";
+        mounted_ = true;
+    }
+    void TearDown() override {
+        if (mounted_) ::umount(point_.c_str());
+    }
+    TempDir dir_;
+    fs::path point_;
+    bool mounted_ = false;
+};
+
+TEST_F(MountedFolder, FullDiskFailsEachFrameCleanly) {
+    mount_tmpfs(false);
+    if (!mounted_) return;
+    const RunResult r = run_peabody(three_exr_frames(point_), {}, {}, 120);
+    expect_every_frame_failed(r, point_, "No space left on device");
+}
+
+TEST_F(MountedFolder, ReadOnlyFolderFailsEachFrameCleanly) {
+    mount_tmpfs(true);
+    if (!mounted_) return;
+    const RunResult r = run_peabody(three_exr_frames(point_), {}, {}, 120);
+    expect_every_frame_failed(r, point_, "Read-only file system");
+}
+
+}  // namespace
