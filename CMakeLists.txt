@@ -11,6 +11,7 @@ endif()
 option(PEABODY_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(PEABODY_BUILD_TESTS "Build the tests" ON)
 option(PEABODY_BUILD_BENCH "Build the benchmarks" ON)
+option(PEABODY_FUZZ "Build only the language libraries and the libFuzzer targets in fuzz/ (clang; implies ASan+UBSan)" OFF)
 
 # Dependencies: Debian 12 packages only (scripts/install-deps installs them).
 find_package(Imath 3 REQUIRED CONFIG)
@@ -50,7 +51,16 @@ target_compile_options(peabody_warnings INTERFACE -Wall -Wextra -Wpedantic -Wsha
   # g++ 12 reports false -Wrestrict on std::string concatenation (GCC bug 105329).
   $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
 add_library(peabody_sanitize INTERFACE)
-if(PEABODY_SANITIZE)
+if(PEABODY_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "PEABODY_FUZZ needs clang for libFuzzer: configure with CXX=clang++ (scripts/fuzz does)")
+  endif()
+  # Coverage instrumentation for libFuzzer on every library; the fuzz targets
+  # link the fuzzer runtime itself (fuzz/CMakeLists.txt).
+  target_compile_options(peabody_sanitize INTERFACE -fsanitize=fuzzer-no-link,address,undefined
+    -fno-sanitize-recover=all -fno-omit-frame-pointer -g -O1)
+  target_link_options(peabody_sanitize INTERFACE -fsanitize=address,undefined)
+elseif(PEABODY_SANITIZE)
   target_compile_options(peabody_sanitize INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   target_link_options(peabody_sanitize INTERFACE -fsanitize=address,undefined)
 endif()
@@ -67,6 +77,18 @@ target_link_libraries(peabody_core
   PRIVATE fast_float peabody_warnings)
 configure_file(${PROJECT_SOURCE_DIR}/src/core/version.h.in ${PROJECT_BINARY_DIR}/generated/core/version.h @ONLY)
 
+# Motion evaluation: scene description + time -> posed scene. Links only the core.
+file(GLOB PEABODY_MOTION_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/motion/*.cpp)
+add_library(peabody_motion STATIC ${PEABODY_MOTION_SOURCES})
+target_link_libraries(peabody_motion PUBLIC peabody_core PRIVATE peabody_warnings)
+
+# The fuzz tree (build-fuzz, scripts/fuzz) needs nothing beyond the two
+# libraries above: no renderer, app, tests or benchmarks.
+if(PEABODY_FUZZ)
+  add_subdirectory(fuzz)
+  return()
+endif()
+
 # The renderer: posed scene -> Embree scene -> pixels -> files. Knows nothing
 # of the language; the OpenColorIO config it falls back on is compiled in, so
 # a binary works wherever it is copied.
@@ -79,11 +101,6 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_
 target_link_libraries(peabody_render
   PUBLIC peabody_core embree
   PRIVATE OpenImageIO::OpenImageIO OpenColorIO::OpenColorIO TBB::tbb peabody_warnings)
-
-# Motion evaluation: scene description + time -> posed scene. Links only the core.
-file(GLOB PEABODY_MOTION_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/motion/*.cpp)
-add_library(peabody_motion STATIC ${PEABODY_MOTION_SOURCES})
-target_link_libraries(peabody_motion PUBLIC peabody_core PRIVATE peabody_warnings)
 
 add_executable(peabody ${PROJECT_SOURCE_DIR}/apps/peabody/main.cpp)
 file(GLOB PEABODY_APP_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/peabody/*.cpp)

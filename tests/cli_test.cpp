@@ -87,6 +87,17 @@ TEST(Cli, InspectJsonSchema) {
     EXPECT_TRUE(j.at("psurfs").is_array());
 }
 
+// A string in a file may hold bytes that are not UTF-8; JSON output replaces
+// them with U+FFFD instead of failing (found by fuzzing).
+TEST(Cli, InspectJsonReplacesInvalidUtf8) {
+    TempDir dir;
+    dir.write("main.env", "camera c { window = \"w\xff\"; }\n");
+    peabody::test::RunResult r = run_peabody({"inspect", "main.env", "--json"}, dir.path().string());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["cameras"][0]["window"], "w\xef\xbf\xbd");
+}
+
 TEST(Cli, InspectPrintsNothingOnError) {
     TempDir dir;
     dir.write("bad.env", "figure f { location = 5; }\n");

@@ -402,6 +402,20 @@ const Case kCases[] = {
     {"bps_face_of_257_vertices", {{"main.env", kBpsFigure}, {"t.bps", patched(triangle_bps(), 124, uint32_t{257})}},
      "in psurf named from main.env:3:17:\nt.bps: error: face 1 has 257 vertices; the limit is 256 (face starts at "
      "byte 124)"},
+    // ---- found by fuzzing (fuzz/regressions/parser) ----
+    {"include_fan_out", {{"main.env", repeated("include \"a.env\";\n", 5)}, {"a.env", "x = 1;\n"}},
+     "main.env:5:9: error: more than 5 files read (the limit files-read); is a file included over and over?", nullptr,
+     {"--limit", "files-read=5"}},
+    {"path_samples_add_up",
+     {{"main.env", "figure f {\n    segment p {\n        path = (\"spline\", 31, (site)a, (site)b, 0, (site)c, 1);\n    }\n"
+                   "    segment q {\n        path = (\"spline\", 31, (site)a, (site)b, 0, (site)c, 1);\n    }\n}\n"}},
+     "main.env:6:27: error: the paths' samples add up to more than 40 (the limit path-samples)", nullptr,
+     {"--limit", "path-samples=40"}},
+    {"transform_product_beyond_rendering",
+     {{"main.env", "site f.s.p->location = trans(1e15cm,0,0) * trans(1e15cm,0,0);\n"}},
+     "main.env:1:42: error: the result moves 2e+15 cm, beyond the +-1e+15 cm that peabody can place and render"},
+    {"transform_power_beyond_rendering", {{"main.env", "x = trans(1e10cm,0,0)^1000000;\n"}},
+     "main.env:1:22: error: the result moves 1e+16 cm, beyond the +-1e+15 cm that peabody can place and render"},
 };
 
 INSTANTIATE_TEST_SUITE_P(Inputs, Malformed, ::testing::ValuesIn(kCases),

@@ -48,6 +48,14 @@ const std::vector<std::vector<uint32_t>> kCubeFaces = {{1, 2, 3, 4}, {1, 4, 8, 5
 
 const char* kSameDirectionTail = "; faces must be oriented consistently (A.4.5), so one of each pair is likely flipped";
 
+// A psurf with nodes but no face, or only faces of one or two vertices, has
+// no edge to check: nothing to report, and (under UBSan, as the fuzzer found)
+// no arithmetic on an empty array's null pointer.
+TEST(PsurfChecks, NoEdgesNothingToCheck) {
+    EXPECT_TRUE(warnings_of(make_psurf({V3d(0, 0, 0)}, {})).empty());
+    EXPECT_TRUE(warnings_of(make_psurf({V3d(0, 0, 0), V3d(1, 0, 0)}, {{1, 2}, {1}})).empty());
+}
+
 TEST(PsurfChecks, ClosedCubeIsClean) {
     EXPECT_TRUE(warnings_of(make_psurf(kCubeNodes, kCubeFaces)).empty());
 }

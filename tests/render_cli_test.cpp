@@ -284,14 +284,21 @@ TEST(RenderCli, NoLightMeansTheDefaultLightAndAWarning) {
 
 TEST(RenderCli, RefusesWhatCannotBeRayTraced) {
     WallScene s;
+    // A distance written beyond the bound is refused where it is written...
     auto r = s.render({"-o", "far.exr", "--camera-xform", "trans(0, 0, 1e18)"});
     EXPECT_EQ(r.exit_code, 2);
-    EXPECT_NE(r.err.find("the camera is at (0, 0, 1e+18) cm, beyond the +-1e+15 cm that can be ray-traced"), std::string::npos)
+    EXPECT_NE(r.err.find("--camera-xform:1:13: error: distance 1e+18 cm is beyond the +-1e+15 cm that peabody can place "
+                         "and render"),
+              std::string::npos)
         << r.err;
-    s.dir.write("far.env", std::string(kWallEnv) + "figure lamp->location = trans(0cm, 0cm, 1e16cm);\n");
+    // ... and one reached by posing (two offsets of 9e14 cm in a row) before
+    // the frame: the light's segment origin lies 1.8e15 cm out.
+    s.dir.write("far.env", std::string(kWallEnv) +
+                               "site lamp.bulb.far->location = trans(0cm, 0cm, 9e14cm);\n"
+                               "figure lamp->root = bulb.far;\nfigure lamp->location = trans(0cm, 0cm, -9e14cm);\n");
     r = run_peabody({"render", "far.env", "-o", "far.exr"}, s.dir.path().string());
     EXPECT_EQ(r.exit_code, 2);
-    EXPECT_NE(r.err.find("light 'lamp_bulb' is at"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("light 'lamp_bulb' is at (0, 0, -1.8e+15) cm"), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(s / "far.exr"));
 }
 

@@ -28,6 +28,11 @@ const LimitSpec kSpecs[] = {
     {"psurf-faces", &Limits::psurf_faces, UINT32_MAX - 1, "faces in one psurf file"},
     {"psurf-face-vertices", &Limits::psurf_face_vertices, UINT32_MAX,
      "face vertices summed over one psurf file's faces"},
+    {"path-samples", &Limits::path_samples, uint64_t{1} << 32, "path samples summed over every path declared"},
+    {"files-read", &Limits::files_read, uint64_t{1} << 32,
+     "files read in one load, each include or figure, posture, motion group file counted every time"},
+    {"vector-values", &Limits::vector_values, uint64_t{1} << 32,
+     "values held by vectors, summed over every vector built (a vector variable counted each time it is used)"},
     {"resolution", &Limits::resolution, 1u << 20, "pixels along either side of an image"},
     {"pixels", &Limits::pixels, uint64_t{1} << 34, "pixels in one image (width x height)"},
     {"spp", &Limits::spp, 1u << 24, "samples per pixel"},
@@ -66,8 +71,7 @@ std::string apply_override(const std::string& text, Limits& limits) {
 
 void add_limit_option(CLI::App* cmd, std::vector<std::string>& overrides) {
     cmd->add_option("--limit", overrides,
-                    "Change a limit, NAME=VALUE (repeatable): expression-depth block-depth file-bytes psurf-nodes "
-                    "psurf-faces psurf-face-vertices resolution pixels spp frames (docs/limits.md)")
+                    "Change a limit, NAME=VALUE (repeatable); peabody limits lists them (docs/limits.md)")
         ->allow_extra_args(false)
         ->check(CLI::Validator(
             [](std::string& text) {
@@ -92,6 +96,9 @@ InputLimits Limits::input() const {
     in.psurf_nodes = psurf_nodes;
     in.psurf_faces = psurf_faces;
     in.psurf_face_vertices = psurf_face_vertices;
+    in.path_samples = path_samples;
+    in.files_read = files_read;
+    in.vector_values = vector_values;
     return in;
 }
 

@@ -22,6 +22,9 @@ struct Limits {
     uint64_t psurf_nodes = InputLimits{}.psurf_nodes;
     uint64_t psurf_faces = InputLimits{}.psurf_faces;
     uint64_t psurf_face_vertices = InputLimits{}.psurf_face_vertices;
+    uint64_t path_samples = InputLimits{}.path_samples;
+    uint64_t files_read = InputLimits{}.files_read;
+    uint64_t vector_values = InputLimits{}.vector_values;
     // Rendering.
     uint64_t resolution = 32768;          // pixels along either side
     uint64_t pixels = uint64_t{1} << 28;  // width * height; the film holds ~30 floats a pixel

@@ -73,7 +73,9 @@ int run_inspect(const InspectOptions& o) {
             if (o.frame) j["frame"] = *o.frame, j["fps"] = o.fps;
         }
         j.update(inspect_json(scene, posed));
-        std::cout << j.dump(2) << "\n";
+        // A name in a file may hold any bytes; JSON needs UTF-8, so invalid
+        // sequences become U+FFFD rather than an exception (found by fuzzing).
+        std::cout << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
     } else {
         if (t) std::cout << fmt::format("time {:.6f}\n", *t);
         std::cout << inspect_text(scene, posed);

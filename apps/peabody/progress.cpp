@@ -48,7 +48,7 @@ void Progress::report(const FrameReport& f) {
                                  {"elapsed", elapsed()}, {"eta", eta()},    {"mrays_per_s", f.mrays_per_s},
                                  {"outputs", f.outputs}};
         if (!f.error.empty()) j["error"] = f.error;
-        std::printf("%s\n", j.dump().c_str());
+        std::printf("%s\n", j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace).c_str());
         std::fflush(stdout);
     } else if (mode_ == ProgressMode::Bar) {
         constexpr int kWidth = 24;

@@ -28,6 +28,21 @@ Value checked_number(double v, Dim d, SourceLoc loc) {
     return Value::make_number(v, d, loc);
 }
 
+// A product or power of transforms can overflow (trans(1e15,0,0)^1000000000)
+// or reach distances nothing can render: both are errors at the operator,
+// as they are for trans() itself (found by fuzzing:
+// fuzz/regressions/parser/transform_power_overflow_accepted).
+Value checked_transform(const Transform& m, SourceLoc loc) {
+    for (int r = 0; r < 4; ++r)
+        for (int c = 0; c < 4; ++c)
+            if (!std::isfinite(m[r][c])) fail(loc, "the result is not a finite transform");
+    for (int c = 0; c < 3; ++c)
+        if (std::abs(m[3][c]) > kMaxDistanceCm)
+            fail(loc, fmt::format("the result moves {:g} cm, beyond the +-{:g} cm that peabody can place and render",
+                                  m[3][c], kMaxDistanceCm));
+    return Value::make_transform(m, loc);
+}
+
 const char* op_verb(BinaryOp op) {
     switch (op) {
         case BinaryOp::Add: return "add";
@@ -114,15 +129,14 @@ Value apply(BinaryOp op, const Value& a, const Value& b, SourceLoc loc) {
         for (Value& item : r.items) item = apply(op, a, item, loc);
         return r;
     }
-    if (op == BinaryOp::Mul && a.kind == K::Matrix && b.kind == K::Matrix)
-        return Value::make_transform(a.matrix * b.matrix, loc);
+    if (op == BinaryOp::Mul && a.kind == K::Matrix && b.kind == K::Matrix) return checked_transform(a.matrix * b.matrix, loc);
     if (op == BinaryOp::Pow && a.kind == K::Matrix && b.kind == K::Number) {
         double n = b.number;
         if (!b.dim.bare() || n != std::round(n) || std::abs(n) > 1e9)
             fail(loc, fmt::format("a transform can only be raised to a whole number power, not {}", format_value(b)));
         Transform m;
         if (!transform_power(a.matrix, static_cast<long>(n), &m)) fail(loc, "the transform is singular: it has no inverse");
-        return Value::make_transform(m, loc);
+        return checked_transform(m, loc);
     }
     if (op == BinaryOp::Mul && a.kind == K::JointType && b.kind == K::JointType) {
         Value r = a;
@@ -166,6 +180,7 @@ Value Evaluator::eval(const Expr& e, const Scope& scope) {
             return v;
         }
         case ExprKind::Vector: {
+            spend_values(e.items.size(), e.loc);
             Value v;
             v.kind = ValueKind::Vector;
             v.loc = e.loc;
@@ -198,12 +213,27 @@ Value Evaluator::eval_binary(const Expr& e, const Scope& scope) {
     return r;
 }
 
+// Values inside a vector, at every depth.
+static uint64_t count_values(const Value& v) {
+    uint64_t n = 0;
+    for (const Value& item : v.items) n += 1 + count_values(item);
+    return n;
+}
+
+void Evaluator::spend_values(uint64_t n, SourceLoc at) {
+    values_built_ += n;
+    if (values_built_ > max_values_)
+        fail(at, fmt::format("the vectors built hold more than {} values in all (the limit vector-values)",
+                             max_values_));
+}
+
 Value Evaluator::eval_name(const Expr& e, const Scope& scope) {
     if (e.name.parts.size() > 1)
         fail(e.loc, fmt::format("'{}' is not a value; name a construct with a typecast such as (site){}",
                                 e.name.str(), e.name.str()));
     const std::string& name = e.name.parts[0];
     if (const Value* v = scope.find(name)) {
+        if (v->kind == ValueKind::Vector) spend_values(count_values(*v), e.loc);
         Value copy = *v;
         copy.loc = e.loc;
         return copy;

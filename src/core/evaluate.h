@@ -10,6 +10,7 @@
 
 #include "core/ast.h"
 #include "core/diagnostics.h"
+#include "core/limits.h"
 #include "core/value.h"
 
 namespace peabody {
@@ -35,7 +36,12 @@ struct Scope {
 
 class Evaluator {
 public:
-    explicit Evaluator(DiagnosticSink& sink) : sink_(sink) {}
+    // `max_values` bounds the values vectors hold, summed over everything
+    // this evaluator builds (InputLimits::vector_values): a vector variable
+    // copied into a vector of ten, nine times over, is 10^9 values from a few
+    // lines of text.
+    explicit Evaluator(DiagnosticSink& sink, uint64_t max_values = InputLimits{}.vector_values)
+        : sink_(sink), max_values_(max_values) {}
     Value eval(const Expr& e, const Scope& scope);
 
 private:
@@ -43,7 +49,10 @@ private:
     Value eval_call(const Expr& e, const Scope& scope);
     Value eval_cast(const Expr& e, const Scope& scope);
     Value eval_binary(const Expr& e, const Scope& scope);
+    void spend_values(uint64_t n, SourceLoc at);
     DiagnosticSink& sink_;
+    uint64_t max_values_;
+    uint64_t values_built_ = 0;
 };
 
 // "a.b.c" -> {"a", "b", "c"}: names given as strings ("seg.site").

@@ -24,6 +24,16 @@ struct InputLimits {
     uint64_t psurf_nodes = 16'000'000;
     uint64_t psurf_faces = 16'000'000;
     uint64_t psurf_face_vertices = 64'000'000;
+    // Path samples (A.3.3) summed over every path declared: each is posed and
+    // shown by inspect, so a few lines of text must not ask for gigabytes.
+    uint64_t path_samples = 100'000;
+    // Values held by vectors, summed over every vector an environment builds,
+    // a copy of a vector variable counted again each time it is used.
+    uint64_t vector_values = 1'000'000;
+    // Files read in one load, every include and figure, posture or motion
+    // group file counted each time: files that include the next one six times
+    // each, eight deep, would otherwise be read 6^8 times.
+    uint64_t files_read = 10'000;
 };
 
 // Not a limit but a bound of precision: a distance beyond it (10^10 km) leaves

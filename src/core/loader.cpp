@@ -114,7 +114,7 @@ public:
           files_(options.files ? *options.files : disk_),
           sources_(sources),
           sink_(sink),
-          eval_(sink) {}
+          eval_(sink, options.limits.vector_values) {}
 
     void run_root(const std::string& path, std::optional<std::string> text) {
         std::string body;
@@ -170,6 +170,12 @@ private:
             std::string chain;
             for (const std::string& p : display_stack_) chain += p + " -> ";
             sink_.error(named_at, fmt::format("files nested more than {} levels deep: {}{}", kMaxFileNesting, chain, *path));
+            return std::nullopt;
+        }
+        if (++files_read_ > options_.limits.files_read) {
+            sink_.error(named_at, fmt::format("more than {} files read (the limit files-read); is a file included "
+                                              "over and over?",
+                                              options_.limits.files_read));
             return std::nullopt;
         }
         auto read = files_.read(*path, options_.limits.file_bytes);
@@ -736,6 +742,10 @@ private:
                                                format_value(items[1])));
             p.samples = static_cast<int>(n);
         }
+        path_samples_ += static_cast<uint64_t>(p.samples);
+        if (path_samples_ > options_.limits.path_samples)
+            fail(items[1].loc, fmt::format("the paths' samples add up to more than {} (the limit path-samples)",
+                                           options_.limits.path_samples));
         auto site_of = [&](const Value& x) {
             if (x.kind != ValueKind::Reference || x.ref.kind != CastKind::Site)
                 fail(x.loc, fmt::format("expected a site reference such as (site)pnt0, found {}", value_phrase(x)));
@@ -750,6 +760,14 @@ private:
             PathPoint pp{site_of(items[i]), to_scalar(items[i + 1])};
             if (pp.t <= last_t)
                 fail(items[i + 1].loc, fmt::format("path times must increase; {} follows {}", pp.t, last_t));
+            // The spline's tangents divide by the gaps: a gap of 1e-320
+            // overflows them to inf, and the path's poses to NaN (found by
+            // fuzzing). A nanosecond is finer than any frame.
+            constexpr double kMinGap = 1e-9;
+            if (pp.t - last_t < kMinGap)
+                fail(items[i + 1].loc, fmt::format("path times {:g} and {:g} are closer than {:g}; they must differ by "
+                                                   "at least that",
+                                                   last_t, pp.t, kMinGap));
             last_t = pp.t;
             p.points.push_back(std::move(pp));
         }
@@ -975,6 +993,8 @@ private:
 
     Scene& scene_;
     const LoadOptions& options_;
+    uint64_t files_read_ = 1;  // the environment itself
+    uint64_t path_samples_ = 0;
     DiskFiles disk_;
     const FileProvider& files_;
     SourceManager& sources_;

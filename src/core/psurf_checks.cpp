@@ -120,6 +120,10 @@ void check_psurf_orientation(const Psurf& psurf, SourceLoc where, DiagnosticSink
     std::vector<Violation> shared;    // rule 1: more than two faces on an edge
     std::vector<Violation> same_dir;  // rule 2: two faces walk an edge the same way
     for (size_t n = 0; n < node_count; ++n) {
+        // A node with fewer than two edges has no pair to compare; skipping
+        // it also keeps pointer arithmetic off an empty array's null data()
+        // (UBSan, found by fuzzing: fuzz/regressions/*/orientation_check_*).
+        if (bucket[n + 1] - bucket[n] < 2) continue;
         EdgeUse* first = uses.data() + bucket[n];
         EdgeUse* last = uses.data() + bucket[n + 1];
         if (last - first <= 16) {

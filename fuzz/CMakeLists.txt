@@ -1,0 +1,17 @@
+# libFuzzer targets (docs/fuzzing.md), configured only with -DPEABODY_FUZZ=ON
+# and clang: the libraries are then compiled with the fuzzer's coverage
+# instrumentation, AddressSanitizer and UBSan (peabody_sanitize, top level),
+# and each target here links the libFuzzer runtime, which provides main().
+# Run them with scripts/fuzz TARGET SECONDS.
+foreach(target parser psurf_text bps)
+  add_executable(${target}_fuzzer ${target}_fuzzer.cpp)
+  target_link_libraries(${target}_fuzzer PRIVATE peabody_core peabody_motion peabody_warnings)
+  target_link_options(${target}_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
+  # build-fuzz/fuzz/parser, .../psurf_text, .../bps: named as scripts/fuzz names them.
+  set_target_properties(${target}_fuzzer PROPERTIES OUTPUT_NAME ${target})
+endforeach()
+
+# Turns scenes/ into seed inputs (scripts/fuzz); an ordinary program, so it
+# links the sanitizers without the fuzzer runtime.
+add_executable(seed_tool seed_tool.cpp)
+target_link_libraries(seed_tool PRIVATE peabody_core peabody_warnings)
