@@ -7,18 +7,22 @@ set(PEABODY_TEST_DATA ${PROJECT_SOURCE_DIR}/tests/data)
 set(PEABODY_SCENES ${PROJECT_SOURCE_DIR}/scenes)
 set(PEABODY_GOLDEN ${PROJECT_SOURCE_DIR}/golden)
 
+# The helpers every test shares, compiled once rather than once per test.
+add_library(peabody_test_support STATIC ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp)
+target_include_directories(peabody_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(peabody_test_support PUBLIC
+  PEABODY_TEST_DATA="${PEABODY_TEST_DATA}"
+  PEABODY_SCENES="${PEABODY_SCENES}"
+  PEABODY_GOLDEN="${PEABODY_GOLDEN}"
+  PEABODY_EXE="$<TARGET_FILE:peabody>")
+target_link_libraries(peabody_test_support PUBLIC peabody_core GTest::gtest PRIVATE peabody_warnings)
+
 # One executable per tests/*_test.cpp; each test case becomes a ctest entry.
 file(GLOB PEABODY_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 foreach(source ${PEABODY_TEST_SOURCES})
   get_filename_component(name ${source} NAME_WE)
-  add_executable(${name} ${source} ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp)
-  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_compile_definitions(${name} PRIVATE
-    PEABODY_TEST_DATA="${PEABODY_TEST_DATA}"
-    PEABODY_SCENES="${PEABODY_SCENES}"
-    PEABODY_GOLDEN="${PEABODY_GOLDEN}"
-    PEABODY_EXE="$<TARGET_FILE:peabody>")
-  target_link_libraries(${name} PRIVATE peabody_core peabody_motion peabody_render OpenImageIO::OpenImageIO TBB::tbb GTest::gtest GTest::gtest_main GTest::gmock peabody_warnings)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE peabody_test_support peabody_core peabody_motion peabody_render OpenImageIO::OpenImageIO TBB::tbb GTest::gtest GTest::gtest_main GTest::gmock peabody_warnings)
   add_dependencies(${name} peabody)
   gtest_discover_tests(${name} TEST_PREFIX "${name}." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 endforeach()

@@ -33,12 +33,13 @@ namespace {
 
 const std::string kShot = std::string(PEABODY_SCENES) + "/shot/shot.env";
 
-// Frames 0-11 of the demo shot, big enough (about 0.1 s a frame) that a
-// signal lands mid-frame, into DIR/f.####.exr and DIR/f.####.png.
+// Frames 0-9 of the demo shot, big enough (about 0.1 s a frame in Release,
+// more under sanitizers) that a signal lands mid-frame, into DIR/f.####.exr
+// and DIR/f.####.png.
 std::vector<std::string> shot_args(const fs::path& dir, const std::vector<std::string>& more = {}) {
     std::vector<std::string> args = {"render", kShot, "-o", (dir / "f.####.exr").string(), "-o",
-                                     (dir / "f.####.png").string(), "--res", "240x135", "--spp", "8",
-                                     "--frames", "0-11", "-q"};
+                                     (dir / "f.####.png").string(), "--res", "240x135", "--spp", "6",
+                                     "--frames", "0-9", "-q"};
     args.insert(args.end(), more.begin(), more.end());
     return args;
 }
@@ -81,10 +82,10 @@ protected:
     // The uninterrupted render every other run must equal, byte for byte.
     static void SetUpTestSuite() {
         reference_dir_ = new TempDir;
-        RunResult r = run_peabody(shot_args(reference_dir_->path()));
+        RunResult r = run_peabody(shot_args(reference_dir_->path(), {"-t", "2"}));
         ASSERT_EQ(r.exit_code, 0) << r.err;
         reference_ = new std::map<std::string, std::string>(files_in(reference_dir_->path()));
-        ASSERT_EQ(reference_->size(), 24u);
+        ASSERT_EQ(reference_->size(), 20u);
     }
     static void TearDownTestSuite() {
         delete reference_;
@@ -118,8 +119,11 @@ protected:
     static void expect_identical_to_reference(const fs::path& dir) {
         const std::map<std::string, std::string> got = files_in(dir);
         EXPECT_EQ(names_of(got), names_of(*reference_));
-        for (const auto& [name, bytes] : got)
-            if (reference_->count(name)) EXPECT_TRUE(bytes == reference_->at(name)) << name << " differs";
+        for (const auto& [name, bytes] : got) {
+            if (reference_->count(name)) {
+                EXPECT_TRUE(bytes == reference_->at(name)) << name << " differs";
+            }
+        }
     }
 
     static TempDir* reference_dir_;
@@ -141,7 +145,7 @@ TEST_F(Faults, KilledMidFrameResumesByteIdentical) {
     const auto whole = static_cast<size_t>(
         std::count_if(left.begin(), left.end(), [](const auto& f) { return is_output_name(f.first); }));
     EXPECT_GE(whole, 6u);   // frames 0-2, both outputs
-    EXPECT_LT(whole, 24u);  // stopped before the end
+    EXPECT_LT(whole, 20u);  // stopped before the end
     // What a kill during a write leaves, made certain here.
     const std::string stale = ".f.0005.exr." + host_name() + "." + std::to_string(dead_pid()) + ".tmp";
     const std::string foreign = ".f.0005.exr.another-host.12345.tmp";
@@ -170,14 +174,13 @@ TEST_F(Faults, TerminatedMidFrameResumesByteIdentical) {
     expect_identical_to_reference(dir.path());
 }
 
-// The thread count changes how tiles are shared out, never a byte.
+// The thread count changes how tiles are shared out, never a byte: one
+// thread writes what the reference's two did.
 TEST_F(Faults, OneThreadAndTwoThreadsWriteIdenticalFiles) {
-    for (const char* threads : {"1", "2"}) {
-        TempDir dir;
-        const RunResult r = run_peabody(shot_args(dir.path(), {"-t", threads}));
-        ASSERT_EQ(r.exit_code, 0) << r.err;
-        expect_identical_to_reference(dir.path());
-    }
+    TempDir dir;
+    const RunResult r = run_peabody(shot_args(dir.path(), {"-t", "1"}));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    expect_identical_to_reference(dir.path());
 }
 
 // Checks a run whose every write fails: an error naming each frame and its
