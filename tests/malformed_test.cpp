@@ -416,6 +416,14 @@ const Case kCases[] = {
      "main.env:1:42: error: the result moves 2e+15 cm, beyond the +-1e+15 cm that peabody can place and render"},
     {"transform_power_beyond_rendering", {{"main.env", "x = trans(1e10cm,0,0)^1000000;\n"}},
      "main.env:1:22: error: the result moves 1e+16 cm, beyond the +-1e+15 cm that peabody can place and render"},
+    {"vector_copies_add_up", {{"main.env", "a = (1,2,3);\nb = (a, a);\n"}},
+     "main.env:2:6: error: the vectors built hold more than 5 values in all (the limit vector-values)", nullptr,
+     {"--limit", "vector-values=5"}},
+    {"path_times_too_close",
+     {{"main.env", "figure f {\n    segment p {\n        path = (\"spline\", 3, (site)a, (site)b, 0, (site)c, 1e-320);\n"
+                   "    }\n}\n"}},
+     // 1e-320 is subnormal: printed as the double it reads as.
+     "main.env:3:60: error: path times 0 and 9.99989e-321 are closer than 1e-09; they must differ by at least that"},
 };
 
 INSTANTIATE_TEST_SUITE_P(Inputs, Malformed, ::testing::ValuesIn(kCases),
