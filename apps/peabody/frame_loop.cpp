@@ -52,6 +52,13 @@ int render_frames(FrameJob& job, const std::vector<int>& frames) {
     double mrays_sum = 0;
     int exit_status = kExitOk;
     const auto run_start = std::chrono::steady_clock::now();
+    if (job.resume) {
+        // What a killed run on this host left half-written goes first.
+        std::vector<std::string> outputs;
+        for (int frame : frames)
+            for (const std::string& pattern : job.outputs) outputs.push_back(expand_frame_pattern(pattern, frame));
+        remove_stale_temporaries(outputs);
+    }
     for (int frame : frames) {
         if (interrupt.interrupted()) break;
         const auto frame_start = std::chrono::steady_clock::now();
@@ -59,9 +66,6 @@ int render_frames(FrameJob& job, const std::vector<int>& frames) {
         report.frame = frame;
         report.time = frame_time(frame, job.fps);
         for (const std::string& pattern : job.outputs) report.outputs.push_back(expand_frame_pattern(pattern, frame));
-        // What a killed run on this host left half-written goes first.
-        if (job.resume)
-            for (const std::string& p : report.outputs) remove_stale_temporaries(p);
         if (job.resume && std::all_of(report.outputs.begin(), report.outputs.end(),
                                       [&](const std::string& p) { return image_complete(p, job.width, job.height); })) {
             report.status = "skipped";

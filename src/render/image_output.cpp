@@ -10,6 +10,8 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <map>
+#include <set>
 #include <sstream>
 
 #include <OpenColorIO/OpenColorIO.h>
@@ -295,25 +297,38 @@ std::string describe_displays() {
     }
 }
 
-size_t remove_stale_temporaries(const std::string& path) {
-    const fs::path target(path);
-    const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-    const std::string prefix = fmt::format(".{}.{}.", target.filename().string(), host_name());
+size_t remove_stale_temporaries(const std::vector<std::string>& paths) {
+    // The output names by folder, so each folder is listed once however many
+    // frames a run has.
+    std::map<fs::path, std::set<std::string>> names_by_folder;
+    for (const std::string& path : paths) {
+        const fs::path target(path);
+        names_by_folder[target.has_parent_path() ? target.parent_path() : fs::path(".")].insert(
+            target.filename().string());
+    }
+    const std::string host = "." + host_name() + ".";
     size_t removed = 0;
-    std::error_code ec;
-    for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
-        const std::string name = it->path().filename().string();
-        if (name.size() <= prefix.size() + 4 || name.compare(0, prefix.size(), prefix) != 0 ||
-            name.compare(name.size() - 4, 4, ".tmp") != 0)
-            continue;
-        const std::string pid_text = name.substr(prefix.size(), name.size() - prefix.size() - 4);
-        char* end_ptr = nullptr;
-        const long pid = std::strtol(pid_text.c_str(), &end_ptr, 10);
-        if (pid <= 0 || *end_ptr != '\0') continue;
-        // Another live process on this host may be writing it right now.
-        if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;
-        std::error_code ignored;
-        if (fs::remove(it->path(), ignored)) ++removed;
+    for (const auto& [dir, names] : names_by_folder) {
+        std::error_code ec;
+        for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+            // ".NAME.HOST.PID.tmp", split from the right: NAME may hold dots.
+            const std::string entry = it->path().filename().string();
+            if (entry.size() < 6 || entry[0] != '.' || entry.compare(entry.size() - 4, 4, ".tmp") != 0) continue;
+            const std::string stem = entry.substr(1, entry.size() - 5);  // NAME.HOST.PID
+            const size_t pid_dot = stem.rfind('.');
+            if (pid_dot == std::string::npos) continue;
+            const size_t host_at = stem.rfind(host, pid_dot);
+            if (host_at == std::string::npos || host_at + host.size() != pid_dot + 1) continue;
+            if (!names.count(stem.substr(0, host_at))) continue;
+            const std::string pid_text = stem.substr(pid_dot + 1);
+            char* end_ptr = nullptr;
+            const long pid = std::strtol(pid_text.c_str(), &end_ptr, 10);
+            if (pid_text.empty() || pid <= 0 || *end_ptr != '\0') continue;
+            // Another live process on this host may be writing it right now.
+            if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;
+            std::error_code ignored;
+            if (fs::remove(it->path(), ignored)) ++removed;
+        }
     }
     return removed;
 }

@@ -63,10 +63,11 @@ std::string write_image(const std::string& path, const Film& film, const ImageMe
 // whole; this also skips files of another resolution or a foreign format.
 bool image_complete(const std::string& path, int width, int height);
 
-// Removes the temporary files a killed writer of `path` left on this host
-// (".NAME.HOST.PID.tmp" whose process is gone); another host's, or a live
-// process's, are left alone. Returns how many were removed.
-size_t remove_stale_temporaries(const std::string& path);
+// Removes the temporary files killed writers of `paths` left on this host
+// (".NAME.HOST.PID.tmp" whose process is gone), listing each folder once;
+// another host's, or a live process's, are left alone. Returns how many were
+// removed.
+size_t remove_stale_temporaries(const std::vector<std::string>& paths);
 
 // The displays and views of the active config, for --help and errors.
 std::string describe_displays();
