@@ -43,6 +43,46 @@ TEST(Cli, UsageErrorsExitTwo) {
     EXPECT_EQ(run_peabody({"inspect", "x.env", "--no-such-flag"}).exit_code, 2);
 }
 
+// --limit NAME=VALUE is checked as it is parsed: a known name, a whole
+// number from 1 to the limit's ceiling (docs/limits.md).
+TEST(Cli, LimitOverridesAreChecked) {
+    TempDir dir;
+    dir.write("main.env", "x = 1;\n");
+    const std::pair<std::vector<std::string>, std::string> cases[] = {
+        {{"--limit", "expresion-depth=4"}, "unknown limit 'expresion-depth'"},
+        {{"--limit", "expresion-depth=4"}, "(did you mean 'expression-depth'?)"},
+        {{"--limit", "spp"}, "expected NAME=VALUE"},
+        {{"--limit", "spp=0"}, "limit spp: expected a whole number from 1 to 16777216, not '0'"},
+        {{"--limit", "spp=12x"}, "not '12x'"},
+        {{"--limit", "expression-depth=4001"}, "limit expression-depth: 4001 is more than its ceiling 4000"},
+    };
+    for (const auto& [args, message] : cases) {
+        std::vector<std::string> all = {"check", "main.env"};
+        all.insert(all.end(), args.begin(), args.end());
+        peabody::test::RunResult r = run_peabody(all, dir.path().string());
+        EXPECT_EQ(r.exit_code, 2) << args[1];
+        EXPECT_NE(r.err.find(message), std::string::npos) << args[1] << ": " << r.err;
+    }
+    // A raised limit takes effect: 300 levels pass with expression-depth=300.
+    std::string deep = "x = ";
+    for (int i = 0; i < 299; ++i) deep += "(";
+    deep += "1";
+    for (int i = 0; i < 299; ++i) deep += ")";
+    dir.write("deep.env", deep + ";\n");
+    EXPECT_EQ(run_peabody({"check", "deep.env"}, dir.path().string()).exit_code, 2);
+    EXPECT_EQ(run_peabody({"check", "deep.env", "--limit", "expression-depth=300"}, dir.path().string()).exit_code, 0);
+}
+
+// `peabody limits` lists each limit with the default and ceiling of docs/limits.md.
+TEST(Cli, LimitsAreListed) {
+    peabody::test::RunResult r = run_peabody({"limits"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    for (const char* row : {"expression-depth              256           4000",
+                            "psurf-nodes              16000000     4294967295",
+                            "spp                         65536       16777216"})
+        EXPECT_NE(r.out.find(row), std::string::npos) << row << "\n" << r.out;
+}
+
 TEST(Cli, InspectTextGolden) {
     TempDir dir;
     dir.write("elbow.env", kElbow);
