@@ -17,6 +17,7 @@
 #include "core/posing.h"
 #include "core/psurf_file.h"
 #include "core/version.h"
+#include "golden_command.h"
 #include "motion/animation.h"
 #include "motion/frame_list.h"
 #include "render_command.h"
@@ -137,6 +138,9 @@ int main(int argc, char** argv) {
     ContactSheetCliOptions sheet_opts;
     CLI::App* sheet = add_contact_sheet_command(app, sheet_opts);
 
+    GoldenOptions golden_record_opts, golden_check_opts;
+    const GoldenCommands golden = add_golden_command(app, golden_record_opts, golden_check_opts);
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -156,6 +160,8 @@ int main(int argc, char** argv) {
         }
         if (*render) return run_render(render_opts);
         if (*sheet) return run_contact_sheet(sheet_opts);
+        if (*golden.record) return run_golden_record(golden_record_opts);
+        if (*golden.check) return run_golden_check(golden_check_opts);
     } catch (const std::bad_alloc&) {
         std::fprintf(stderr, "peabody: error: out of memory (a smaller --res or scene would fit)\n");
         return kExitFailure;

@@ -1,0 +1,413 @@
+#include "golden_command.h"
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <regex>
+
+#include "core/file_io.h"
+#include "core/version.h"
+#include "golden_manifest.h"
+#include "golden_report.h"
+#include "motion/animation.h"
+#include "motion/frame_list.h"
+#include "render/contact_sheet.h"
+#include "render/image_compare.h"
+#include "render/output_names.h"
+#include "render_command.h"
+
+namespace fs = std::filesystem;
+
+namespace peabody::cli {
+
+namespace {
+
+// The defaults of a new golden's thresholds (docs/golden.md says why).
+//   value             one half-float step at 1.0 (2^-10) and a little: what
+//                     float rounding of the same shading on another CPU's
+//                     Embree kernels can move a value by
+//   failing_fraction  0.1%: samples grazing an edge within float rounding
+//                     are rare, a real change touches a whole edge or area
+//   max_error         one flipped sample of spp changes a pixel by at most
+//                     the brightest value / spp (alpha by 1 / spp): value +
+//                     max(brightest of the recorded frames, 1) / spp
+constexpr double kDefaultValue = 0.001;
+constexpr double kDefaultFailingFraction = 0.001;
+double default_max_error(double value, double brightest, int spp) { return value + std::max(brightest, 1.0) / spp; }
+
+int usage_error(const char* command, const std::string& message) {
+    std::fprintf(stderr, "peabody golden %s: error: %s\n", command, message.c_str());
+    return kExitBadInput;
+}
+
+// A folder of our own for one run's renders, removed however the run ends.
+class ScratchDir {
+public:
+    explicit ScratchDir(const fs::path& parent, const char* what)
+        : path_(parent / fmt::format(".{}.{}", what, static_cast<long>(getpid()))) {}
+    ~ScratchDir() {
+        std::error_code ec;
+        fs::remove_all(path_, ec);
+    }
+    ScratchDir(const ScratchDir&) = delete;
+    ScratchDir& operator=(const ScratchDir&) = delete;
+    const fs::path& path() const { return path_; }
+    std::string create() const {
+        std::error_code ec;
+        fs::remove_all(path_, ec);
+        fs::create_directories(path_, ec);
+        return ec ? fmt::format("cannot create the folder '{}': {}", path_.string(), ec.message()) : std::string();
+    }
+
+private:
+    fs::path path_;
+};
+
+// The render of a golden's frames, as `peabody render` would run it: the
+// manifest's settings, beauty only (the comparison is of R, G, B and A),
+// half or float as recorded, no progress (CI has no terminal).
+int render_golden_frames(const GoldenOptions& o, const std::string& scene, const GoldenManifest& m,
+                         const fs::path& into) {
+    RenderOptions r;
+    r.scene.scene = scene;
+    r.scene.include_dirs = o.include_dirs;
+    r.scene.limit_overrides = o.limit_overrides;
+    r.outputs = {(into / m.files).string()};
+    r.resolution = m.render.resolution;
+    r.spp = m.render.spp;
+    r.fps = m.render.fps;
+    r.threads = o.threads;
+    r.frames = compact_frame_list(m.frames);
+    r.frames_given = true;
+    if (m.render.camera) r.camera = *m.render.camera, r.camera_given = true;
+    if (m.render.camera_xform) r.camera_xform = *m.render.camera_xform, r.camera_xform_given = true;
+    if (m.render.fov_deg) r.fov_deg = *m.render.fov_deg;
+    r.falloff = m.render.falloff;
+    r.float_exr = m.render.float_exr;
+    r.aovs = "none";
+    r.progress = "none";
+    r.quiet = true;
+    return run_render(r);
+}
+
+// `path` as the manifest writes a scene: relative to the golden folder, so
+// that a clone anywhere finds it.
+std::string relative_to(const std::string& path, const fs::path& dir) {
+    std::error_code ec;
+    const fs::path to = fs::weakly_canonical(fs::absolute(path), ec);
+    const fs::path from = fs::weakly_canonical(fs::absolute(dir), ec);
+    const fs::path rel = to.lexically_relative(from);
+    return ec || rel.empty() ? fs::absolute(path).generic_string() : rel.generic_string();
+}
+
+fs::path scene_of(const GoldenManifest& m, const fs::path& dir) {
+    const fs::path s(m.scene);
+    return s.is_absolute() ? s : (dir / s).lexically_normal();
+}
+
+std::optional<GoldenManifest> read_manifest(const fs::path& path) {
+    SourceManager sources;
+    DiagnosticSink sink;
+    std::optional<GoldenManifest> m = read_golden_manifest(path.string(), sources, sink);
+    print_diagnostics(sink, sources);
+    return m;
+}
+
+// The frame files of `pattern` (with ####) that are in `dir`, by frame.
+std::vector<std::pair<int, fs::path>> frame_files(const fs::path& dir, const std::string& pattern) {
+    const size_t hashes = pattern.find('#');
+    const size_t count = pattern.find_first_not_of('#', hashes) - hashes;
+    auto quote = [](const std::string& s) { return std::regex_replace(s, std::regex(R"([.^$|()\[\]{}*+?\\])"), R"(\$&)"); };
+    const std::regex re(quote(pattern.substr(0, hashes)) + "(-?[0-9]+)" + quote(pattern.substr(hashes + count)));
+    std::vector<std::pair<int, fs::path>> out;
+    std::error_code ec;
+    for (const auto& entry : fs::directory_iterator(dir, ec)) {
+        std::smatch match;
+        const std::string name = entry.path().filename().string();
+        if (std::regex_match(name, match, re) && expand_frame_pattern(pattern, std::stoi(match[1])) == name)
+            out.emplace_back(std::stoi(match[1]), entry.path());
+    }
+    return out;
+}
+
+// A display-referred picture of a scene-linear frame for the report: a
+// contact sheet of that one frame at its own size, so it goes through the
+// same OpenColorIO view as every PNG peabody writes.
+std::string write_picture(const fs::path& exr, const fs::path& png, int width) {
+    ContactSheetOptions options;
+    options.columns = 1;
+    options.tile_width = std::clamp(width, 1, 8192);
+    options.gap = 0;
+    options.labels = false;
+    return write_contact_sheet({ContactSheetFrame{exr.string(), ""}}, options, png.string());
+}
+
+// What a previous check left in the report folder, so that it shows only
+// this run. Only names a check writes are removed.
+void clear_report(const fs::path& report) {
+    static const std::regex kOurs(R"(index\.html|.*\.(reference\.png|new\.png|new\.exr|diff\.png|diff\.exr))");
+    std::error_code ec;
+    for (const auto& entry : fs::directory_iterator(report, ec))
+        if (entry.is_regular_file() && std::regex_match(entry.path().filename().string(), kOurs))
+            fs::remove(entry.path(), ec);
+}
+
+}  // namespace
+
+bool GoldenOptions::was_given(const std::string& flag) const {
+    return std::find(given.begin(), given.end(), flag) != given.end();
+}
+
+GoldenCommands add_golden_command(CLI::App& app, GoldenOptions& rec, GoldenOptions& chk) {
+    CLI::App* golden = app.add_subcommand("golden", "Golden-image tests: record a scene's frames, check renders against them");
+    golden->require_subcommand(1);
+    auto common = [](CLI::App* cmd, GoldenOptions& o) {
+        cmd->add_option("scene", o.scene, "The environment (default: the manifest's scene)");
+        cmd->add_option("--dir", o.dir, "The golden folder: manifest.json and the frames")->required();
+        cmd->add_option("-I,--include-dir", o.include_dirs, "A folder to search for named files (repeatable)")
+            ->allow_extra_args(false);
+        add_limit_option(cmd, o.limit_overrides);
+        cmd->add_option("-t,--threads", o.threads, "Threads; 0 = all cores (the pixels are the same)")
+            ->capture_default_str()
+            ->check(CLI::Range(0, 4096));
+        cmd->add_flag("-q,--quiet", o.quiet, "Print only errors, warnings and failures");
+    };
+
+    GoldenCommands cmds;
+    cmds.record = golden->add_subcommand("record", "Render frames into a golden folder with a manifest of the settings");
+    common(cmds.record, rec);
+    CLI::App* r = cmds.record;
+    CLI::Option* frame = r->add_option("-f,--frame", rec.frame, "One frame")->check(CLI::Range(0, std::numeric_limits<int>::max()));
+    r->add_option("--frames", rec.frames, "Frames: 1-120, 1-120:10, 1,5,9 (default: the motions' span, else frame 1)")
+        ->excludes(frame);
+    r->add_option("--res", rec.resolution, "Resolution WIDTHxHEIGHT")->capture_default_str();
+    r->add_option("--spp", rec.spp, "Samples per pixel")->capture_default_str()->check(CLI::PositiveNumber);
+    r->add_option("--fps", rec.fps, "Frames per second")->capture_default_str()->check(finite_number())->check(CLI::Range(1e-3, 1e6));
+    r->add_option("--camera", rec.camera, "A camera of the scene");
+    r->add_option("--camera-xform", rec.camera_xform, "Camera global transform as a peabody expression");
+    r->add_option("--fov", rec.fov_deg, "Vertical field of view in degrees")->check(finite_number())->check(CLI::Range(0.001, 179.0));
+    r->add_option("--falloff", rec.falloff, "Light falloff: none or inverse-square")->check(CLI::IsMember({"none", "inverse-square"}));
+    r->add_flag("--float", rec.float_exr, "Store 32-bit float frames instead of half");
+    r->add_option("--value", rec.value, "Threshold: a pixel fails when a channel differs by more (default 0.001)")
+        ->check(finite_number())->check(CLI::Range(0.0, 1e30));
+    r->add_option("--failing-fraction", rec.failing_fraction,
+                  "Threshold: the fraction of pixels allowed to fail (default 0.001)")
+        ->check(finite_number())->check(CLI::Range(0.0, 1.0));
+    r->add_option("--max-error", rec.max_error,
+                  "Threshold: no channel may differ by more (default: value + max(brightest, 1) / spp)")
+        ->check(finite_number())->check(CLI::Range(0.0, 1e30));
+    r->callback([r, &rec] {
+        for (const char* flag : {"--frame", "--frames", "--res", "--spp", "--fps", "--camera", "--camera-xform", "--fov",
+                                 "--falloff", "--float", "--value", "--failing-fraction", "--max-error"})
+            if (r->count(flag) > 0) rec.given.push_back(flag);
+    });
+
+    cmds.check = golden->add_subcommand("check", "Render a golden folder's frames again and compare them with it");
+    common(cmds.check, chk);
+    cmds.check->add_option("--report", chk.report,
+                           "Folder for the HTML report and the failing frames' images (default: golden-report/<folder name>)");
+    return cmds;
+}
+
+int run_golden_record(const GoldenOptions& o) {
+    const fs::path dir(o.dir), manifest_path = dir / kGoldenManifestName;
+    std::optional<GoldenManifest> previous;
+    std::error_code ec;
+    if (fs::exists(manifest_path, ec)) {
+        previous = read_manifest(manifest_path);
+        if (!previous) {
+            std::fprintf(stderr, "peabody golden record: error: %s cannot be re-recorded until it is mended or removed\n",
+                         manifest_path.string().c_str());
+            return kExitBadInput;
+        }
+    } else if (o.scene.empty()) {
+        return usage_error("record", fmt::format("{} has no manifest yet: name the scene to record", o.dir));
+    }
+
+    // A re-record keeps what the manifest says unless a flag says otherwise.
+    GoldenManifest m = previous.value_or(GoldenManifest{});
+    m.format = kGoldenFormat;
+    m.peabody_version = kVersion;
+    m.files = kGoldenFiles;
+    if (!o.scene.empty()) m.scene = relative_to(o.scene, dir);
+    const std::string scene = o.scene.empty() ? scene_of(m, dir).string() : o.scene;
+    GoldenRenderSettings& s = m.render;
+    if (!previous || o.was_given("--res")) s.resolution = o.resolution;
+    if (!previous || o.was_given("--spp")) s.spp = o.spp;
+    if (!previous || o.was_given("--fps")) s.fps = o.fps;
+    if (o.was_given("--camera")) s.camera = o.camera;
+    if (o.was_given("--camera-xform")) s.camera_xform = o.camera_xform;
+    if (o.was_given("--fov")) s.fov_deg = o.fov_deg;
+    if (!previous || o.was_given("--falloff")) s.falloff = o.falloff;
+    if (!previous || o.was_given("--float")) s.float_exr = o.float_exr;
+    if ((s.camera && s.camera->empty()) || (s.camera_xform && s.camera_xform->empty()))
+        return usage_error("record", "--camera and --camera-xform need a value");
+
+    const Limits limits = resolve_limits(o.limit_overrides);
+    if (o.was_given("--frames")) {
+        const FrameList list = parse_frame_list(o.frames, limits.frames);
+        if (!list.ok()) {
+            print_option_error("--frames", o.frames, list.error_offset, list.error);
+            return kExitBadInput;
+        }
+        m.frames = list.frames;
+    } else if (o.was_given("--frame")) {
+        m.frames = {o.frame};
+    } else if (!previous) {
+        // As `peabody render` chooses: every frame the motions span, else frame 1.
+        SceneOptions so{scene, o.include_dirs, o.limit_overrides};
+        SourceManager sources;
+        DiagnosticSink sink;
+        const Scene loaded = load_scene(scene, load_options(so), sources, sink);
+        if (sink.has_errors()) {
+            print_diagnostics(sink, sources);
+            return kExitBadInput;
+        }
+        const Animation animation(loaded);
+        m.frames = {1};
+        if (animation.span()) {
+            const FrameList span = frames_spanning(animation.span()->first, animation.span()->second, s.fps, limits.frames);
+            if (!span.ok()) return usage_error("record", span.error);
+            m.frames = span.frames;
+        }
+    }
+
+    // Rendered beside the folder's frames, then moved in: a failed render
+    // leaves the golden as it was.
+    fs::create_directories(dir, ec);
+    if (ec) return usage_error("record", fmt::format("cannot create the folder '{}': {}", o.dir, ec.message()));
+    ScratchDir scratch(dir, "record");
+    if (std::string e = scratch.create(); !e.empty()) {
+        std::fprintf(stderr, "peabody golden record: error: %s\n", e.c_str());
+        return kExitFailure;
+    }
+    if (int status = render_golden_frames(o, scene, m, scratch.path()); status != kExitOk) return status;
+
+    double brightest = 0;
+    for (int f : m.frames) {
+        std::string error;
+        brightest = std::max(brightest, brightest_value((scratch.path() / expand_frame_pattern(m.files, f)).string(), error));
+        if (!error.empty()) {
+            std::fprintf(stderr, "peabody golden record: error: %s\n", error.c_str());
+            return kExitFailure;
+        }
+    }
+    CompareThresholds& t = m.thresholds;
+    if (!previous || o.was_given("--value")) t.value = o.was_given("--value") ? o.value : kDefaultValue;
+    if (!previous || o.was_given("--failing-fraction"))
+        t.failing_fraction = o.was_given("--failing-fraction") ? o.failing_fraction : kDefaultFailingFraction;
+    if (o.was_given("--max-error")) t.max_error = o.max_error;
+    else if (!previous || o.was_given("--value") || o.was_given("--spp")) t.max_error = default_max_error(t.value, brightest, s.spp);
+
+    // The frames first, then frames no longer recorded go, then the manifest:
+    // until it is written the old manifest names frames that all still exist.
+    for (int f : m.frames) {
+        const std::string name = expand_frame_pattern(m.files, f);
+        fs::rename(scratch.path() / name, dir / name, ec);
+        if (ec) {
+            std::fprintf(stderr, "peabody golden record: error: cannot write '%s': %s\n", (dir / name).string().c_str(),
+                         ec.message().c_str());
+            return kExitFailure;
+        }
+    }
+    for (const auto& [frame, path] : frame_files(dir, m.files))
+        if (std::find(m.frames.begin(), m.frames.end(), frame) == m.frames.end()) fs::remove(path, ec);
+    if (std::string e = write_file_atomic(manifest_path.string(), golden_manifest_text(m)); !e.empty()) {
+        std::fprintf(stderr, "peabody golden record: error: cannot write '%s': %s\n", manifest_path.string().c_str(), e.c_str());
+        return kExitFailure;
+    }
+    if (!o.quiet)
+        std::printf("recorded %zu frame%s (%s) of %s at %s, %d spp into %s\nthresholds: value %g, failing fraction %g, max error %g\n",
+                    m.frames.size(), m.frames.size() == 1 ? "" : "s", compact_frame_list(m.frames).c_str(), scene.c_str(),
+                    s.resolution.c_str(), s.spp, manifest_path.string().c_str(), t.value, t.failing_fraction, t.max_error);
+    return kExitOk;
+}
+
+int run_golden_check(const GoldenOptions& o) {
+    const fs::path dir(o.dir), manifest_path = dir / kGoldenManifestName;
+    std::error_code ec;
+    if (!fs::is_directory(dir, ec)) return usage_error("check", fmt::format("no golden folder '{}' (peabody golden record makes one)", o.dir));
+    const std::optional<GoldenManifest> manifest = read_manifest(manifest_path);
+    if (!manifest) return kExitBadInput;
+    const GoldenManifest& m = *manifest;
+    GoldenRun run{o.dir, o.scene.empty() ? scene_of(m, dir).string() : o.scene, m};
+    if (m.peabody_version != kVersion && !o.quiet)
+        std::printf("note: recorded by peabody %s; this is peabody %s\n", m.peabody_version.c_str(), kVersion);
+    if (!o.scene.empty() && relative_to(o.scene, dir) != m.scene && !o.quiet)
+        std::printf("note: checking %s against frames recorded from %s\n", o.scene.c_str(), scene_of(m, dir).string().c_str());
+
+    const fs::path report = o.report.empty() ? fs::path("golden-report") / fs::absolute(dir).lexically_normal().filename()
+                                             : fs::path(o.report);
+    fs::create_directories(report, ec);
+    if (ec) return usage_error("check", fmt::format("cannot create the report folder '{}': {}", report.string(), ec.message()));
+    clear_report(report);
+    ScratchDir scratch(report, "render");
+    if (std::string e = scratch.create(); !e.empty()) {
+        std::fprintf(stderr, "peabody golden check: error: %s\n", e.c_str());
+        return kExitFailure;
+    }
+    if (int status = render_golden_frames(o, run.scene, m, scratch.path()); status != kExitOk) {
+        std::fprintf(stderr, "peabody golden check: error: the render of %s failed, so nothing was compared\n", run.scene.c_str());
+        return status;
+    }
+
+    std::vector<FrameVerdict> verdicts;
+    int width = 0;
+    std::sscanf(m.render.resolution.c_str(), "%d", &width);
+    bool written = true;
+    for (int f : m.frames) {
+        FrameVerdict v;
+        v.frame = f;
+        const std::string name = expand_frame_pattern(m.files, f);
+        const fs::path reference = dir / name, rendered = scratch.path() / name;
+        if (!fs::exists(reference, ec)) v.problem = fmt::format("no reference {}", reference.string());
+        else {
+            v.comparison = compare_images(reference.string(), rendered.string(), m.thresholds);
+            v.problem = v.comparison.problem;
+        }
+        if (!v.pass()) {
+            // What a person needs to judge the change, named after the frame.
+            const std::string stem = fs::path(name).stem().string();
+            v.new_exr = stem + ".new.exr";
+            fs::rename(rendered, report / v.new_exr, ec);
+            std::string problem = ec ? ec.message() : std::string();
+            if (problem.empty()) {
+                v.new_png = stem + ".new.png";
+                problem = write_picture(report / v.new_exr, report / v.new_png, width);
+            }
+            if (problem.empty() && fs::exists(reference, ec)) {
+                v.reference_png = stem + ".reference.png";
+                problem = write_picture(reference, report / v.reference_png, width);
+            }
+            if (problem.empty() && v.problem.empty()) {
+                v.diff_exr = stem + ".diff.exr";
+                v.diff_png = stem + ".diff.png";
+                problem = write_difference_images(reference.string(), (report / v.new_exr).string(), m.thresholds,
+                                                  (report / v.diff_exr).string(), (report / v.diff_png).string());
+            }
+            if (!problem.empty()) {
+                std::fprintf(stderr, "peabody golden check: error: frame %d: %s\n", f, problem.c_str());
+                written = false;
+            }
+        }
+        verdicts.push_back(std::move(v));
+    }
+    const std::string table = golden_table(run, verdicts);
+    std::fwrite(table.data(), 1, table.size(), stdout);
+    const fs::path html = report / "index.html";
+    if (std::string e = write_file_atomic(html.string(), golden_html(run, verdicts)); !e.empty()) {
+        std::fprintf(stderr, "peabody golden check: error: cannot write '%s': %s\n", html.string().c_str(), e.c_str());
+        written = false;
+    } else {
+        std::printf("report: %s\n", html.string().c_str());
+    }
+    std::fflush(stdout);
+    const bool all_pass = std::all_of(verdicts.begin(), verdicts.end(), [](const FrameVerdict& v) { return v.pass(); });
+    return all_pass && written ? kExitOk : kExitFailure;
+}
+
+}  // namespace peabody::cli

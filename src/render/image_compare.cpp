@@ -1,0 +1,141 @@
+#include "render/image_compare.h"
+
+#include <OpenImageIO/imagebuf.h>
+#include <OpenImageIO/imagebufalgo.h>
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <vector>
+
+namespace fs = std::filesystem;
+
+namespace peabody {
+
+namespace {
+
+std::string read_float(OIIO::ImageBuf& image, const std::string& path) {
+    image.reset(path);
+    if (!image.read(0, 0, true, OIIO::TypeDesc::FLOAT))
+        return fmt::format("cannot read '{}': {}", path, image.geterror());
+    return {};
+}
+
+double brightest(const OIIO::ImageBuf& image) {
+    const OIIO::ImageBufAlgo::PixelStats stats = OIIO::ImageBufAlgo::computePixelStats(image);
+    double m = 0;
+    for (float v : stats.max)
+        if (std::isfinite(v)) m = std::max(m, static_cast<double>(v));
+    return m;
+}
+
+// Writes `image` under a hidden temporary name beside `target`, then renames
+// it into place: a reader never sees half a picture.
+std::string write_atomically(const OIIO::ImageBuf& image, const std::string& target, OIIO::TypeDesc type,
+                             const char* format) {
+    const fs::path to(target);
+    std::error_code ec;
+    if (to.has_parent_path()) fs::create_directories(to.parent_path(), ec);
+    const fs::path temp = to.parent_path() / fmt::format(".{}.{}.tmp", to.filename().string(), static_cast<long>(getpid()));
+    if (!image.write(temp.string(), type, format)) {
+        fs::remove(temp, ec);
+        return fmt::format("cannot write '{}': {}", target, image.geterror());
+    }
+    fs::rename(temp, to, ec);
+    if (ec) {
+        std::error_code ignored;
+        fs::remove(temp, ignored);
+        return fmt::format("cannot write '{}': {}", target, ec.message());
+    }
+    return {};
+}
+
+}  // namespace
+
+ImageComparison compare_images(const std::string& reference, const std::string& rendered,
+                               const CompareThresholds& thresholds) {
+    ImageComparison result;
+    OIIO::ImageBuf ref, got;
+    if (std::string e = read_float(ref, reference); !e.empty()) return result.problem = e, result;
+    if (std::string e = read_float(got, rendered); !e.empty()) return result.problem = e, result;
+    const OIIO::ImageSpec &rs = ref.spec(), &gs = got.spec();
+    if (rs.width != gs.width || rs.height != gs.height) {
+        result.problem = fmt::format("the render is {}x{}, the reference {}x{}", gs.width, gs.height, rs.width, rs.height);
+        return result;
+    }
+    if (rs.channelnames != gs.channelnames) {
+        result.problem = fmt::format("the render has channels {}, the reference {}", fmt::join(gs.channelnames, ","),
+                                     fmt::join(rs.channelnames, ","));
+        return result;
+    }
+    const OIIO::ImageBufAlgo::CompareResults cmp =
+        OIIO::ImageBufAlgo::compare(got, ref, static_cast<float>(thresholds.value), static_cast<float>(thresholds.value));
+    // OIIO sets cmp.error when any value is past the threshold ("not equal"),
+    // so real failures are read from the buffers.
+    if (got.has_error() || ref.has_error()) {
+        result.problem = fmt::format("cannot compare: {}{}", got.geterror(), ref.geterror());
+        return result;
+    }
+    result.pixels = static_cast<long long>(rs.width) * rs.height;
+    result.failing = static_cast<long long>(cmp.nfail);
+    result.allowed = static_cast<long long>(std::floor(thresholds.failing_fraction * static_cast<double>(result.pixels)));
+    result.max_error = cmp.maxerror;
+    result.max_x = cmp.maxx;
+    result.max_y = cmp.maxy;
+    result.max_channel = cmp.maxc >= 0 && cmp.maxc < rs.nchannels ? std::string(rs.channel_name(cmp.maxc)) : std::string();
+    result.brightest_reference = brightest(ref);
+    // A NaN anywhere is a failure, never a pass by comparison with NaN.
+    result.pass = std::isfinite(result.max_error) && result.failing <= result.allowed &&
+                  result.max_error <= thresholds.max_error;
+    return result;
+}
+
+double brightest_value(const std::string& path, std::string& error) {
+    OIIO::ImageBuf image;
+    error = read_float(image, path);
+    return error.empty() ? brightest(image) : 0.0;
+}
+
+std::string write_difference_images(const std::string& reference, const std::string& rendered,
+                                    const CompareThresholds& thresholds, const std::string& diff_exr,
+                                    const std::string& diff_png) {
+    OIIO::ImageBuf ref, got;
+    if (std::string e = read_float(ref, reference); !e.empty()) return e;
+    if (std::string e = read_float(got, rendered); !e.empty()) return e;
+    const OIIO::ImageBuf diff = OIIO::ImageBufAlgo::absdiff(got, ref);
+    if (diff.has_error()) return fmt::format("cannot subtract the images: {}", diff.geterror());
+    if (std::string e = write_atomically(diff, diff_exr, OIIO::TypeDesc::FLOAT, "openexr"); !e.empty()) return e;
+
+    const OIIO::ImageSpec& ds = diff.spec();
+    const int r = std::max(0, ref.spec().channelindex("R")), g = ref.spec().channelindex("G"),
+              b = ref.spec().channelindex("B");
+    OIIO::ImageBuf map(OIIO::ImageSpec(ds.width, ds.height, 3, OIIO::TypeDesc::FLOAT));
+    std::vector<float> d(static_cast<size_t>(ds.nchannels)), v(static_cast<size_t>(ref.spec().nchannels));
+    const double cap = std::max(thresholds.max_error, thresholds.value);
+    for (int y = 0; y < ds.height; ++y)
+        for (int x = 0; x < ds.width; ++x) {
+            diff.getpixel(x, y, d.data(), ds.nchannels);
+            float worst = 0;
+            for (float e : d) worst = std::isnan(e) ? INFINITY : std::max(worst, e);
+            float rgb[3];
+            if (worst > thresholds.value) {
+                const double k = cap > thresholds.value ? std::min(1.0, (worst - thresholds.value) / (cap - thresholds.value)) : 1.0;
+                rgb[0] = static_cast<float>(0.35 + 0.65 * k);
+                rgb[1] = rgb[2] = 0.0f;
+            } else {
+                // The reference's luminance, dimmed and roughly gamma-encoded,
+                // so a person can see where on the picture the red is.
+                ref.getpixel(x, y, v.data(), static_cast<int>(v.size()));
+                const double lum = 0.2126 * v[r] + 0.7152 * (g >= 0 ? v[g] : v[r]) + 0.0722 * (b >= 0 ? v[b] : v[r]);
+                const float grey = static_cast<float>(0.35 * std::pow(std::clamp(lum, 0.0, 1.0), 1 / 2.2));
+                rgb[0] = rgb[1] = rgb[2] = grey;
+            }
+            map.setpixel(x, y, rgb, 3);
+        }
+    return write_atomically(map, diff_png, OIIO::TypeDesc::UINT8, "png");
+}
+
+}  // namespace peabody
