@@ -34,21 +34,27 @@ public:
         return SourceLoc{inclusion_, static_cast<uint32_t>(std::min(offset, text_.size()))};
     }
 
+    // Where `key` is written (its opening quote), or the start of the file.
+    SourceLoc key_of(const std::string& key) const { return at(find_key(key).first); }
+
     // Where the value of `key` begins, or the start of the file.
-    SourceLoc value_of(const std::string& key) const {
+    SourceLoc value_of(const std::string& key) const { return at(find_key(key).second); }
+
+    void error(SourceLoc loc, std::string message) { sink_.error(loc, std::move(message)); }
+
+private:
+    // The offsets of `"key"` followed by a colon, and of the value after it.
+    std::pair<size_t, size_t> find_key(const std::string& key) const {
         const std::string quoted = "\"" + key + "\"";
         for (size_t at = text_.find(quoted); at != std::string::npos; at = text_.find(quoted, at + 1)) {
             size_t i = text_.find_first_not_of(" \t\r\n", at + quoted.size());
             if (i == std::string::npos || text_[i] != ':') continue;
             i = text_.find_first_not_of(" \t\r\n", i + 1);
-            return this->at(i == std::string::npos ? text_.size() : i);
+            return {at, i == std::string::npos ? text_.size() : i};
         }
-        return this->at(0);
+        return {0, 0};
     }
 
-    void error(SourceLoc loc, std::string message) { sink_.error(loc, std::move(message)); }
-
-private:
     DiagnosticSink& sink_;
     const std::string& text_;
     uint32_t inclusion_ = 0;
@@ -70,18 +76,22 @@ void read_object(const Json& object, const std::string& name, std::vector<Field>
     }
     std::vector<std::string_view> known;
     for (const Field& f : fields) known.push_back(f.key);
+    bool unknown = false;
     for (const auto& [key, value] : object.items()) {
         auto it = std::find_if(fields.begin(), fields.end(), [&](const Field& f) { return key == f.key; });
         if (it == fields.end()) {
             std::string known_list;
             for (const Field& f : fields) known_list += fmt::format("{}\"{}\"", known_list.empty() ? "" : ", ", f.key);
-            text.error(text.value_of(key), fmt::format("unknown key \"{}\" in {} (known: {}){}", key, name, known_list,
+            text.error(text.key_of(key), fmt::format("unknown key \"{}\" in {} (known: {}){}", key, name, known_list,
                                                        did_you_mean(key, known)));
             ok = false;
+            unknown = true;
             continue;
         }
         if (!it->read(value)) ok = false;
     }
+    // A misspelt key is reported once, not again as the key it stood for.
+    if (unknown) return;
     for (const Field& f : fields)
         if (f.required && !object.contains(f.key)) {
             text.error(object_loc, fmt::format("{} has no \"{}\"", name, f.key));
@@ -116,10 +126,20 @@ std::optional<GoldenManifest> read_golden_manifest(const std::string& path, Sour
     try {
         json = Json::parse(bytes);
     } catch (const Json::parse_error& e) {
-        // e.byte is 1-based, the byte the parser stopped at.
+        // e.byte is 1-based: the last byte of the token the parser refused.
+        // The caret goes to the token's start.
+        size_t at = std::min<size_t>(e.byte > 0 ? e.byte - 1 : 0, bytes.empty() ? 0 : bytes.size() - 1);
+        if (!bytes.empty() && bytes[at] == '"') {
+            while (at > 0 && !(bytes[at - 1] == '"' && (at < 2 || bytes[at - 2] != '\\'))) --at;
+            if (at > 0) --at;
+        } else {
+            while (at > 0 && (std::isalnum(static_cast<unsigned char>(bytes[at - 1])) || bytes[at - 1] == '.' ||
+                              bytes[at - 1] == '-' || bytes[at - 1] == '+'))
+                --at;
+        }
         std::string what = e.what();
         if (size_t colon = what.rfind(": "); colon != std::string::npos) what = what.substr(colon + 2);
-        text.error(text.at(e.byte > 0 ? e.byte - 1 : 0), "the manifest is not valid JSON: " + what);
+        text.error(text.at(at), "the manifest is not valid JSON: " + what);
         return std::nullopt;
     }
 
