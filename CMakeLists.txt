@@ -106,6 +106,9 @@ add_executable(peabody ${PROJECT_SOURCE_DIR}/apps/peabody/main.cpp)
 file(GLOB PEABODY_APP_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/peabody/*.cpp)
 target_sources(peabody PRIVATE ${PEABODY_APP_SOURCES})
 target_link_libraries(peabody PRIVATE peabody_core peabody_motion peabody_render TBB::tbb CLI11::CLI11 peabody_warnings)
+# CLI11 and nlohmann-json are header-only and dominate the command line's
+# compile time: parsed once for the target, not once per file (CI time).
+target_precompile_headers(peabody PRIVATE <CLI/CLI.hpp> <nlohmann/json.hpp> <fmt/format.h> <filesystem> <string> <vector>)
 
 if(PEABODY_BUILD_TESTS)
   enable_testing()

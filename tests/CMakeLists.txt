@@ -19,10 +19,19 @@ target_link_libraries(peabody_test_support PUBLIC peabody_core GTest::gtest PRIV
 
 # One executable per tests/*_test.cpp; each test case becomes a ctest entry.
 file(GLOB PEABODY_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+# GoogleTest's headers are parsed once for all of them: the first test owns
+# the precompiled header, the others reuse it (same flags, CI time).
+set(PEABODY_TEST_PCH_OWNER "")
 foreach(source ${PEABODY_TEST_SOURCES})
   get_filename_component(name ${source} NAME_WE)
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE peabody_test_support peabody_core peabody_motion peabody_render OpenImageIO::OpenImageIO TBB::tbb GTest::gtest GTest::gtest_main GTest::gmock peabody_warnings)
+  if(PEABODY_TEST_PCH_OWNER STREQUAL "")
+    target_precompile_headers(${name} PRIVATE <gtest/gtest.h> <fmt/format.h> <filesystem> <string> <vector>)
+    set(PEABODY_TEST_PCH_OWNER ${name})
+  else()
+    target_precompile_headers(${name} REUSE_FROM ${PEABODY_TEST_PCH_OWNER})
+  endif()
   add_dependencies(${name} peabody)
   gtest_discover_tests(${name} TEST_PREFIX "${name}." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 endforeach()

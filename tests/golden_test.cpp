@@ -63,7 +63,7 @@ TEST_P(Golden, Check) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Folders, Golden, ::testing::ValuesIn(golden_folders()),
-                         [](const ::testing::TestParamInfo<std::string>& info) { return info.param; });
+                         [](const ::testing::TestParamInfo<std::string>& param) { return param.param; });
 
 TEST(GoldenFolders, EachHasAManifestAndItsFrames) {
     const std::vector<std::string> names = golden_folders();
@@ -94,9 +94,10 @@ TEST(GoldenFolders, EveryGoldenSceneIsChecked) {
     for (const std::string& name : golden_folders())
         checked.insert(fs::weakly_canonical(golden_dir() / name / manifest_of(name)["scene"].get<std::string>()));
     for (const auto& entry : fs::directory_iterator(fs::path(PEABODY_SCENES) / "golden"))
-        if (entry.path().extension() == ".env")
+        if (entry.path().extension() == ".env") {
             EXPECT_TRUE(checked.count(fs::weakly_canonical(entry.path())))
                 << "scenes/golden/" << entry.path().filename().string() << " has no folder under golden/";
+        }
 }
 
 }  // namespace
