@@ -165,7 +165,7 @@ bool GoldenOptions::was_given(const std::string& flag) const {
 GoldenCommands add_golden_command(CLI::App& app, GoldenOptions& rec, GoldenOptions& chk) {
     CLI::App* golden = app.add_subcommand("golden", "Golden-image tests: record a scene's frames, check renders against them");
     golden->require_subcommand(1);
-    auto common = [](CLI::App* cmd, GoldenOptions& o) {
+    auto common = [](CLI::App* cmd, GoldenOptions& o, const char* quiet) {
         cmd->add_option("scene", o.scene, "The environment (default: the manifest's scene)");
         cmd->add_option("--dir", o.dir, "The golden folder: manifest.json and the frames")->required();
         cmd->add_option("-I,--include-dir", o.include_dirs, "A folder to search for named files (repeatable)")
@@ -174,12 +174,12 @@ GoldenCommands add_golden_command(CLI::App& app, GoldenOptions& rec, GoldenOptio
         cmd->add_option("-t,--threads", o.threads, "Threads; 0 = all cores (the pixels are the same)")
             ->capture_default_str()
             ->check(CLI::Range(0, 4096));
-        cmd->add_flag("-q,--quiet", o.quiet, "Print only errors, warnings and failures");
+        cmd->add_flag("-q,--quiet", o.quiet, quiet);
     };
 
     GoldenCommands cmds;
     cmds.record = golden->add_subcommand("record", "Render frames into a golden folder with a manifest of the settings");
-    common(cmds.record, rec);
+    common(cmds.record, rec, "Print only errors and warnings");
     CLI::App* r = cmds.record;
     CLI::Option* frame = r->add_option("-f,--frame", rec.frame, "One frame")->check(CLI::Range(0, std::numeric_limits<int>::max()));
     r->add_option("--frames", rec.frames, "Frames: 1-120, 1-120:10, 1,5,9 (default: the motions' span, else frame 1)")
@@ -207,7 +207,7 @@ GoldenCommands add_golden_command(CLI::App& app, GoldenOptions& rec, GoldenOptio
     });
 
     cmds.check = golden->add_subcommand("check", "Render a golden folder's frames again and compare them with it");
-    common(cmds.check, chk);
+    common(cmds.check, chk, "Leave out the notes (recorded by another version, from another scene); the table stays");
     cmds.check->add_option("--report", chk.report,
                            "Folder for the HTML report and the failing frames' images (default: golden-report/<folder name>)");
     return cmds;
