@@ -112,6 +112,7 @@ TEST(RenderCli, ExrLayersPrecisionAndMetadata) {
     const Image img = read_image(s / "wall.exr");
     const std::vector<std::string> expected{"R", "G", "B", "A", "Z", "N.X", "N.Y", "N.Z", "albedo.R", "albedo.G",
                                             "albedo.B", "segment_id", "figure_id", "ambient.R", "ambient.G", "ambient.B",
+                                            "unlit.R", "unlit.G", "unlit.B",
                                             "light.lamp_bulb.R", "light.lamp_bulb.G", "light.lamp_bulb.B"};
     for (const std::string& name : expected)
         EXPECT_GE(img.spec.channelindex(name), 0) << "missing channel " << name;

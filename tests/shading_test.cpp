@@ -239,6 +239,14 @@ TEST(Shading, NodeColoursAreGouraudAndIgnoreLights) {
     b.light("lamp", {0, 200, 0}, {0, 5, 0}, {0, 3, 0});  // a strong green light changes nothing
     const Film f = render(b.posed, top_camera(1));
     EXPECT_TRUE(near(pixel(f, kMid, kMid), {0.5, 0, 0.5}, 1e-5));
+    // They are in the unlit layer alone, so that relighting can scale the
+    // ambient layer without touching them.
+    const size_t mid = static_cast<size_t>(kMid) * kSize + kMid;
+    for (int c = 0; c < 3; ++c) {
+        EXPECT_EQ(f.unlit[3 * mid + c], f.rgba[4 * mid + c]) << c;
+        EXPECT_EQ(f.ambient[3 * mid + c], 0.0f) << c;
+        EXPECT_EQ(f.lights[3 * mid + c], 0.0f) << c;
+    }
 }
 
 TEST(Shading, SmoothFacesInterpolateNodeNormals) {
@@ -273,7 +281,7 @@ TEST(Shading, MissingAttributeUsesTheDefaultMaterial) {
     EXPECT_TRUE(near(pixel(f, kMid, kMid), {1.0, 1.0, 1.0}, 1e-5));
 }
 
-TEST(Film, BeautyIsAmbientPlusTheLightLayers) {
+TEST(Film, BeautyIsAmbientPlusUnlitPlusTheLightLayers) {
     SceneBuilder b;
     b.add("plane", square(50), material({0.2, 0.1, 0.05}, {0.7, 0.6, 0.5}, {0.3, 0.3, 0.3}, 15));
     b.add("occluder", square(3, 0), material({0.3, 0.3, 0.3}, {0.5, 0.9, 0.5}), Imath::M44d().setTranslation(Imath::V3d(0, 40, 0)));
@@ -286,7 +294,8 @@ TEST(Film, BeautyIsAmbientPlusTheLightLayers) {
     size_t lit = 0;
     for (size_t p = 0; p < f.pixels(); ++p)
         for (int c = 0; c < 3; ++c) {
-            const double sum = double(f.ambient[3 * p + c]) + f.lights[3 * (2 * p) + c] + f.lights[3 * (2 * p + 1) + c];
+            const double sum = double(f.ambient[3 * p + c]) + f.unlit[3 * p + c] + f.lights[3 * (2 * p) + c] +
+                               f.lights[3 * (2 * p + 1) + c];
             ASSERT_NEAR(f.rgba[4 * p + c], sum, 4 * kFloat * std::max(1.0, sum)) << "pixel " << p << " channel " << c;
             lit += f.lights[3 * (2 * p) + c] > 0 && f.lights[3 * (2 * p + 1) + c] > 0;
         }

@@ -99,6 +99,9 @@ int render_frames(FrameJob& job, const std::vector<int>& frames) {
         job.meta.world_to_camera = camera.world_to_camera_exr();
         job.meta.world_to_ndc = camera.world_to_ndc();
         job.meta.render_seconds = stats.seconds;
+        // The colours as evaluated at this frame, which relighting scales from.
+        job.meta.lights.clear();
+        for (const RenderLight& l : lights) job.meta.lights.push_back(LightRecord{l.name, l.color, l.ambient});
         if (job.meta.stamped) job.meta.date_time = fmt::format("{:%Y:%m:%d %H:%M:%S}", fmt::localtime(std::time(nullptr)));
         report.mrays_per_s = (stats.primary_rays + stats.shadow_rays) / std::max(stats.seconds, 1e-9) / 1e6;
         // Under --progress json stdout carries JSON only.

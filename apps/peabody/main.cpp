@@ -19,6 +19,7 @@
 #include "core/version.h"
 #include "motion/animation.h"
 #include "motion/frame_list.h"
+#include "relight_command.h"
 #include "render_command.h"
 
 namespace {
@@ -137,6 +138,9 @@ int main(int argc, char** argv) {
     ContactSheetCliOptions sheet_opts;
     CLI::App* sheet = add_contact_sheet_command(app, sheet_opts);
 
+    RelightCliOptions relight_opts;
+    CLI::App* relight = add_relight_command(app, relight_opts);
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -156,6 +160,7 @@ int main(int argc, char** argv) {
         }
         if (*render) return run_render(render_opts);
         if (*sheet) return run_contact_sheet(sheet_opts);
+        if (*relight) return run_relight(relight_opts);
     } catch (const std::bad_alloc&) {
         std::fprintf(stderr, "peabody: error: out of memory (a smaller --res or scene would fit)\n");
         return kExitFailure;

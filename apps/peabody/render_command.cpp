@@ -63,10 +63,12 @@ AovSelection parse_aovs(const std::string& text) {
         else if (item == "albedo") sel.albedo = true;
         else if (item == "ids" || item == "segment_id" || item == "figure_id") sel.ids = true;
         else if (item == "ambient") sel.ambient = true;
+        else if (item == "unlit") sel.unlit = true;
         else if (item == "lights" || item == "light") sel.lights = true;
         else
-            throw UsageError{fmt::format("--aov: unknown layer '{}' (known: all none Z N albedo ids ambient lights){}", item,
-                                         did_you_mean(item, {"all", "none", "Z", "N", "albedo", "ids", "ambient", "lights"}))};
+            throw UsageError{fmt::format(
+                "--aov: unknown layer '{}' (known: all none Z N albedo ids ambient unlit lights){}", item,
+                did_you_mean(item, {"all", "none", "Z", "N", "albedo", "ids", "ambient", "unlit", "lights"}))};
     }
     return sel;
 }
@@ -129,7 +131,7 @@ CLI::App* add_render_command(CLI::App& app, RenderOptions& o) {
     cmd->add_option("--compression", o.compression, "EXR compression: none rle zips zip piz pxr24 b44 b44a dwaa dwab")
         ->capture_default_str()
         ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
-    cmd->add_option("--aov", o.aovs, "EXR layers besides RGBA, comma-separated: all none Z N albedo ids ambient lights")
+    cmd->add_option("--aov", o.aovs, "EXR layers besides RGBA, comma-separated: all none Z N albedo ids ambient unlit lights")
         ->capture_default_str()
         ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
     cmd->add_option("--display", o.display, "OpenColorIO display for display-referred formats (default: the config's)")

@@ -42,9 +42,10 @@ std::string lower_extension(const std::string& path) {
 
 // ---- Colour -------------------------------------------------------------
 
+bool is_scene_linear(const ContactSheetFrame& f) { return f.make || is_scene_linear_format(f.path); }
+
 bool any_scene_linear(const std::vector<ContactSheetFrame>& frames) {
-    return std::any_of(frames.begin(), frames.end(),
-                       [](const ContactSheetFrame& f) { return is_scene_linear_format(f.path); });
+    return std::any_of(frames.begin(), frames.end(), is_scene_linear);
 }
 
 // An image ready to composite: display-referred RGBA in 0..1, alpha
@@ -54,9 +55,9 @@ struct Picture {
     std::vector<float> rgba;
 };
 
-// Reads `path` into display-referred RGBA. `proc` is needed only for
-// scene-linear files.
-std::string read_picture(const std::string& path, const OCIO::ConstCPUProcessorRcPtr& proc, Picture& pic) {
+// Reads `path` into RGBA as the file holds it: scene-linear and associated
+// for EXR and HDR, display-referred and associated for the rest.
+std::string read_file_rgba(const std::string& path, Picture& pic) {
     auto in = OIIO::ImageInput::open(path);
     if (!in) return fmt::format("cannot read '{}': {}", path, OIIO::geterror());
     const OIIO::ImageSpec spec = in->spec();
@@ -75,27 +76,47 @@ std::string read_picture(const std::string& path, const OCIO::ConstCPUProcessorR
     std::vector<float> px(n * nch);
     if (!in->read_image(0, 0, 0, nch, OIIO::TypeDesc::FLOAT, px.data()))
         return fmt::format("cannot read '{}': {}", path, in->geterror());
-
-    const bool linear = is_scene_linear_format(path);
     pic.width = spec.width;
     pic.height = spec.height;
     pic.rgba.resize(n * 4);
     for (size_t p = 0; p < n; ++p) {
         const float* s = &px[p * nch];
-        const float alpha = a >= 0 ? s[a] : 1.0f;
-        // OIIO hands PNG and TIFF colour over already associated. EXR colour
-        // is associated too, but the display transform is not linear: as in
-        // image_output.cpp, it applies to un-premultiplied colour.
-        const float k = linear && alpha > 0 ? 1.0f / alpha : 1.0f;
         float* d = &pic.rgba[p * 4];
-        d[0] = s[r] * k;
-        d[1] = s[g] * k;
-        d[2] = s[b] * k;
-        d[3] = alpha;
+        d[0] = s[r];
+        d[1] = s[g];
+        d[2] = s[b];
+        d[3] = a >= 0 ? s[a] : 1.0f;
     }
+    return {};
+}
+
+// Reads or makes `frame` into display-referred RGBA. `proc` is needed only
+// for scene-linear frames.
+std::string read_picture(const ContactSheetFrame& frame, const OCIO::ConstCPUProcessorRcPtr& proc, Picture& pic) {
+    if (frame.make) {
+        LinearPicture made;
+        if (std::string e = frame.make(made); !e.empty()) return e;
+        if (made.width < 1 || made.height < 1 || made.rgba.size() != static_cast<size_t>(made.width) * made.height * 4)
+            return fmt::format("the image of tile '{}' has no pixels", frame.label);
+        pic.width = made.width;
+        pic.height = made.height;
+        pic.rgba = std::move(made.rgba);
+    } else if (std::string e = read_file_rgba(frame.path, pic); !e.empty()) {
+        return e;
+    }
+    const bool linear = is_scene_linear(frame);
+    const size_t n = static_cast<size_t>(pic.width) * pic.height;
+    // OIIO hands PNG and TIFF colour over already associated. EXR colour is
+    // associated too, but the display transform is not linear: as in
+    // image_output.cpp, it applies to un-premultiplied colour.
     if (linear) {
+        for (size_t p = 0; p < n; ++p) {
+            float* d = &pic.rgba[p * 4];
+            const float k = d[3] > 0 ? 1.0f / d[3] : 1.0f;
+            for (int c = 0; c < 3; ++c) d[c] *= k;
+        }
         try {
-            OCIO::PackedImageDesc desc(pic.rgba.data(), spec.width, spec.height, 4);  // alpha is left alone
+            OCIO::PackedImageDesc desc(pic.rgba.data(), pic.width, pic.height, 4);  // alpha is left alone
             proc->apply(desc);
         } catch (const OCIO::Exception& e) {
             return fmt::format("OpenColorIO: {}", e.what());
@@ -154,6 +175,66 @@ constexpr Glyph kFont[] = {
     {':', {0, 0b01100, 0b01100, 0, 0b01100, 0b01100, 0}},
     {'/', {0b00001, 0b00010, 0b00010, 0b00100, 0b01000, 0b01000, 0b10000}},
     {'_', {0, 0, 0, 0, 0, 0, 0b11111}},
+    // Letters and the punctuation of light names and lighting variants (the
+    // HD44780 character ROM's shapes, lower case included).
+    {'A', {0b01110, 0b10001, 0b10001, 0b10001, 0b11111, 0b10001, 0b10001}},
+    {'B', {0b11110, 0b10001, 0b10001, 0b11110, 0b10001, 0b10001, 0b11110}},
+    {'C', {0b01110, 0b10001, 0b10000, 0b10000, 0b10000, 0b10001, 0b01110}},
+    {'D', {0b11100, 0b10010, 0b10001, 0b10001, 0b10001, 0b10010, 0b11100}},
+    {'E', {0b11111, 0b10000, 0b10000, 0b11110, 0b10000, 0b10000, 0b11111}},
+    {'F', {0b11111, 0b10000, 0b10000, 0b11110, 0b10000, 0b10000, 0b10000}},
+    {'G', {0b01110, 0b10001, 0b10000, 0b10111, 0b10001, 0b10001, 0b01111}},
+    {'H', {0b10001, 0b10001, 0b10001, 0b11111, 0b10001, 0b10001, 0b10001}},
+    {'I', {0b01110, 0b00100, 0b00100, 0b00100, 0b00100, 0b00100, 0b01110}},
+    {'J', {0b00111, 0b00010, 0b00010, 0b00010, 0b00010, 0b10010, 0b01100}},
+    {'K', {0b10001, 0b10010, 0b10100, 0b11000, 0b10100, 0b10010, 0b10001}},
+    {'L', {0b10000, 0b10000, 0b10000, 0b10000, 0b10000, 0b10000, 0b11111}},
+    {'M', {0b10001, 0b11011, 0b10101, 0b10101, 0b10001, 0b10001, 0b10001}},
+    {'N', {0b10001, 0b10001, 0b11001, 0b10101, 0b10011, 0b10001, 0b10001}},
+    {'O', {0b01110, 0b10001, 0b10001, 0b10001, 0b10001, 0b10001, 0b01110}},
+    {'P', {0b11110, 0b10001, 0b10001, 0b11110, 0b10000, 0b10000, 0b10000}},
+    {'Q', {0b01110, 0b10001, 0b10001, 0b10001, 0b10101, 0b10010, 0b01101}},
+    {'R', {0b11110, 0b10001, 0b10001, 0b11110, 0b10100, 0b10010, 0b10001}},
+    {'S', {0b01111, 0b10000, 0b10000, 0b01110, 0b00001, 0b00001, 0b11110}},
+    {'T', {0b11111, 0b00100, 0b00100, 0b00100, 0b00100, 0b00100, 0b00100}},
+    {'U', {0b10001, 0b10001, 0b10001, 0b10001, 0b10001, 0b10001, 0b01110}},
+    {'V', {0b10001, 0b10001, 0b10001, 0b10001, 0b10001, 0b01010, 0b00100}},
+    {'W', {0b10001, 0b10001, 0b10001, 0b10101, 0b10101, 0b10101, 0b01010}},
+    {'X', {0b10001, 0b10001, 0b01010, 0b00100, 0b01010, 0b10001, 0b10001}},
+    {'Y', {0b10001, 0b10001, 0b10001, 0b01010, 0b00100, 0b00100, 0b00100}},
+    {'Z', {0b11111, 0b00001, 0b00010, 0b00100, 0b01000, 0b10000, 0b11111}},
+    {'a', {0, 0, 0b01110, 0b00001, 0b01111, 0b10001, 0b01111}},
+    {'b', {0b10000, 0b10000, 0b10110, 0b11001, 0b10001, 0b10001, 0b11110}},
+    {'c', {0, 0, 0b01110, 0b10000, 0b10000, 0b10001, 0b01110}},
+    {'d', {0b00001, 0b00001, 0b01101, 0b10011, 0b10001, 0b10001, 0b01111}},
+    {'e', {0, 0, 0b01110, 0b10001, 0b11111, 0b10000, 0b01110}},
+    {'f', {0b00110, 0b01001, 0b01000, 0b11100, 0b01000, 0b01000, 0b01000}},
+    {'g', {0, 0b01111, 0b10001, 0b10001, 0b01111, 0b00001, 0b01110}},
+    {'h', {0b10000, 0b10000, 0b10110, 0b11001, 0b10001, 0b10001, 0b10001}},
+    {'i', {0b00100, 0, 0b01100, 0b00100, 0b00100, 0b00100, 0b01110}},
+    {'j', {0b00010, 0, 0b00110, 0b00010, 0b00010, 0b10010, 0b01100}},
+    {'k', {0b10000, 0b10000, 0b10010, 0b10100, 0b11000, 0b10100, 0b10010}},
+    {'l', {0b01100, 0b00100, 0b00100, 0b00100, 0b00100, 0b00100, 0b01110}},
+    {'m', {0, 0, 0b11010, 0b10101, 0b10101, 0b10001, 0b10001}},
+    {'n', {0, 0, 0b10110, 0b11001, 0b10001, 0b10001, 0b10001}},
+    {'o', {0, 0, 0b01110, 0b10001, 0b10001, 0b10001, 0b01110}},
+    {'p', {0, 0, 0b11110, 0b10001, 0b11110, 0b10000, 0b10000}},
+    {'q', {0, 0, 0b01101, 0b10011, 0b01111, 0b00001, 0b00001}},
+    {'r', {0, 0, 0b10110, 0b11001, 0b10000, 0b10000, 0b10000}},
+    {'s', {0, 0, 0b01110, 0b10000, 0b01110, 0b00001, 0b11110}},
+    {'t', {0b01000, 0b01000, 0b11100, 0b01000, 0b01000, 0b01001, 0b00110}},
+    {'u', {0, 0, 0b10001, 0b10001, 0b10001, 0b10011, 0b01101}},
+    {'v', {0, 0, 0b10001, 0b10001, 0b10001, 0b01010, 0b00100}},
+    {'w', {0, 0, 0b10001, 0b10001, 0b10101, 0b10101, 0b01010}},
+    {'x', {0, 0, 0b10001, 0b01010, 0b00100, 0b01010, 0b10001}},
+    {'y', {0, 0, 0b10001, 0b10001, 0b01111, 0b00001, 0b01110}},
+    {'z', {0, 0, 0b11111, 0b00010, 0b00100, 0b01000, 0b11111}},
+    {'=', {0, 0, 0b11111, 0, 0b11111, 0, 0}},
+    {',', {0, 0, 0, 0, 0b01100, 0b00100, 0b01000}},
+    {'+', {0, 0b00100, 0b00100, 0b11111, 0b00100, 0b00100, 0}},
+    {'(', {0b00010, 0b00100, 0b01000, 0b01000, 0b01000, 0b00100, 0b00010}},
+    {')', {0b01000, 0b00100, 0b00010, 0b00010, 0b00010, 0b00100, 0b01000}},
+    {'\'', {0b01100, 0b00100, 0b01000, 0, 0, 0, 0}},
 };
 constexpr Glyph kUnknownGlyph = {'?', {0b11111, 0b10001, 0b10001, 0b10001, 0b10001, 0b10001, 0b11111}};
 
@@ -301,7 +382,7 @@ std::string write_contact_sheet(const std::vector<ContactSheetFrame>& frames, co
     ContactSheetLayout layout;
     for (size_t i = 0; i < frames.size(); ++i) {
         Picture pic;
-        if (std::string e = read_picture(frames[i].path, proc, pic); !e.empty()) return e;
+        if (std::string e = read_picture(frames[i], proc, pic); !e.empty()) return e;
         if (i == 0) {
             layout = contact_sheet_layout(frames.size(), pic.width, pic.height, options);
             if (layout.width > kMaxSheetSide || layout.height > kMaxSheetSide ||
@@ -418,7 +499,7 @@ std::string write_movie(const std::vector<ContactSheetFrame>& frames, const Movi
             continue;
         }
         Picture pic;
-        if (std::string e = read_picture(frames[i].path, proc, pic); !e.empty()) return e;
+        if (std::string e = read_picture(frames[i], proc, pic); !e.empty()) return e;
         if (i == 0) {
             width = pic.width;
             height = pic.height;

@@ -27,14 +27,26 @@
 
 #include <array>
 #include <cstddef>
+#include <functional>
 #include <string>
 #include <vector>
 
 namespace peabody {
 
+// Scene-linear, premultiplied RGBA made in memory (4 floats a pixel, row by
+// row from the top), e.g. a relit image.
+struct LinearPicture {
+    int width = 0, height = 0;
+    std::vector<float> rgba;
+};
+
 struct ContactSheetFrame {
     std::string path;   // an image file OpenImageIO reads
     std::string label;  // drawn under the tile, e.g. "0042"
+    // Instead of a file (when set): makes the frame when its tile is drawn,
+    // so that memory holds one frame at a time as with files. Returns an
+    // error message, empty on success. Treated as a scene-linear file.
+    std::function<std::string(LinearPicture&)> make = nullptr;
 };
 
 struct ContactSheetOptions {
@@ -44,8 +56,9 @@ struct ContactSheetOptions {
     // Display-referred (0..1) colours, as written to the sheet.
     std::array<float, 3> background{0.1f, 0.1f, 0.1f};
     std::array<float, 3> label_color{0.85f, 0.85f, 0.85f};
-    // Labels use a built-in 5x7 pixel font: digits, space and - . : / _ ;
-    // any other character shows as a hollow box.
+    // Labels use a built-in 5x7 pixel font: letters of both cases, digits,
+    // space and - . : / _ = , + ( ) ' ; any other character shows as a
+    // hollow box.
     bool labels = true;
     std::string display, view;  // for scene-linear inputs; empty: the config's defaults
 };

@@ -16,6 +16,7 @@ Film::Film(int w, int h, AovSelection a, std::vector<std::string> names)
         figure_id.assign(n, 0.0f);
     }
     if (aovs.ambient) ambient.assign(n * 3, 0.0f);
+    if (aovs.unlit) unlit.assign(n * 3, 0.0f);
     if (aovs.lights) lights.assign(n * 3 * light_names.size(), 0.0f);
 }
 

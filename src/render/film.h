@@ -3,6 +3,10 @@
 // coverage (alpha), as OpenEXR expects, except the "data" channels Z,
 // segment_id and figure_id, which come unfiltered from the sample nearest the
 // pixel centre so that depths and ids stay exact values.
+//
+// The colour layers add up to the beauty, beauty = ambient + unlit + sum of
+// lights, each a linear function of its lights' colours: what relighting
+// (render/relight.h) recombines.
 #pragma once
 
 #include <cstdint>
@@ -17,10 +21,11 @@ struct AovSelection {
     bool normal = true;   // N.X/Y/Z: world-space shading normal
     bool albedo = true;   // albedo.R/G/B: diffuse colour (node colour when unlit)
     bool ids = true;      // segment_id, figure_id: 1-based, 0 where nothing was hit
-    bool ambient = true;  // ambient.R/G/B: everything not lit by a light
+    bool ambient = true;  // ambient.R/G/B: sum over lights of ka * ambient_l
+    bool unlit = true;    // unlit.R/G/B: node-coloured surfaces, which no light changes
     bool lights = true;   // light.<figure>_<segment>.R/G/B, one per light
 
-    static AovSelection none() { return AovSelection{false, false, false, false, false, false}; }
+    static AovSelection none() { return AovSelection{false, false, false, false, false, false, false}; }
 };
 
 struct Film {
@@ -35,6 +40,7 @@ struct Film {
     std::vector<float> segment_id;  // 1 per pixel
     std::vector<float> figure_id;   // 1 per pixel
     std::vector<float> ambient;     // 3 per pixel
+    std::vector<float> unlit;       // 3 per pixel
     std::vector<float> lights;      // 3 per light per pixel: pixel-major, then light
 
     Film(int w, int h, AovSelection a, std::vector<std::string> names);

@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <set>
 #include <sstream>
@@ -70,6 +71,8 @@ Channels exr_channels(const Film& film, bool float_exr) {
     }
     if (film.aovs.ambient)
         for (int c = 0; c < 3; ++c) ch.add(fmt::format("ambient.{}", rgb[c]), color, film.ambient.data() + c, 3);
+    if (film.aovs.unlit)
+        for (int c = 0; c < 3; ++c) ch.add(fmt::format("unlit.{}", rgb[c]), color, film.unlit.data() + c, 3);
     if (film.aovs.lights) {
         const size_t n = film.light_names.size();
         for (size_t l = 0; l < n; ++l)
@@ -107,6 +110,7 @@ void add_metadata(OIIO::ImageSpec& spec, const ImageMetadata& meta, const std::s
     spec.attribute("oiio:ColorSpace", colorspace);
     spec.attribute("peabody:segment_ids", join_names(meta.segment_names));
     spec.attribute("peabody:figure_ids", join_names(meta.figure_names));
+    spec.attribute("peabody:lights", lights_to_text(meta.lights));
 }
 
 std::string host_name() {
@@ -136,6 +140,17 @@ bool sync_file(const fs::path& path) {
 }
 
 using Output = std::unique_ptr<OIIO::ImageOutput>;
+
+// Missing folders of an output are created.
+std::string create_parent_folder(const fs::path& target) {
+    if (!target.has_parent_path()) return {};
+    std::error_code ec;
+    fs::create_directories(target.parent_path(), ec);
+    if (ec)
+        return fmt::format("cannot write '{}': cannot create the folder '{}': {}", target.string(),
+                           target.parent_path().string(), ec.message());
+    return {};
+}
 
 std::string write_pixels(const fs::path& target, Output out, OIIO::ImageSpec spec, const std::vector<float>& pixels) {
     const fs::path temp = temporary_path(target);
@@ -200,8 +215,13 @@ std::string write_scene_linear(const fs::path& target, Output out, const Film& f
     return write_pixels(target, std::move(out), spec, pixels);
 }
 
-std::string write_display(const fs::path& target, Output out, const Film& film, const ImageMetadata& meta,
-                          const ImageOptions& options) {
+// Adds the metadata of a display-referred file, given the colour space its
+// pixels are encoded in.
+using DisplayMetadata = std::function<void(OIIO::ImageSpec& spec, const std::string& encoding)>;
+
+// `rgba`: width * height premultiplied scene-linear pixels.
+std::string write_display(const fs::path& target, Output out, int width, int height, const float* rgba,
+                          const DisplayMetadata& add_meta, const ImageOptions& options) {
     std::string error, encoding;
     OCIO::ConstCPUProcessorRcPtr proc = display_processor(options.display, options.view, error, &encoding);
     if (!proc) return error;
@@ -209,15 +229,15 @@ std::string write_display(const fs::path& target, Output out, const Film& film, 
     // The display transform is not linear, so it applies to the colour
     // itself: un-premultiply first, and tell OIIO the alpha is unassociated.
     // Without alpha the image is the render over black: premultiplied colour.
-    const size_t n = film.pixels();
+    const size_t n = static_cast<size_t>(width) * height;
     std::vector<float> rgb(n * 3);
     for (size_t p = 0; p < n; ++p) {
-        const float a = film.rgba[4 * p + 3];
+        const float a = rgba[4 * p + 3];
         const float k = alpha && a > 0 ? 1.0f / a : 1.0f;
-        for (int c = 0; c < 3; ++c) rgb[3 * p + c] = film.rgba[4 * p + c] * k;
+        for (int c = 0; c < 3; ++c) rgb[3 * p + c] = rgba[4 * p + c] * k;
     }
     try {
-        OCIO::PackedImageDesc desc(rgb.data(), static_cast<long>(film.width), static_cast<long>(film.height), 3);
+        OCIO::PackedImageDesc desc(rgb.data(), static_cast<long>(width), static_cast<long>(height), 3);
         proc->apply(desc);
     } catch (const OCIO::Exception& e) {
         return fmt::format("OpenColorIO: {}", e.what());
@@ -226,11 +246,11 @@ std::string write_display(const fs::path& target, Output out, const Film& film, 
     std::vector<float> pixels(n * nch);
     for (size_t p = 0; p < n; ++p) {
         for (int c = 0; c < 3; ++c) pixels[p * nch + c] = std::clamp(rgb[3 * p + c], 0.0f, 1.0f);
-        if (alpha) pixels[p * nch + 3] = std::clamp(film.rgba[4 * p + 3], 0.0f, 1.0f);
+        if (alpha) pixels[p * nch + 3] = std::clamp(rgba[4 * p + 3], 0.0f, 1.0f);
     }
-    OIIO::ImageSpec spec(film.width, film.height, nch, OIIO::TypeDesc::UINT8);
+    OIIO::ImageSpec spec(width, height, nch, OIIO::TypeDesc::UINT8);
     if (alpha) spec.attribute("oiio:UnassociatedAlpha", 1);
-    add_metadata(spec, meta, encoding, false);
+    add_meta(spec, encoding);
     return write_pixels(target, std::move(out), spec, pixels);
 }
 
@@ -262,18 +282,15 @@ std::string check_image_output(const std::string& path, const ImageOptions& opti
 std::string write_image(const std::string& path, const Film& film, const ImageMetadata& meta,
                         const ImageOptions& options) {
     const fs::path target(path);
-    if (target.has_parent_path()) {
-        std::error_code ec;
-        fs::create_directories(target.parent_path(), ec);
-        if (ec)
-            return fmt::format("cannot write '{}': cannot create the folder '{}': {}", path, target.parent_path().string(),
-                               ec.message());
-    }
+    if (std::string e = create_parent_folder(target); !e.empty()) return e;
     // One ImageOutput per file: it says what the format supports, then writes.
     Output out = OIIO::ImageOutput::create(path);
     if (!out) return fmt::format("cannot write '{}': {}", path, OIIO::geterror());
-    return is_scene_linear_format(path) ? write_scene_linear(target, std::move(out), film, meta, options)
-                                        : write_display(target, std::move(out), film, meta, options);
+    if (is_scene_linear_format(path)) return write_scene_linear(target, std::move(out), film, meta, options);
+    return write_display(
+        target, std::move(out), film.width, film.height, film.rgba.data(),
+        [&](OIIO::ImageSpec& spec, const std::string& encoding) { add_metadata(spec, meta, encoding, false); },
+        options);
 }
 
 bool image_complete(const std::string& path, int width, int height) {
@@ -286,6 +303,116 @@ bool image_complete(const std::string& path, int width, int height) {
     }
     const OIIO::ImageSpec& spec = in->spec();
     return spec.width == width && spec.height == height;
+}
+
+struct ImageHeader {
+    OIIO::ImageSpec spec;
+};
+
+std::string read_layered_image(const std::string& path, bool header_only, LayeredImage& image) {
+    auto in = OIIO::ImageInput::open(path);
+    if (!in) {
+        std::string why = OIIO::geterror();
+        return fmt::format("cannot read '{}': {}", path, why.empty() ? "unknown error" : why);
+    }
+    if (std::string(in->format_name()) != "openexr")
+        return fmt::format("'{}' is a {} image, not OpenEXR: only an EXR holds the layers to recombine", path,
+                           in->format_name());
+    const OIIO::ImageSpec& spec = in->spec();
+    if (spec.deep) return fmt::format("'{}' is a deep image; only flat ones can be recombined", path);
+    // Rewriting the file keeps one part; a second one would be lost.
+    if (in->seek_subimage(1, 0)) return fmt::format("'{}' has more than one part; peabody writes one", path);
+    auto header = std::make_shared<ImageHeader>();
+    header->spec = spec;
+    image.width = spec.width;
+    image.height = spec.height;
+    image.channels = spec.channelnames;
+    image.header = header;
+    image.replaced_strings.clear();
+    image.pixels.clear();
+    if (header_only) return {};
+    const size_t nch = static_cast<size_t>(spec.nchannels);
+    image.pixels.resize(image.pixel_count() * nch);
+    if (!in->seek_subimage(0, 0) ||
+        !in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, image.pixels.data())) {
+        std::string why = in->geterror();
+        image.pixels.clear();
+        return fmt::format("cannot read '{}': {}", path, why.empty() ? "unknown error" : why);
+    }
+    return {};
+}
+
+std::string string_attribute(const LayeredImage& image, const std::string& name) {
+    for (auto it = image.replaced_strings.rbegin(); it != image.replaced_strings.rend(); ++it)
+        if (it->first == name) return it->second;
+    if (!image.header) return {};
+    const OIIO::ParamValue* p = image.header->spec.find_attribute(name, OIIO::TypeDesc::STRING);
+    return p ? std::string(p->get_string()) : std::string();
+}
+
+namespace {
+
+// The attributes a display-referred file of a relit image carries: what
+// write_image gives a PNG (add_metadata), taken from the EXR's header.
+bool display_attribute(const std::string& name) {
+    return name == "Software" || name == "worldToCamera" || name == "worldToNDC" || name == "DateTime" ||
+           name.rfind("peabody:", 0) == 0;
+}
+
+}  // namespace
+
+std::string check_layered_output(const std::string& path, const ImageOptions& options) {
+    if (is_scene_linear_format(path) && !is_exr(path))
+        return fmt::format(
+            "'{}': a recombined image is written as OpenEXR (every layer) or display-referred (.png, .jpg, .tif), not {}",
+            path, lower_extension(path));
+    return check_image_output(path, options);
+}
+
+std::string write_layered_image(const std::string& path, const LayeredImage& image, const ImageOptions& options) {
+    const size_t nch = image.channels.size();
+    if (!image.header || image.pixels.size() != image.pixel_count() * nch)
+        return fmt::format("cannot write '{}': the image has no pixels", path);
+    if (std::string e = check_layered_output(path, options); !e.empty()) return e;
+    const fs::path target(path);
+    if (std::string e = create_parent_folder(target); !e.empty()) return e;
+    Output out = OIIO::ImageOutput::create(path);
+    if (!out) return fmt::format("cannot write '{}': {}", path, OIIO::geterror());
+    if (is_exr(path)) {
+        OIIO::ImageSpec spec = image.header->spec;
+        for (const auto& [name, value] : image.replaced_strings) spec.attribute(name, value);
+        // As in add_metadata: without a DateTime OIIO stamps capDate with the
+        // current time, and identical inputs would give different files.
+        if (!spec.find_attribute("DateTime")) spec.attribute("DateTime", "");
+        return write_pixels(target, std::move(out), spec, image.pixels);
+    }
+    const OIIO::ImageSpec& in = image.header->spec;
+    const int r = in.channelindex("R"), g = in.channelindex("G"), b = in.channelindex("B");
+    const int a = in.alpha_channel >= 0 ? in.alpha_channel : in.channelindex("A");
+    if (r < 0 || g < 0 || b < 0) return fmt::format("cannot write '{}': the image has no R, G and B channels", path);
+    const size_t n = image.pixel_count();
+    std::vector<float> rgba(n * 4);
+    for (size_t p = 0; p < n; ++p) {
+        const float* px = &image.pixels[p * nch];
+        rgba[4 * p] = px[r];
+        rgba[4 * p + 1] = px[g];
+        rgba[4 * p + 2] = px[b];
+        rgba[4 * p + 3] = a >= 0 ? px[a] : 1.0f;
+    }
+    return write_display(
+        target, std::move(out), image.width, image.height, rgba.data(),
+        [&](OIIO::ImageSpec& spec, const std::string& encoding) {
+            for (const OIIO::ParamValue& p : in.extra_attribs) {
+                const std::string name = p.name().string();
+                // An unstamped EXR's empty DateTime means "no date", which a
+                // PNG says by having none.
+                if (name == "DateTime" && p.get_string().empty()) continue;
+                if (display_attribute(name)) spec.attribute(name, p.type(), p.data());
+            }
+            for (const auto& [name, value] : image.replaced_strings) spec.attribute(name, value);
+            spec.attribute("oiio:ColorSpace", encoding);
+        },
+        options);
 }
 
 std::string describe_displays() {

@@ -15,10 +15,13 @@
 
 #include <Imath/ImathMatrix.h>
 
+#include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "render/film.h"
+#include "render/light_record.h"
 
 namespace peabody {
 
@@ -38,6 +41,7 @@ struct ImageMetadata {
     double render_seconds = 0;
     std::vector<std::string> segment_names;  // by segment_id - 1, "figure.segment"
     std::vector<std::string> figure_names;   // by figure_id - 1
+    std::vector<LightRecord> lights;         // peabody:lights: the colours each light layer was rendered with
 };
 
 struct ImageOptions {
@@ -68,6 +72,42 @@ bool image_complete(const std::string& path, int width, int height);
 // another host's, or a live process's, are left alone. Returns how many were
 // removed.
 size_t remove_stale_temporaries(const std::vector<std::string>& paths);
+
+// An OpenEXR image read whole, to be changed and written again (relighting):
+// every channel as float, interleaved, and the file's header (every
+// attribute, each channel's type, the compression) kept as it was, so that
+// writing it back changes only what the caller changed.
+struct ImageHeader;  // the header as OpenImageIO read it
+struct LayeredImage {
+    int width = 0, height = 0;
+    std::vector<std::string> channels;
+    std::vector<float> pixels;  // channels.size() per pixel, row by row from the top; empty after a header-only read
+    std::shared_ptr<const ImageHeader> header;
+    // String attributes to write instead of the header's (e.g. peabody:lights).
+    std::vector<std::pair<std::string, std::string>> replaced_strings;
+    size_t pixel_count() const { return static_cast<size_t>(width) * height; }
+};
+
+// Reads `path`'s header, and its pixels too unless `header_only`. The image
+// must be one scanline or tiled part, not deep. Returns an error message,
+// empty on success.
+std::string read_layered_image(const std::string& path, bool header_only, LayeredImage& image);
+
+// A string attribute of the image's header (after replaced_strings); empty
+// when it has none.
+std::string string_attribute(const LayeredImage& image, const std::string& name);
+
+// check_image_output for write_layered_image: also refuses scene-linear
+// formats other than OpenEXR, which would drop the layers.
+std::string check_layered_output(const std::string& path, const ImageOptions& options);
+
+// Writes `image` to `path`, atomically like write_image. OpenEXR (.exr,
+// .sxr): every channel in its original type, with the header's attributes.
+// A display-referred format: R, G, B, A through the OpenColorIO display/view
+// of `options`, exactly as write_image writes a film, with the header's
+// Software, peabody:* and world-to-camera attributes. Other scene-linear
+// formats are refused. Returns an error message, empty on success.
+std::string write_layered_image(const std::string& path, const LayeredImage& image, const ImageOptions& options);
 
 // The displays and views of the active config, for --help and errors.
 std::string describe_displays();

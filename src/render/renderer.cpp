@@ -37,7 +37,7 @@ struct Hit {
 struct TileAccumulator {
     int x0 = 0, y0 = 0, w = 0, h = 0;
     size_t lights = 0;
-    std::vector<double> rgb, coverage, normal, albedo, ambient, light;
+    std::vector<double> rgb, coverage, normal, albedo, ambient, unlit, light;
     std::vector<double> nearest;  // squared distance of the data sample from the pixel centre
     std::vector<float> z, segment_id, figure_id;
 
@@ -49,6 +49,7 @@ struct TileAccumulator {
         normal.assign(3 * n, 0);
         albedo.assign(3 * n, 0);
         ambient.assign(3 * n, 0);
+        unlit.assign(3 * n, 0);
         light.assign(3 * n * lights, 0);
         nearest.assign(n, std::numeric_limits<double>::infinity());
         z.assign(n, std::numeric_limits<float>::infinity());
@@ -156,8 +157,10 @@ private:
             const size_t i = local[lane];
             if (h.mesh->node_colored()) {
                 const Imath::V3d c = node_color(h, rh, lane);
+                // Their own layer, not the ambient one: scaling the lights'
+                // ambient colours then scales the ambient layer exactly.
                 add3(acc.rgb, i, c);
-                add3(acc.ambient, i, c);
+                add3(acc.unlit, i, c);
                 add3(acc.albedo, i, c);
                 continue;
             }
@@ -295,6 +298,7 @@ void store(Film& film, const TileAccumulator& acc, int spp) {
                 if (film.aovs.normal) film.normal[3 * p + c] = static_cast<float>(acc.normal[3 * i + c] * inv);
                 if (film.aovs.albedo) film.albedo[3 * p + c] = static_cast<float>(acc.albedo[3 * i + c] * inv);
                 if (film.aovs.ambient) film.ambient[3 * p + c] = static_cast<float>(acc.ambient[3 * i + c] * inv);
+                if (film.aovs.unlit) film.unlit[3 * p + c] = static_cast<float>(acc.unlit[3 * i + c] * inv);
                 if (film.aovs.lights)
                     for (size_t l = 0; l < lights; ++l)
                         film.lights[3 * (p * lights + l) + c] = static_cast<float>(acc.light[3 * (i * lights + l) + c] * inv);
