@@ -20,6 +20,7 @@
 #include "golden_command.h"
 #include "motion/animation.h"
 #include "motion/frame_list.h"
+#include "relight_command.h"
 #include "render_command.h"
 
 namespace {
@@ -141,6 +142,9 @@ int main(int argc, char** argv) {
     GoldenOptions golden_record_opts, golden_check_opts;
     const GoldenCommands golden = add_golden_command(app, golden_record_opts, golden_check_opts);
 
+    RelightCliOptions relight_opts;
+    CLI::App* relight = add_relight_command(app, relight_opts);
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -162,6 +166,7 @@ int main(int argc, char** argv) {
         if (*sheet) return run_contact_sheet(sheet_opts);
         if (*golden.record) return run_golden_record(golden_record_opts);
         if (*golden.check) return run_golden_check(golden_check_opts);
+        if (*relight) return run_relight(relight_opts);
     } catch (const std::bad_alloc&) {
         std::fprintf(stderr, "peabody: error: out of memory (a smaller --res or scene would fit)\n");
         return kExitFailure;
