@@ -1,7 +1,7 @@
 // libFuzzer target: the environment parser and loader (load_scene_text), with
 // every file the environment names served from the fuzz input, then posing,
 // motion evaluation, the frames a render would take, `inspect` output and
-// diagnostic printing.
+// diagnostic printing; and each file through the `peabody fmt` printer.
 //
 // Input format (docs/fuzzing.md): a main environment, then any number of
 // further files, each started by a line of its own
@@ -56,7 +56,9 @@
 #include "core/file_search.h"
 #include "core/inspect.h"
 #include "core/loader.h"
+#include "core/parser.h"
 #include "core/posing.h"
+#include "core/printer.h"
 #include "fuzz_support.h"
 #include "motion/animation.h"
 #include "motion/frame_list.h"
@@ -213,6 +215,25 @@ void remove_root() {
     fs::remove_all(g_root, ec);
 }
 
+// What `peabody fmt` promises (docs/fmt.md) of a file that parses: its
+// canonical form parses without error, and printing that again changes
+// nothing.
+void check_fmt(std::string_view text) {
+    SourceManager sources;
+    DiagnosticSink sink;
+    const uint32_t file = sources.add_file("fmt.env", std::string(text));
+    ParsedFile parsed = parse_file(sources.file(file).text, sources.add_inclusion(file, InclusionKind::Root, {}), sink);
+    if (sink.has_errors()) return;
+    const std::string once = print_file(parsed);
+    DiagnosticSink again_sink;
+    const uint32_t again_file = sources.add_file("fmt-again.env", once);
+    ParsedFile again =
+        parse_file(sources.file(again_file).text, sources.add_inclusion(again_file, InclusionKind::Root, {}), again_sink);
+    // The detail: the canonical form, and why it does not parse.
+    PEABODY_FUZZ_CHECK(!again_sink.has_errors(), once + "\n" + format_diagnostics(again_sink, sources));
+    PEABODY_FUZZ_CHECK(print_file(again) == once, once);
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
@@ -259,6 +280,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         write_on_disk(*path, files[i].text, ++order);
     }
     write_on_disk(main_path, files[0].text, 0);
+
+    for (const InputFile& f : files) check_fmt(f.text);
 
     LoadOptions options;
     options.files = &memory;

@@ -12,6 +12,7 @@
 
 #include "cli_common.h"
 #include "contact_sheet_command.h"
+#include "fmt_command.h"
 #include "core/inspect.h"
 #include "core/loader.h"
 #include "core/posing.h"
@@ -19,6 +20,7 @@
 #include "core/version.h"
 #include "motion/animation.h"
 #include "motion/frame_list.h"
+#include "posture_command.h"
 #include "render_command.h"
 
 namespace {
@@ -137,6 +139,12 @@ int main(int argc, char** argv) {
     ContactSheetCliOptions sheet_opts;
     CLI::App* sheet = add_contact_sheet_command(app, sheet_opts);
 
+    FmtOptions fmt_opts;
+    CLI::App* fmt_cmd = add_fmt_command(app, fmt_opts);
+
+    PostureOptions posture_opts;
+    CLI::App* posture = add_posture_command(app, posture_opts);
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -156,6 +164,8 @@ int main(int argc, char** argv) {
         }
         if (*render) return run_render(render_opts);
         if (*sheet) return run_contact_sheet(sheet_opts);
+        if (*fmt_cmd) return run_fmt(fmt_opts);
+        if (*posture) return run_posture(posture_opts);
     } catch (const std::bad_alloc&) {
         std::fprintf(stderr, "peabody: error: out of memory (a smaller --res or scene would fit)\n");
         return kExitFailure;

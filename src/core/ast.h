@@ -1,7 +1,10 @@
 // Syntax tree of a peabody file, before any name or unit is resolved.
 //
 // The parser builds it from tokens; the loader walks it as the reference
-// describes reading a file: a sequential stream of assignments (A.3).
+// describes reading a file: a sequential stream of assignments (A.3). The
+// tree also keeps what only a printer needs (`peabody fmt`, src/core/printer.h):
+// each number's spelling and the comments, attached to the statements they
+// stand beside. The loader ignores both.
 #pragma once
 
 #include <memory>
@@ -24,6 +27,17 @@ struct QualifiedName {
     std::string str() const;
 };
 
+// A comment as written, `// ...` (without its newline) or `/* ... */`.
+struct Comment {
+    SourceLoc loc;
+    std::string text;
+    // Line breaks between the token or comment before it and this one
+    // (counted up to 2): 0 means it shares that one's line, 2 or more means a
+    // blank line stands above it.
+    uint8_t newlines_before = 0;
+    bool blank_line_before() const { return newlines_before >= 2; }
+};
+
 enum class CastKind { Site, Segment, Figure, Joint, Node, Face };
 const char* cast_kind_name(CastKind k);
 
@@ -39,6 +53,7 @@ struct Expr {
     double number = 0;     // Number: value in internal units
     Dim dim;               // Number: dimension of its unit (bare if none)
     bool has_unit = false;
+    std::string spelling;  // Number: the literal as written, unit included ("10deg", "1.5e-3m")
     std::string text;      // String: contents; Call: function name
     QualifiedName name;    // Name, Cast operand name
     BinaryOp op = BinaryOp::Add;
@@ -84,10 +99,18 @@ struct Stmt {
     std::vector<SourceLoc> param_locs;
     bool has_body = false;         // Block/Instantiate/FileHeader: a { } body was given
     std::vector<StmtPtr> body;
+
+    // Comments, in reading order, for the printer (docs/fmt.md):
+    std::vector<Comment> comments_before;  // on lines of their own above it, then any inside its header or value
+    std::vector<Comment> comments_after;   // on the line where it ends, after its ';' or '}'
+    std::vector<Comment> comments_open;    // body: on the line of its '{'
+    std::vector<Comment> comments_close;   // body: on lines of their own before its '}'
+    bool blank_line_before = false;        // a blank line stands between it and what comes before
 };
 
 struct ParsedFile {
     std::vector<StmtPtr> statements;
+    std::vector<Comment> comments_end;  // after the last statement
 };
 
 }  // namespace peabody

@@ -41,8 +41,8 @@ bool is_ident_char(char c) { return is_ident_start(c) || is_digit(c); }
 
 class Lexer {
 public:
-    Lexer(std::string_view text, uint32_t inclusion, DiagnosticSink& sink)
-        : text_(text), inclusion_(inclusion), sink_(sink) {}
+    Lexer(std::string_view text, uint32_t inclusion, DiagnosticSink& sink, std::vector<Comment>* comments)
+        : text_(text), inclusion_(inclusion), sink_(sink), comments_(comments) {}
 
     std::vector<Token> run() {
         std::vector<Token> tokens;
@@ -52,6 +52,8 @@ public:
             skip_space_and_comments();
             Token t;
             t.loc = loc(pos_);
+            t.newlines_before = newlines_;
+            newlines_ = 0;
             if (pos_ >= text_.size()) {
                 t.kind = TokenKind::End;
                 tokens.push_back(std::move(t));
@@ -69,9 +71,15 @@ private:
         while (pos_ < text_.size()) {
             char c = text_[pos_];
             if (c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v') {
+                if (c == '\n' && newlines_ < 2) ++newlines_;
                 ++pos_;
             } else if (c == '/' && peek(1) == '/') {
+                size_t start = pos_;
                 while (pos_ < text_.size() && text_[pos_] != '\n') ++pos_;
+                // A CR of a CRLF line end, or spaces before it, are not the comment's text.
+                size_t end = pos_;
+                while (end > start && (text_[end - 1] == '\r' || text_[end - 1] == ' ' || text_[end - 1] == '\t')) --end;
+                keep_comment(start, end);
             } else if (c == '/' && peek(1) == '*') {
                 size_t start = pos_;
                 size_t end = text_.find("*/", pos_ + 2);
@@ -80,11 +88,18 @@ private:
                     pos_ = text_.size();
                 } else {
                     pos_ = end + 2;
+                    keep_comment(start, pos_);
                 }
             } else {
                 return;
             }
         }
+    }
+
+    void keep_comment(size_t start, size_t end) {
+        if (comments_)
+            comments_->push_back(Comment{loc(start), std::string(text_.substr(start, end - start)), newlines_});
+        newlines_ = 0;
     }
 
     // Lexes one token into t; returns false when the characters were an error
@@ -225,13 +240,16 @@ private:
     std::string_view text_;
     uint32_t inclusion_;
     DiagnosticSink& sink_;
+    std::vector<Comment>* comments_;
     size_t pos_ = 0;
+    uint8_t newlines_ = 0;  // line breaks since the last token or comment, up to 2
 };
 
 }  // namespace
 
-std::vector<Token> tokenize(std::string_view text, uint32_t inclusion, DiagnosticSink& sink) {
-    return Lexer(text, inclusion, sink).run();
+std::vector<Token> tokenize(std::string_view text, uint32_t inclusion, DiagnosticSink& sink,
+                            std::vector<Comment>* comments) {
+    return Lexer(text, inclusion, sink, comments).run();
 }
 
 }  // namespace peabody

@@ -45,8 +45,8 @@ bool is_cast_keyword(std::string_view s, CastKind* kind) {
 
 class Parser {
 public:
-    Parser(std::vector<Token> tokens, DiagnosticSink& sink, const InputLimits& limits)
-        : tokens_(std::move(tokens)), sink_(sink), limits_(limits) {}
+    Parser(std::vector<Token> tokens, std::vector<Comment> comments, DiagnosticSink& sink, const InputLimits& limits)
+        : tokens_(std::move(tokens)), comments_(std::move(comments)), sink_(sink), limits_(limits) {}
 
     // One expression filling the whole text (command-line values).
     ExprPtr run_expression() {
@@ -71,6 +71,7 @@ public:
                 }
                 if (StmtPtr s = statement()) file.statements.push_back(std::move(s));
             }
+            file.comments_end = comments_before(UINT32_MAX);
         } catch (const ParseAbort&) {
         }
         return file;
@@ -136,10 +137,62 @@ private:
         }
     }
 
+    // ---- comments (docs/fmt.md) ----
+
+    // The comments not yet attached that start before `offset`.
+    std::vector<Comment> comments_before(uint32_t offset) {
+        std::vector<Comment> out;
+        while (next_comment_ < comments_.size() && comments_[next_comment_].loc.offset < offset)
+            out.push_back(std::move(comments_[next_comment_++]));
+        return out;
+    }
+    // The comments on the line of the token just consumed, after it.
+    std::vector<Comment> comments_on_this_line() {
+        std::vector<Comment> out;
+        while (next_comment_ < comments_.size() && comments_[next_comment_].newlines_before == 0 &&
+               comments_[next_comment_].loc.offset < cur().loc.offset)
+            out.push_back(std::move(comments_[next_comment_++]));
+        return out;
+    }
+    // Comments moved from inside a statement to above it: the line breaks
+    // around them no longer mean anything.
+    static void append_moved(std::vector<Comment>& to, std::vector<Comment> more) {
+        for (Comment& c : more) {
+            c.newlines_before = 1;
+            to.push_back(std::move(c));
+        }
+    }
+    // Where the token consumed last ends.
+    uint32_t consumed_end() const {
+        if (pos_ == 0) return 0;
+        const Token& t = tokens_[pos_ - 1];
+        return t.loc.offset + static_cast<uint32_t>(t.text.size());
+    }
+
     StmtPtr statement() {
         size_t start = pos_;
+        if (at(TokenKind::Semicolon)) {  // an empty statement; comments before it go to the next one
+            advance();
+            return nullptr;
+        }
         try {
-            return statement_inner();
+            const bool blank_line = cur().newlines_before >= 2;
+            std::vector<Comment> before = comments_before(cur().loc.offset);
+            StmtPtr s = statement_inner();
+            s->blank_line_before = blank_line;
+            // Comments inside the statement (between the words of a header,
+            // among the items of a value) go above it, after those written there.
+            append_moved(s->comments_before, comments_before(consumed_end()));
+            // A blank line above a statement stays above its comments.
+            if (before.empty() && !s->comments_before.empty() && blank_line) {
+                s->comments_before.front().newlines_before = 2;
+                s->blank_line_before = false;
+            }
+            before.insert(before.end(), std::make_move_iterator(s->comments_before.begin()),
+                          std::make_move_iterator(s->comments_before.end()));
+            s->comments_before = std::move(before);
+            s->comments_after = comments_on_this_line();
+            return s;
         } catch (const SyntaxError&) {
             if (pos_ == start) advance();  // always make progress
             synchronize();
@@ -148,10 +201,6 @@ private:
     }
 
     StmtPtr statement_inner() {
-        if (at(TokenKind::Semicolon)) {  // an empty statement
-            advance();
-            return nullptr;
-        }
         if (!at(TokenKind::Identifier)) fail(fmt::format("expected a statement, found {}", describe(cur())));
         auto s = std::make_unique<Stmt>();
         s->loc = cur().loc;
@@ -233,12 +282,14 @@ private:
 
     void block_body(Stmt& s) {
         SourceLoc open = cur().loc;
+        append_moved(s.comments_before, comments_before(open.offset));  // inside the header
         advance();  // '{'
         if (++block_depth_ > limits_.block_depth) {
             error(open, fmt::format("blocks nested more than {} deep (the limit block-depth)", limits_.block_depth));
             throw ParseAbort{};
         }
         s.has_body = true;
+        s.comments_open = comments_on_this_line();
         while (!at(TokenKind::RBrace)) {
             if (at(TokenKind::End)) {
                 error(open, "this '{' has no matching '}'");
@@ -247,6 +298,7 @@ private:
             }
             if (StmtPtr inner = statement()) s.body.push_back(std::move(inner));
         }
+        s.comments_close = comments_before(cur().loc.offset);
         advance();  // '}'
         --block_depth_;
         if (at(TokenKind::Semicolon)) advance();  // a ';' after '}' is harmless
@@ -428,6 +480,7 @@ private:
                 if (!t.has_unit && at(TokenKind::Identifier) && find_unit(cur().text))
                     fail(fmt::format("a unit follows its number without a space: write {}{}", t.text, cur().text));
                 e->kind = ExprKind::Number;
+                e->spelling = std::string(t.text);
                 e->number = t.number;
                 e->dim = t.dim;
                 e->has_unit = t.has_unit;
@@ -484,6 +537,8 @@ private:
     }
 
     std::vector<Token> tokens_;
+    std::vector<Comment> comments_;
+    size_t next_comment_ = 0;  // comments_[next_comment_...] are not attached yet
     DiagnosticSink& sink_;
     size_t pos_ = 0;
     const InputLimits& limits_;
@@ -494,11 +549,13 @@ private:
 }  // namespace
 
 ParsedFile parse_file(std::string_view text, uint32_t inclusion, DiagnosticSink& sink, const InputLimits& limits) {
-    return Parser(tokenize(text, inclusion, sink), sink, limits).run();
+    std::vector<Comment> comments;
+    std::vector<Token> tokens = tokenize(text, inclusion, sink, &comments);
+    return Parser(std::move(tokens), std::move(comments), sink, limits).run();
 }
 
 ExprPtr parse_expression(std::string_view text, uint32_t inclusion, DiagnosticSink& sink, const InputLimits& limits) {
-    return Parser(tokenize(text, inclusion, sink), sink, limits).run_expression();
+    return Parser(tokenize(text, inclusion, sink), {}, sink, limits).run_expression();
 }
 
 }  // namespace peabody

@@ -5,6 +5,9 @@
 // ^. Taken literally `-2^2` is (-2)^2 = 4 (NOTES.md). After a syntax error the
 // parser skips to the end of the statement and goes on, so one run reports
 // every problem.
+//
+// Comments are attached to the statements they stand beside (ast.h, Stmt);
+// the rules are in docs/fmt.md.
 #pragma once
 
 #include <string_view>

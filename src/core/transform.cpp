@@ -1,6 +1,9 @@
 #include "core/transform.h"
 
+#include <algorithm>
 #include <cmath>
+
+#include "core/units.h"
 
 namespace peabody {
 
@@ -34,6 +37,42 @@ Transform translate(double x, double y, double z) {
 }
 
 Transform xyz(double a, double b, double c) { return rotate_z(c) * rotate_y(b) * rotate_x(a); }
+
+XyzTrans decompose_xyz_trans(const Transform& m) {
+    // xyz(a,b,c) = Rz(c) Ry(b) Rx(a) has, in rows (cX = cos X, sX = sin X),
+    //   [ cc cb   sc ca + cc sb sa   sc sa - cc sb ca ]
+    //   [-sc cb   cc ca - sc sb sa   cc sa + sc sb ca ]
+    //   [ sb      -cb sa             cb ca            ]
+    // so c comes from the first column (m00, m10) = cb (cc, -sc) and b from
+    // m20 = sb against cb = |(m00, m10)| >= 0. The second row of Rz(-c) M is (0, ca, sa) whatever
+    // b is: a from it stays exact even near gimbal lock, where a and c taken
+    // each from its own entries would disagree.
+    XyzTrans d;
+    const double cb = std::hypot(m[0][0], m[1][0]);
+    // Below this the first column is rounding noise (cos 90deg is 6e-17):
+    // gimbal lock, where c = 0 is chosen. The rotation it gives differs from
+    // m by at most about this much.
+    constexpr double kLocked = 1e-12;
+    d.c = cb < kLocked ? 0.0 : std::atan2(-m[1][0], m[0][0]);
+    const double cc = std::cos(d.c), sc = std::sin(d.c);
+    d.b = std::atan2(m[2][0], cb);
+    d.a = std::atan2(sc * m[0][2] + cc * m[1][2], sc * m[0][1] + cc * m[1][1]);
+    // -0 reads as 0; pi and -pi are the same rotation, written as pi.
+    for (double* angle : {&d.a, &d.b, &d.c}) {
+        if (*angle == 0) *angle = 0;
+        if (*angle == -kPi) *angle = kPi;
+    }
+    d.translation = Imath::V3d(m[3][0], m[3][1], m[3][2]);
+    return d;
+}
+
+double rigid_error(const Transform& m, const XyzTrans& d) {
+    const Transform w = xyz(d.a, d.b, d.c) * translate(d.translation.x, d.translation.y, d.translation.z);
+    double worst = 0;
+    for (int r = 0; r < 4; ++r)
+        for (int c = 0; c < 4; ++c) worst = std::max(worst, std::abs(m[r][c] - w[r][c]));
+    return worst;
+}
 
 bool transform_power(const Transform& t, long n, Transform* out) {
     Transform base = t;
