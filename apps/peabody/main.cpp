@@ -12,6 +12,7 @@
 
 #include "cli_common.h"
 #include "contact_sheet_command.h"
+#include "fmt_command.h"
 #include "core/inspect.h"
 #include "core/loader.h"
 #include "core/posing.h"
@@ -21,6 +22,7 @@
 #include "motion/animation.h"
 #include "motion/frame_list.h"
 #include "relight_command.h"
+#include "posture_command.h"
 #include "render_command.h"
 
 namespace {
@@ -145,6 +147,12 @@ int main(int argc, char** argv) {
     RelightCliOptions relight_opts;
     CLI::App* relight = add_relight_command(app, relight_opts);
 
+    FmtOptions fmt_opts;
+    CLI::App* fmt_cmd = add_fmt_command(app, fmt_opts);
+
+    PostureOptions posture_opts;
+    CLI::App* posture = add_posture_command(app, posture_opts);
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -167,6 +175,8 @@ int main(int argc, char** argv) {
         if (*golden.record) return run_golden_record(golden_record_opts);
         if (*golden.check) return run_golden_check(golden_check_opts);
         if (*relight) return run_relight(relight_opts);
+        if (*fmt_cmd) return run_fmt(fmt_opts);
+        if (*posture) return run_posture(posture_opts);
     } catch (const std::bad_alloc&) {
         std::fprintf(stderr, "peabody: error: out of memory (a smaller --res or scene would fit)\n");
         return kExitFailure;
