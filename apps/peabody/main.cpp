@@ -21,8 +21,8 @@
 #include "golden_command.h"
 #include "motion/animation.h"
 #include "motion/frame_list.h"
-#include "relight_command.h"
 #include "posture_command.h"
+#include "relight_command.h"
 #include "render_command.h"
 
 namespace {
