@@ -7,6 +7,9 @@
 #include <OpenImageIO/imagebufalgo.h>
 #include <fmt/format.h>
 
+#include <unistd.h>
+
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -272,6 +275,32 @@ TEST(GoldenRecord, AFailedRenderLeavesTheGoldenAsItWas) {
     EXPECT_EQ(read_text(manifest_path(f)), manifest);
     EXPECT_EQ(read_text(f.golden / "frame.0003.exr"), frame);
     EXPECT_EQ(std::distance(fs::directory_iterator(f.golden), fs::directory_iterator()), 2);
+}
+
+// This machine's name as peabody puts it in a scratch folder's name.
+std::string host_component() {
+    char name[256] = {};
+    if (gethostname(name, sizeof name - 1) != 0 || name[0] == '\0') return "localhost";
+    std::string host = name;
+    std::replace(host.begin(), host.end(), '/', '_');
+    std::replace(host.begin(), host.end(), '.', '_');
+    return host;
+}
+
+TEST(GoldenRecord, RemovesWhatAKilledRecordLeftOnThisHost) {
+    Fixture f;
+    ASSERT_EQ(f.record().exit_code, 0);
+    // 4194305 is past the largest pid Linux gives (pid_max <= 2^22): that
+    // process is gone. Another host's folder may belong to a live record.
+    const fs::path dead = f.golden / (".record." + host_component() + ".4194305");
+    const fs::path other = f.golden / ".record.some_other_host.4194305";
+    for (const fs::path& d : {dead, other}) {
+        fs::create_directories(d);
+        std::ofstream(d / "frame.0003.exr") << "half a frame";
+    }
+    ASSERT_EQ(f.record().exit_code, 0);
+    EXPECT_FALSE(fs::exists(dead));
+    EXPECT_TRUE(fs::exists(other / "frame.0003.exr"));
 }
 
 TEST(GoldenRecord, NeedsASceneForANewFolder) {

@@ -1,9 +1,11 @@
 #include "golden_command.h"
 
 #include <fmt/format.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
 #include <filesystem>
 #include <limits>
@@ -15,6 +17,7 @@
 #include "golden_report.h"
 #include "motion/animation.h"
 #include "motion/frame_list.h"
+#include "render/atomic_file.h"
 #include "render/contact_sheet.h"
 #include "render/image_compare.h"
 #include "render/output_names.h"
@@ -44,11 +47,15 @@ int usage_error(const char* command, const std::string& message) {
     return kExitBadInput;
 }
 
-// A folder of our own for one run's renders, removed however the run ends.
+// A folder of our own for one run's renders, ".WHAT.HOST.PID" in `parent`,
+// removed however the run ends but a kill. What a killed run of this host
+// left (its process is gone) is removed when the next one starts, so a
+// golden folder never keeps stray frames.
 class ScratchDir {
 public:
-    explicit ScratchDir(const fs::path& parent, const char* what)
-        : path_(parent / fmt::format(".{}.{}", what, static_cast<long>(getpid()))) {}
+    ScratchDir(const fs::path& parent, const char* what)
+        : parent_(parent), prefix_(fmt::format(".{}.{}.", what, host_name())),
+          path_(parent / fmt::format("{}{}", prefix_, static_cast<long>(getpid()))) {}
     ~ScratchDir() {
         std::error_code ec;
         fs::remove_all(path_, ec);
@@ -58,12 +65,24 @@ public:
     const fs::path& path() const { return path_; }
     std::string create() const {
         std::error_code ec;
+        for (const auto& entry : fs::directory_iterator(parent_, ec)) {
+            const std::string name = entry.path().filename().string();
+            if (name.rfind(prefix_, 0) != 0) continue;
+            const std::string pid = name.substr(prefix_.size());
+            if (pid.empty() || pid.find_first_not_of("0123456789") != std::string::npos || pid.size() > 9) continue;
+            if (::kill(static_cast<pid_t>(std::stol(pid)), 0) != 0 && errno == ESRCH) {
+                std::error_code ignored;
+                fs::remove_all(entry.path(), ignored);
+            }
+        }
         fs::remove_all(path_, ec);
         fs::create_directories(path_, ec);
         return ec ? fmt::format("cannot create the folder '{}': {}", path_.string(), ec.message()) : std::string();
     }
 
 private:
+    fs::path parent_;
+    std::string prefix_;
     fs::path path_;
 };
 

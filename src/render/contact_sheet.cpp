@@ -18,6 +18,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "render/atomic_file.h"
 #include "render/color_management.h"
 #include "render/image_output.h"
 
@@ -271,42 +272,25 @@ void draw_label(Sheet& sheet, const std::string& text, int x0, int y, int w, int
 
 // ---- Files --------------------------------------------------------------
 
-fs::path temporary_path(const fs::path& target) {
-    // As image_output.cpp: same folder, so the rename never crosses file
-    // systems, and a hidden name that no frame pattern matches.
-    return target.parent_path() / fmt::format(".{}.{}.tmp", target.filename().string(), static_cast<long>(getpid()));
-}
-
-std::string create_parent(const fs::path& target) {
-    if (!target.has_parent_path()) return {};
-    std::error_code ec;
-    fs::create_directories(target.parent_path(), ec);
-    if (ec)
-        return fmt::format("cannot write '{}': cannot create the folder '{}': {}", target.string(),
-                           target.parent_path().string(), ec.message());
-    return {};
-}
-
 // Writes float pixels in 0..1 as 8 bits (OIIO rounds to nearest) under a
-// temporary name, then renames it into place.
+// temporary name, then renames it into place (atomic_file.h).
 std::string write_8bit(const fs::path& target, long width, long height, int nch, const std::vector<float>& pixels) {
-    if (std::string e = create_parent(target); !e.empty()) return e;
+    if (std::string e = create_parent_folder(target); !e.empty()) return e;
     auto out = OIIO::ImageOutput::create(target.string());  // the format comes from the target's extension
     if (!out) return fmt::format("cannot write '{}': {}", target.string(), OIIO::geterror());
     const fs::path temp = temporary_path(target);
     const OIIO::ImageSpec spec(static_cast<int>(width), static_cast<int>(height), nch, OIIO::TypeDesc::UINT8);
     const bool ok =
         out->open(temp.string(), spec) && out->write_image(OIIO::TypeDesc::FLOAT, pixels.data()) && out->close();
-    std::error_code ec;
-    if (ok) fs::rename(temp, target, ec);
-    if (!ok || ec) {
-        const std::string why = !ok ? out->geterror() : ec.message();
+    if (!ok) {
+        const std::string why = out->geterror();
         out.reset();
         std::error_code ignored;
         fs::remove(temp, ignored);
         return fmt::format("cannot write '{}': {}", target.string(), why.empty() ? "unknown error" : why);
     }
-    return {};
+    out.reset();
+    return commit_temporary(temp, target);
 }
 
 }  // namespace
@@ -521,7 +505,7 @@ std::string write_movie(const std::vector<ContactSheetFrame>& frames, const Movi
         "scale=out_color_matrix=bt709:out_range=tv,format=yuv420p",
         width, height, even_width, even_height);
     const fs::path target(out_path);
-    if (std::string e = create_parent(target); !e.empty()) return e;
+    if (std::string e = create_parent_folder(target); !e.empty()) return e;
     const fs::path temp = temporary_path(target);
     // One option and its value a line.
     // clang-format off
@@ -542,14 +526,12 @@ std::string write_movie(const std::vector<ContactSheetFrame>& frames, const Movi
     std::error_code ec;
     if (error.empty() && !(fs::is_regular_file(temp, ec) && fs::file_size(temp, ec) > 0))
         error = fmt::format("'{}' wrote no movie", ffmpeg);
-    if (error.empty()) fs::rename(temp, target, ec);
-    if (error.empty() && ec) error = ec.message();
     if (!error.empty()) {
         std::error_code ignored;
         fs::remove(temp, ignored);
         return fmt::format("cannot write '{}': {}", out_path, error);
     }
-    return {};
+    return commit_temporary(temp, target);
 }
 
 }  // namespace peabody

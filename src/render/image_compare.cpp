@@ -1,10 +1,11 @@
 #include "render/image_compare.h"
 
+#include "render/atomic_file.h"
+
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>
 #include <fmt/format.h>
 #include <fmt/ranges.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -33,24 +34,17 @@ double brightest(const OIIO::ImageBuf& image) {
 }
 
 // Writes `image` under a hidden temporary name beside `target`, then renames
-// it into place: a reader never sees half a picture.
+// it into place (atomic_file.h): a reader never sees half a picture.
 std::string write_atomically(const OIIO::ImageBuf& image, const std::string& target, OIIO::TypeDesc type,
                              const char* format) {
-    const fs::path to(target);
-    std::error_code ec;
-    if (to.has_parent_path()) fs::create_directories(to.parent_path(), ec);
-    const fs::path temp = to.parent_path() / fmt::format(".{}.{}.tmp", to.filename().string(), static_cast<long>(getpid()));
+    if (std::string e = create_parent_folder(target); !e.empty()) return e;
+    const fs::path temp = temporary_path(target);
     if (!image.write(temp.string(), type, format)) {
-        fs::remove(temp, ec);
-        return fmt::format("cannot write '{}': {}", target, image.geterror());
-    }
-    fs::rename(temp, to, ec);
-    if (ec) {
         std::error_code ignored;
         fs::remove(temp, ignored);
-        return fmt::format("cannot write '{}': {}", target, ec.message());
+        return fmt::format("cannot write '{}': {}", target, image.geterror());
     }
-    return {};
+    return commit_temporary(temp, target);
 }
 
 }  // namespace

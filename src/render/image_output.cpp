@@ -19,6 +19,7 @@
 #include <OpenImageIO/imageio.h>
 #include <fmt/format.h>
 
+#include "render/atomic_file.h"
 #include "render/color_management.h"
 
 namespace fs = std::filesystem;
@@ -113,44 +114,7 @@ void add_metadata(OIIO::ImageSpec& spec, const ImageMetadata& meta, const std::s
     spec.attribute("peabody:lights", lights_to_text(meta.lights));
 }
 
-std::string host_name() {
-    char name[256] = {};
-    if (::gethostname(name, sizeof name - 1) != 0 || name[0] == '\0') return "localhost";
-    for (char* c = name; *c; ++c)
-        if (*c == '/' || *c == '.') *c = '_';  // one path component, no dots to split on
-    return name;
-}
-
-// ".NAME.HOST.PID.tmp": same folder, so the final rename never crosses file
-// systems; hidden, so no output pattern matches it; host and process, so
-// writers sharing a folder (a farm) never collide and a stale one is known.
-fs::path temporary_path(const fs::path& target) {
-    return target.parent_path() /
-           fmt::format(".{}.{}.{}.tmp", target.filename().string(), host_name(), static_cast<long>(getpid()));
-}
-
-// The file's bytes on disk before it is renamed into place, so that a crash
-// of the machine (not only of peabody) never leaves an empty frame under the
-// final name.
-bool sync_file(const fs::path& path) {
-    int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd < 0) return false;
-    bool ok = ::fsync(fd) == 0;
-    return ::close(fd) == 0 && ok;
-}
-
 using Output = std::unique_ptr<OIIO::ImageOutput>;
-
-// Missing folders of an output are created.
-std::string create_parent_folder(const fs::path& target) {
-    if (!target.has_parent_path()) return {};
-    std::error_code ec;
-    fs::create_directories(target.parent_path(), ec);
-    if (ec)
-        return fmt::format("cannot write '{}': cannot create the folder '{}': {}", target.string(),
-                           target.parent_path().string(), ec.message());
-    return {};
-}
 
 std::string write_pixels(const fs::path& target, Output out, OIIO::ImageSpec spec, const std::vector<float>& pixels) {
     const fs::path temp = temporary_path(target);
@@ -171,19 +135,7 @@ std::string write_pixels(const fs::path& target, Output out, OIIO::ImageSpec spe
         return fmt::format("cannot write '{}': {}", target.string(), error.empty() ? "unknown error" : error);
     }
     out.reset();
-    std::error_code ec;
-    if (!sync_file(temp)) {
-        const std::string error = std::strerror(errno);
-        fs::remove(temp, ec);
-        return fmt::format("cannot write '{}': {}", target.string(), error);
-    }
-    fs::rename(temp, target, ec);
-    if (ec) {
-        std::error_code ignored;
-        fs::remove(temp, ignored);
-        return fmt::format("cannot write '{}': {}", target.string(), ec.message());
-    }
-    return {};
+    return commit_temporary(temp, target);
 }
 
 std::string write_scene_linear(const fs::path& target, Output out, const Film& film, const ImageMetadata& meta,

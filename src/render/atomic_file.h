@@ -1,0 +1,31 @@
+// Files that appear whole or not at all: each is written under a hidden
+// temporary name in its target's folder, flushed to disk, then renamed into
+// place, so a crash, a kill or a full disk never leaves a truncated file under
+// the final name (docs/rendering.md "Atomic writes"). Shared by every writer
+// of images, sheets, movies and difference pictures.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+namespace peabody {
+
+// This machine's name as one path component ('/' and '.' become '_'), or
+// "localhost".
+std::string host_name();
+
+// ".NAME.HOST.PID.tmp" beside `target`: the same folder, so the rename never
+// crosses file systems; hidden, so no output pattern matches it; host and
+// process, so writers sharing a folder (a farm) never collide and a stale one
+// is known (remove_stale_temporaries in image_output.h).
+std::filesystem::path temporary_path(const std::filesystem::path& target);
+
+// Creates the missing folders of `target`. Returns "cannot write 'TARGET':
+// cannot create the folder ...", empty on success.
+std::string create_parent_folder(const std::filesystem::path& target);
+
+// Flushes `temp` to disk and renames it to `target`; on failure removes
+// `temp` and returns "cannot write 'TARGET': REASON", empty on success.
+std::string commit_temporary(const std::filesystem::path& temp, const std::filesystem::path& target);
+
+}  // namespace peabody
