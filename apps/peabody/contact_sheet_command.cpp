@@ -86,22 +86,10 @@ int run_contact_sheet(const ContactSheetCliOptions& o) {
     }
 
     const FieldSplit split = split_at_field(o.pattern);
-    std::vector<int> numbers;
-    if (o.frames_given) {
-        FrameList list = parse_frame_list(o.frames);
-        if (!list.ok()) {
-            print_option_error("--frames", o.frames, list.error_offset, list.error);
-            return kExitBadInput;
-        }
-        numbers = std::move(list.frames);
-    } else {
-        std::string error;
-        numbers = frames_on_disk(o.pattern, split, error);
-        if (!error.empty()) {
-            std::fprintf(stderr, "%s: error: %s\n", kPrefix, error.c_str());
-            return kExitBadInput;
-        }
-    }
+    const auto listed =
+        frames_to_read(o.pattern, o.frames_given ? std::optional(o.frames) : std::nullopt, kMaxFrames, kPrefix);
+    if (!listed) return kExitBadInput;
+    const std::vector<int>& numbers = *listed;
 
     std::vector<ContactSheetFrame> frames;
     std::vector<int> missing;

@@ -3,9 +3,12 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <charconv>
 #include <filesystem>
 
+#include "cli_common.h"
+#include "motion/frame_list.h"
 #include "render/output_names.h"
 
 namespace peabody::cli {
@@ -74,6 +77,25 @@ std::string ranges_text(const std::vector<int>& frames) {
         i = j + 1;
     }
     return s;
+}
+
+std::optional<std::vector<int>> frames_to_read(const std::string& pattern, const std::optional<std::string>& frames,
+                                               size_t max_frames, const char* prefix) {
+    if (frames) {
+        FrameList list = parse_frame_list(*frames, max_frames);
+        if (!list.ok()) {
+            print_option_error("--frames", *frames, list.error_offset, list.error);
+            return std::nullopt;
+        }
+        return std::move(list.frames);
+    }
+    std::string error;
+    std::vector<int> numbers = frames_on_disk(pattern, split_at_field(pattern), error);
+    if (!error.empty()) {
+        std::fprintf(stderr, "%s: error: %s\n", prefix, error.c_str());
+        return std::nullopt;
+    }
+    return numbers;
 }
 
 }  // namespace peabody::cli

@@ -3,6 +3,8 @@
 // `peabody contact-sheet` and `peabody relight`.
 #pragma once
 
+#include <cstddef>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -22,6 +24,13 @@ std::string frame_label(const std::string& pattern, const FieldSplit& split, int
 // folder that the pattern expands to for some frame, sorted. Sets `error`
 // when there is none, or when the field is in a folder name.
 std::vector<int> frames_on_disk(const std::string& pattern, const FieldSplit& split, std::string& error);
+
+// The frames to read through `pattern`: the --frames list `frames` when
+// given (at most `max_frames`), else every frame on disk. On error prints it
+// (a --frames error with a caret, any other as "PREFIX: error: ...") and
+// returns nothing.
+std::optional<std::vector<int>> frames_to_read(const std::string& pattern, const std::optional<std::string>& frames,
+                                               size_t max_frames, const char* prefix);
 
 // "3, 5-7, 12": runs of consecutive frames, for listing missing ones.
 std::string ranges_text(const std::vector<int>& frames);

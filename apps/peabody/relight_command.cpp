@@ -312,20 +312,10 @@ int run_relight(const RelightCliOptions& o) {
             return kExitBadInput;
         }
         numbers = {0};  // unused: the input is one file
-    } else if (o.frames_given) {
-        FrameList list = parse_frame_list(o.frames, limits.frames);
-        if (!list.ok()) {
-            print_option_error("--frames", o.frames, list.error_offset, list.error);
-            return kExitBadInput;
-        }
-        numbers = std::move(list.frames);
     } else {
-        std::string error;
-        numbers = frames_on_disk(o.input, split_at_field(o.input), error);
-        if (!error.empty()) {
-            print_error(error);
-            return kExitBadInput;
-        }
+        auto listed = frames_to_read(o.input, o.frames_given ? std::optional(o.frames) : std::nullopt, limits.frames, kPrefix);
+        if (!listed) return kExitBadInput;
+        numbers = std::move(*listed);
     }
     auto input_path = [&](int n) { return pattern ? expand_frame_pattern(o.input, n) : o.input; };
     std::vector<int> missing;
