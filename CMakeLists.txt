@@ -8,6 +8,11 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
+# The libraries are linked into the executable and into the imaging module
+# (a shared object), so they are compiled position-independent.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+include(GNUInstallDirs)
+
 option(PEABODY_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(PEABODY_BUILD_TESTS "Build the tests" ON)
 option(PEABODY_BUILD_BENCH "Build the benchmarks" ON)
@@ -102,10 +107,38 @@ target_link_libraries(peabody_render
   PUBLIC peabody_core embree
   PRIVATE OpenImageIO::OpenImageIO OpenColorIO::OpenColorIO TBB::tbb peabody_warnings)
 
-add_executable(peabody ${PROJECT_SOURCE_DIR}/apps/peabody/main.cpp)
+# The command line, in two parts (apps/peabody/imaging_module.h): the
+# `peabody` executable, which parses every command's options and runs those
+# that need only the language (check, inspect, fmt, posture, bps, limits),
+# and the imaging module it loads for those that read or write images
+# (render, contact-sheet, golden, relight), which alone links Embree,
+# OpenImageIO, OpenColorIO and TBB.
+add_library(peabody_cli STATIC ${PROJECT_SOURCE_DIR}/apps/peabody/cli_common.cpp ${PROJECT_SOURCE_DIR}/apps/peabody/limit_options.cpp)
+# A quote-only include folder, so that apps/peabody/limit_options.h and the
+# like never stand in for a system header included with <>.
+target_compile_options(peabody_cli PUBLIC "-iquote${PROJECT_SOURCE_DIR}/apps/peabody")
+target_link_libraries(peabody_cli PUBLIC peabody_core CLI11::CLI11 PRIVATE peabody_warnings)
+
+file(GLOB PEABODY_IMAGING_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/peabody/imaging/*.cpp)
+add_library(peabody_imaging MODULE ${PEABODY_IMAGING_SOURCES})
+set_target_properties(peabody_imaging PROPERTIES PREFIX "" OUTPUT_NAME peabody-imaging)
+target_link_libraries(peabody_imaging PRIVATE peabody_cli peabody_motion peabody_render TBB::tbb peabody_warnings)
+# The module exports its entry point only (--exclude-libs hides what the
+# static libraries define), and every symbol it needs must resolve when it is
+# linked, not when a user first runs render.
+target_link_options(peabody_imaging PRIVATE -Wl,--exclude-libs,ALL $<$<NOT:$<BOOL:${PEABODY_SANITIZE}>>:-Wl,--no-undefined>)
+target_precompile_headers(peabody_imaging PRIVATE <CLI/CLI.hpp> <nlohmann/json.hpp> <fmt/format.h> <filesystem> <string> <vector>)
+
 file(GLOB PEABODY_APP_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/peabody/*.cpp)
-target_sources(peabody PRIVATE ${PEABODY_APP_SOURCES})
-target_link_libraries(peabody PRIVATE peabody_core peabody_motion peabody_render TBB::tbb CLI11::CLI11 peabody_warnings)
+list(REMOVE_ITEM PEABODY_APP_SOURCES ${PROJECT_SOURCE_DIR}/apps/peabody/cli_common.cpp ${PROJECT_SOURCE_DIR}/apps/peabody/limit_options.cpp)
+add_executable(peabody ${PEABODY_APP_SOURCES})
+target_link_libraries(peabody PRIVATE peabody_cli peabody_motion ${CMAKE_DL_LIBS} peabody_warnings)
+# Where the installed executable finds the installed module, relative to
+# its own folder (beside it in the build tree).
+file(RELATIVE_PATH PEABODY_MODULE_DIR "${CMAKE_INSTALL_FULL_BINDIR}" "${CMAKE_INSTALL_FULL_LIBDIR}/peabody")
+target_compile_definitions(peabody PRIVATE PEABODY_MODULE_DIR="${PEABODY_MODULE_DIR}")
+# Building peabody builds the module it loads.
+add_dependencies(peabody peabody_imaging)
 # CLI11 and nlohmann-json are header-only and dominate the command line's
 # compile time: parsed once for the target, not once per file (CI time).
 target_precompile_headers(peabody PRIVATE <CLI/CLI.hpp> <nlohmann/json.hpp> <fmt/format.h> <filesystem> <string> <vector>)

@@ -13,5 +13,8 @@ foreach(source ${PEABODY_BENCH_SOURCES})
   target_link_libraries(${name} PRIVATE peabody_core peabody_motion peabody_render TBB::tbb benchmark::benchmark tinyobjloader::tinyobjloader peabody_warnings)
   # Shipped scenes a benchmark renders (the sequence benchmark's demo shot).
   target_compile_definitions(${name} PRIVATE PEABODY_SCENES="${PROJECT_SOURCE_DIR}/scenes")
+  # The startup benchmark runs the peabody executable itself.
+  target_compile_definitions(${name} PRIVATE PEABODY_EXE="$<TARGET_FILE:peabody>")
+  add_dependencies(${name} peabody)
   add_dependencies(bench ${name})
 endforeach()

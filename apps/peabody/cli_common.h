@@ -10,7 +10,7 @@
 #include "core/diagnostics.h"
 #include "core/loader.h"
 #include "core/source.h"
-#include "limits.h"
+#include "limit_options.h"
 
 namespace peabody::cli {
 

@@ -8,6 +8,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <optional>
 #include <string>
 #include <vector>
@@ -40,7 +41,9 @@ struct GoldenOptions {
     // check
     std::string report;  // empty: golden-report/<the folder's name>
 
-    bool was_given(const std::string& flag) const;
+    bool was_given(const std::string& flag) const {
+        return std::find(given.begin(), given.end(), flag) != given.end();
+    }
 };
 
 struct GoldenCommands {

@@ -10,6 +10,7 @@
 #include <limits>
 #include <optional>
 
+#include "bash_completion.h"
 #include "cli_common.h"
 #include "contact_sheet_command.h"
 #include "fmt_command.h"
@@ -19,6 +20,7 @@
 #include "core/psurf_file.h"
 #include "core/version.h"
 #include "golden_command.h"
+#include "imaging_module.h"
 #include "motion/animation.h"
 #include "motion/frame_list.h"
 #include "posture_command.h"
@@ -153,6 +155,11 @@ int main(int argc, char** argv) {
     PostureOptions posture_opts;
     CLI::App* posture = add_posture_command(app, posture_opts);
 
+    std::string shell;
+    CLI::App* completion = app.add_subcommand(
+        "completion", "Print a shell completion script: `source <(peabody completion bash)` (packages install it)");
+    completion->add_option("shell", shell, "The shell: bash")->required()->check(CLI::IsMember({"bash"}));
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -170,11 +177,20 @@ int main(int argc, char** argv) {
                        stdout);
             return kExitOk;
         }
-        if (*render) return run_render(render_opts);
-        if (*sheet) return run_contact_sheet(sheet_opts);
-        if (*golden.record) return run_golden_record(golden_record_opts);
-        if (*golden.check) return run_golden_check(golden_check_opts);
-        if (*relight) return run_relight(relight_opts);
+        if (*completion) {
+            std::fputs(bash_completion_script(app).c_str(), stdout);
+            return kExitOk;
+        }
+        if (*render || *sheet || *golden.record || *golden.check || *relight) {
+            // Only these commands load the image libraries (imaging_module.h).
+            const ImagingCommands* imaging = load_imaging_commands();
+            if (!imaging) return kExitFailure;
+            if (*render) return imaging->render(render_opts);
+            if (*sheet) return imaging->contact_sheet(sheet_opts);
+            if (*golden.record) return imaging->golden_record(golden_record_opts);
+            if (*golden.check) return imaging->golden_check(golden_check_opts);
+            return imaging->relight(relight_opts);
+        }
         if (*fmt_cmd) return run_fmt(fmt_opts);
         if (*posture) return run_posture(posture_opts);
     } catch (const std::bad_alloc&) {

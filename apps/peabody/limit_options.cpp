@@ -1,4 +1,4 @@
-#include "limits.h"
+#include "limit_options.h"
 
 #include <fmt/format.h>
 

@@ -1,0 +1,68 @@
+#include "imaging_module.h"
+
+#include <dlfcn.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <system_error>
+#include <vector>
+
+#include "core/version.h"
+
+namespace peabody::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// The folder of the running executable, through /proc/self/exe, so that a
+// peabody copied or installed anywhere finds its own module, not one on a
+// search path.
+fs::path executable_folder() {
+    std::error_code ec;
+    fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+    return ec ? fs::path() : exe.parent_path();
+}
+
+}  // namespace
+
+const ImagingCommands* load_imaging_commands() {
+    const fs::path here = executable_folder();
+    // PEABODY_MODULE_DIR is the installed module folder relative to the
+    // installed executable's (CMakeLists.txt), e.g. ../lib/peabody.
+    const std::vector<fs::path> candidates = {here / kImagingModuleName,
+                                              here / PEABODY_MODULE_DIR / kImagingModuleName};
+    std::string tried;
+    for (const fs::path& path : candidates) {
+        std::error_code ec;
+        if (!fs::exists(path, ec)) {
+            tried += (tried.empty() ? "" : ", ") + path.lexically_normal().string();
+            continue;
+        }
+        void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+        if (!handle) {
+            std::fprintf(stderr, "peabody: error: cannot load the image module %s: %s\n", path.c_str(), dlerror());
+            return nullptr;
+        }
+        using Entry = const ImagingCommands* (*)();
+        auto entry = reinterpret_cast<Entry>(dlsym(handle, "peabody_imaging_commands"));
+        const ImagingCommands* commands = entry ? entry() : nullptr;
+        if (!commands || std::string(commands->version) != kVersion ||
+            commands->options_layout != imaging_options_layout()) {
+            std::fprintf(stderr,
+                         "peabody: error: the image module %s is not from this build of peabody %s (%s%s); "
+                         "reinstall peabody\n",
+                         path.c_str(), kVersion, commands ? "it is from " : "it has no command table",
+                         commands ? commands->version : "");
+            return nullptr;
+        }
+        // The module stays loaded until the process ends.
+        return commands;
+    }
+    std::fprintf(stderr, "peabody: error: the image module (%s) is missing; looked for %s\n", kImagingModuleName,
+                 tried.c_str());
+    return nullptr;
+}
+
+}  // namespace peabody::cli

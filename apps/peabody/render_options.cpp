@@ -1,0 +1,78 @@
+// `peabody render`'s options (docs/rendering.md). Only the options: the
+// command itself is in the imaging module (imaging/render_command.cpp).
+#include "render_command.h"
+
+#include <limits>
+
+namespace peabody::cli {
+
+CLI::App* add_render_command(CLI::App& app, RenderOptions& o) {
+    CLI::App* cmd = app.add_subcommand("render", "Ray-trace the posed environment into images (EXR, PNG, ...)");
+    add_scene_options(cmd, o.scene);
+    cmd->add_option("-o,--output", o.outputs,
+                    "Image to write; the extension picks the format (.exr scene-linear with AOVs, .png display-referred, "
+                    "any other OpenImageIO format). #### or %04d is the frame number. Repeatable.")
+        ->required()
+        ->allow_extra_args(false);
+    cmd->add_option("--res", o.resolution, "Resolution WIDTHxHEIGHT")->capture_default_str()
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    cmd->add_option("--spp", o.spp, "Samples per pixel")->capture_default_str()->check(CLI::PositiveNumber)
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    cmd->add_option("-t,--threads", o.threads, "Threads; 0 = all cores")
+        ->capture_default_str()
+        ->check(CLI::Range(0, 4096))
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    cmd->add_option("-f,--frame", o.frame, "One frame: posed at time FRAME/fps; names the output and keys the sample pattern")
+        ->capture_default_str()
+        ->check(CLI::Range(0, std::numeric_limits<int>::max()))
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    cmd->add_option("--frames", o.frames,
+                    "Frames to render: 1-120, 1-120:10, 1,5,9 or a mix (default: every frame the motions span)")
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    cmd->add_option("--fps", o.fps, "Frames per second: frame f is at time f/fps")
+        ->capture_default_str()
+        ->check(finite_number())
+        ->check(CLI::Range(1e-3, 1e6))
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    cmd->add_option("--progress", o.progress, "Progress: auto (a bar on a terminal), bar, json (a line per frame), none")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"auto", "bar", "json", "none"}))
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    cmd->add_flag("--resume", o.resume, "Skip frames whose every output already exists whole");
+    cmd->add_option("--camera", o.camera, "Render through this camera of the scene (default: the first declared)")
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    cmd->add_option("--camera-xform", o.camera_xform,
+                    "Camera global transform as a peabody expression, e.g. \"xyz(-20deg,30deg,0deg)*trans(100cm,150cm,400cm)\"")
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    cmd->add_option("--fov", o.fov_deg, "Vertical field of view in degrees (default: the camera's, else 40)")
+        ->check(finite_number())
+        ->check(CLI::Range(0.001, 179.0))
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    cmd->add_option("--falloff", o.falloff, "Light falloff: none (Jack) or inverse-square (colour is the irradiance at 1 m)")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"none", "inverse-square"}))
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    cmd->add_flag("--float", o.float_exr, "Write EXR channels as 32-bit float instead of half");
+    cmd->add_option("--compression", o.compression, "EXR compression: none rle zips zip piz pxr24 b44 b44a dwaa dwab")
+        ->capture_default_str()
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    cmd->add_option("--aov", o.aovs, "EXR layers besides RGBA, comma-separated: all none Z N albedo ids ambient unlit lights")
+        ->capture_default_str()
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    cmd->add_option("--display", o.display, "OpenColorIO display for display-referred formats (default: the config's)")
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    cmd->add_option("--view", o.view, "OpenColorIO view (default: the display's default)")
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    cmd->add_flag("-q,--quiet", o.quiet, "Print only errors and warnings");
+    cmd->add_flag("--stamp", o.stamp,
+                  "Record the date and the render time in each image (identical renders then differ in those bytes)");
+    cmd->callback([cmd, &o] {
+        o.camera_given = cmd->count("--camera") > 0;
+        o.camera_xform_given = cmd->count("--camera-xform") > 0;
+        o.frame_given = cmd->count("--frame") > 0;
+        o.frames_given = cmd->count("--frames") > 0;
+    });
+    return cmd;
+}
+
+}  // namespace peabody::cli
