@@ -49,3 +49,15 @@ set_tests_properties(slurm.render_array PROPERTIES
   TIMEOUT 600
   RUN_SERIAL TRUE
   LABELS slurm)
+
+# The man page docs/man/peabody.1 describes every subcommand and every flag
+# that `peabody SUB --help` shows (with the default the help shows), no flag
+# the help does not show, and formats without a groff warning
+# (tests/man/man_page_test.sh names each one missing). Exit 77 = skipped:
+# groff is not installed (the flags were still checked).
+add_test(NAME man.every_flag
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/man/man_page_test.sh $<TARGET_FILE:peabody> ${PROJECT_SOURCE_DIR}/docs/man/peabody.1)
+set_tests_properties(man.every_flag PROPERTIES
+  SKIP_RETURN_CODE 77
+  TIMEOUT 60
+  LABELS man)
