@@ -93,7 +93,8 @@ TEST(CameraXformText, EvaluatesTheExpressionLanguage) {
     DiagnosticSink sink;
     auto t = evaluate_transform_text("--camera-xform", "xyz(0deg, 90deg, 0deg) * trans(1m, 0, 0)", sources, sink);
     ASSERT_TRUE(t) << format_diagnostics(sink, sources);
-    // Ry(90deg) takes x to -z (NOTES.md), then the translation moves it 100 cm.
+    // Ry(90deg) takes x to -z (docs/conventions.md "Transforms"), then the
+    // translation moves it 100 cm.
     EXPECT_TRUE(matrix_near(*t, {0, 0, -1, 0, 0, 1, 0, 0, 1, 0, 0, 0, 100, 0, 0, 1}));
 }
 

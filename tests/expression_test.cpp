@@ -55,7 +55,7 @@ std::string error_of(const std::string& text) { return eval(text)->error; }
 }  // namespace
 
 TEST(Precedence, UnaryMinusBindsTighterThanPower) {
-    // NOTES.md: taken literally, -2^2 is (-2)^2 = 4.
+    // docs/conventions.md "Expressions": taken literally, -2^2 is (-2)^2 = 4.
     EXPECT_DOUBLE_EQ(number("-2^2"), 4);
     EXPECT_DOUBLE_EQ(number("-(2^2)"), -4);
     EXPECT_DOUBLE_EQ(number("2^-2"), 0.25);
@@ -110,7 +110,8 @@ TEST(Units, BareNumbersTakeTheDefaultUnitOfTheOtherOperand) {
 }
 
 TEST(Units, SuffixBindsToTheLiteral) {
-    // NOTES.md: 11/24sec is 11 divided by 24 seconds, not a time.
+    // docs/conventions.md "Lexical conventions": 11/24sec is 11 divided by
+    // 24 seconds, not a time.
     auto r = eval("11/24sec");
     ASSERT_TRUE(r->value);
     EXPECT_EQ(r->value->dim, (Dim{0, 0, -1}));
@@ -122,7 +123,8 @@ TEST(Units, BareNumberInPlace) {
     EXPECT_DOUBLE_EQ(to_angle(*eval("90")->value), 90 * kDeg);
     EXPECT_DOUBLE_EQ(to_distance(*eval("90")->value), 90);
     EXPECT_DOUBLE_EQ(to_time(*eval("2")->value), 2);
-    // (0deg) and 0deg alike where one value is expected (NOTES.md).
+    // (0deg) and 0deg alike where one value is expected (docs/conventions.md
+    // "Names and fields").
     EXPECT_DOUBLE_EQ(to_angle(*eval("(30deg)")->value), 30 * kDeg);
 }
 

@@ -1,4 +1,4 @@
-// Forward kinematics (NOTES.md "Posing"), with expectations computed by hand.
+// Forward kinematics (docs/conventions.md "Posing"), with expectations computed by hand.
 #include <gtest/gtest.h>
 
 #include "core/posing.h"

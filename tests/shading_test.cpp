@@ -1,6 +1,6 @@
 // Analytic checks of the renderer, no golden image needed: a surface of known
 // attribute under a light of known colour has a known value at a known pixel
-// (NOTES.md "Shading"). Scenes are posed scenes built in memory; every
+// (docs/conventions.md "Shading"). Scenes are posed scenes built in memory; every
 // expected value is worked out here by hand.
 #include <gtest/gtest.h>
 

@@ -1,4 +1,5 @@
-// Transforms in the peabody convention, checked against NOTES.md's numbers.
+// Transforms in the peabody convention, checked against the worked numbers of
+// docs/conventions.md "Transforms".
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -16,7 +17,7 @@ constexpr double kDeg = kPi / 180.0;
 }
 
 TEST(Transform, XyzMatchesNotes) {
-    // NOTES.md: xyz(10deg,20deg,30deg).
+    // docs/conventions.md "Transforms": xyz(10deg,20deg,30deg).
     EXPECT_TRUE(matrix_near(xyz(10 * kDeg, 20 * kDeg, 30 * kDeg),
                             {0.813798, 0.543838, -0.204874, 0,  //
                              -0.469846, 0.823173, 0.318796, 0,  //
@@ -51,7 +52,7 @@ TEST(Transform, TranslationInBottomRow) {
 
 TEST(Transform, JointTypePairsAnglesWithPrimitivesInOrder) {
     // R(0,0,1) * R(0,1,0) * R(1,0,0) with (90deg,45deg,30deg) is
-    // Rz(90) Ry(45) Rx(30) = xyz(30deg,45deg,90deg) (NOTES.md).
+    // Rz(90) Ry(45) Rx(30) = xyz(30deg,45deg,90deg) (docs/conventions.md "Joints").
     std::vector<JointPrimitive> type{{false, 2, 1}, {false, 1, 1}, {false, 0, 1}};
     Transform j = joint_transform(type, {90 * kDeg, 45 * kDeg, 30 * kDeg});
     std::vector<double> expected{0, 0.866025, 0.5, 0,                //

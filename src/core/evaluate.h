@@ -65,7 +65,8 @@ double to_time(const Value& v);
 double to_scalar(const Value& v);  // a dimensionless number
 Transform to_transform(const Value& v);
 std::string to_string_value(const Value& v, const char* what);
-// A vector of values; a single non-vector value is a vector of one (NOTES.md).
+// A vector of values; a single non-vector value is a vector of one
+// (docs/conventions.md "Names and fields").
 std::vector<Value> to_list(const Value& v);
 // A triplet of dimensionless numbers (colours).
 Imath::V3d to_triplet(const Value& v, const char* what);

@@ -1,6 +1,6 @@
-// Finding and reading the files an environment names (NOTES.md "Psurf
-// search"): the folder of the file that names it, then each -I folder, then
-// each folder of PEABODY_PATH.
+// Finding and reading the files an environment names (docs/conventions.md
+// "Finding files"): the folder of the file that names it, then each -I
+// folder, then each folder of PEABODY_PATH.
 #pragma once
 
 #include <map>

@@ -171,8 +171,9 @@ private:
             ++pos_;
             while (is_digit(peek())) ++pos_;
         }
-        // Exponent (an extension, NOTES.md): only when digits follow, so that
-        // a unit starting with 'e' would still be read as a unit.
+        // Exponent (an extension, docs/conventions.md "Lexical conventions"):
+        // only when digits follow, so that a unit starting with 'e' would still
+        // be read as a unit.
         if ((peek() == 'e' || peek() == 'E') &&
             (is_digit(peek(1)) || ((peek(1) == '+' || peek(1) == '-') && is_digit(peek(2))))) {
             pos_ += 2;

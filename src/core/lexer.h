@@ -1,11 +1,11 @@
 // Tokens of the peabody language (.env, .fig, .post, .mgp files).
 //
-// Comments are `//` to the end of the line and `/* */` (NOTES.md: the
-// reference names none). Strings are "..." or the typeset ''...'' pairs found
-// in text copied from the manual. A unit suffix is part of the number token
-// it follows without space (`90deg`, `1.5e-3m`). Comments are not tokens; they
-// are handed back beside the tokens when asked for, so that a printer can keep
-// them (docs/fmt.md).
+// Comments are `//` to the end of the line and `/* */` (docs/conventions.md
+// "Lexical conventions": the reference names none). Strings are "..." or the
+// typeset ''...'' pairs found in text copied from the manual. A unit suffix is
+// part of the number token it follows without space (`90deg`, `1.5e-3m`).
+// Comments are not tokens; they are handed back beside the tokens when asked
+// for, so that a printer can keep them (docs/fmt.md).
 #pragma once
 
 #include <cstdint>

@@ -545,8 +545,8 @@ private:
         extra.emplace_back(field, std::move(v));
     }
 
-    // Names in a field whose value names constructs (NOTES.md): a bare name
-    // is the construct, not a variable.
+    // Names in a field whose value names constructs (docs/conventions.md
+    // "Names and fields"): a bare name is the construct, not a variable.
     static std::vector<NamedRef> names_in(const Expr& e) {
         std::vector<NamedRef> names;
         auto one = [&](const Expr& x) {

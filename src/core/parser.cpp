@@ -211,7 +211,8 @@ private:
             advance();
             advance();
             s->value = expression();
-            // `attributes = a, b;` is accepted without parentheses (NOTES.md).
+            // `attributes = a, b;` is accepted without parentheses
+            // (docs/conventions.md "Names and fields").
             while (s->field == "attributes" && at(TokenKind::Comma)) {
                 advance();
                 s->values.push_back(expression());
@@ -476,7 +477,8 @@ private:
         switch (cur().kind) {
             case TokenKind::Number: {
                 const Token& t = advance();
-                // `10 cm`: the unit must touch its number (NOTES.md).
+                // `10 cm`: the unit must touch its number (docs/conventions.md
+                // "Lexical conventions").
                 if (!t.has_unit && at(TokenKind::Identifier) && find_unit(cur().text))
                     fail(fmt::format("a unit follows its number without a space: write {}{}", t.text, cur().text));
                 e->kind = ExprKind::Number;

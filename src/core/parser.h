@@ -2,9 +2,9 @@
 //
 // Operator precedence is the reference's Figure A.3, tightest first:
 // (), unary -, ^, /, *, -, +. Binary operators are left-associative except
-// ^. Taken literally `-2^2` is (-2)^2 = 4 (NOTES.md). After a syntax error the
-// parser skips to the end of the statement and goes on, so one run reports
-// every problem.
+// ^. Taken literally `-2^2` is (-2)^2 = 4 (docs/conventions.md "Expressions").
+// After a syntax error the parser skips to the end of the statement and goes
+// on, so one run reports every problem.
 //
 // Comments are attached to the statements they stand beside (ast.h, Stmt);
 // the rules are in docs/fmt.md.

@@ -1,4 +1,4 @@
-// Forward kinematics: scene description -> posed scene (NOTES.md "Posing").
+// Forward kinematics: scene description -> posed scene (docs/conventions.md "Posing").
 //
 //     global(site)      = location(site) * global(segment)
 //     global(to site)   = J * global(from site)

@@ -20,7 +20,8 @@ constexpr uint32_t kMaxPsurfAttribute = 65535;
 // inclusion the text was read under; every diagnostic is a SourceLoc into it at
 // the byte offset of the offending token.
 //
-// Accepts what A.4 describes plus the project's resolutions (docs NOTES):
+// Accepts what A.4 describes plus the project's resolutions (docs/conventions.md
+// "Psurfs"):
 // `{ }` comments anywhere, `[big]` before the first node of a component,
 // nodes as three reals with optional commas and an optional `[rgb(r,g,b)]`,
 // `;;` after the nodes, faces of 1-based indices with `[smooth]` and

@@ -45,7 +45,7 @@ Site& Segment::site(const std::string& n, SourceLoc at) {
 
 Transform joint_transform(const std::vector<JointPrimitive>& type, const std::vector<double>& values) {
     // The primitives pair with the values in order and multiply left to right:
-    // R(z)*R(y)*R(x) with (90,45,30) is Rz(90)*Ry(45)*Rx(30) (NOTES.md).
+    // R(z)*R(y)*R(x) with (90,45,30) is Rz(90)*Ry(45)*Rx(30) (docs/conventions.md "Joints").
     Transform j;
     for (size_t i = 0; i < type.size(); ++i) {
         double v = i < values.size() ? values[i] : 0.0;

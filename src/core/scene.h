@@ -39,7 +39,7 @@ struct Site {
     Transform location;  // relative to its segment (identity by default)
 };
 
-// Surface material as the shader uses it (NOTES.md "Shading").
+// Surface material as the shader uses it (docs/conventions.md "Shading").
 struct Material {
     Imath::V3d ambient{0.2, 0.2, 0.2};
     Imath::V3d diffuse{0.8, 0.8, 0.8};

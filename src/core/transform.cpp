@@ -8,8 +8,8 @@
 namespace peabody {
 
 // Written out rather than taken from Imath's Euler helpers so the sign
-// convention is exactly the one NOTES.md fixes: Rx(a) rows are
-// [1 0 0; 0 cos sin; 0 -sin cos] and so on.
+// convention is exactly the one docs/conventions.md "Transforms" writes out:
+// Rx(a) rows are [1 0 0; 0 cos sin; 0 -sin cos] and so on.
 Transform rotate_x(double a) {
     double c = std::cos(a), s = std::sin(a);
     return Transform(1, 0, 0, 0,  0, c, s, 0,  0, -s, c, 0,  0, 0, 0, 1);

@@ -1,4 +1,5 @@
-// Homogeneous transforms in the peabody convention (A.2.3.1, NOTES.md).
+// Homogeneous transforms in the peabody convention (A.2.3.1, docs/conventions.md
+// "Transforms").
 //
 // Row vectors with the translation in the bottom row: a point p maps to p*M,
 // and `A * B` applies A, then B about the fixed axes, exactly Imath's M44d.

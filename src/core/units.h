@@ -1,4 +1,4 @@
-// Units and dimensions (reference A.2.2, NOTES.md "Units").
+// Units and dimensions (reference A.2.2, docs/conventions.md "Units").
 //
 // Values carry a dimension as exponents of length, angle and time, so that
 // `10cm / 5cm` is a pure number, `2 * 3cm` a distance and `11 / 24sec` an

@@ -1,4 +1,4 @@
-// The pinhole camera rays are generated from (NOTES.md "Camera"): a global
+// The pinhole camera rays are generated from (docs/conventions.md "Camera"): a global
 // transform with the site convention, looking down its local -z axis with +y
 // up, and a vertical field of view.
 #pragma once
@@ -37,8 +37,8 @@ private:
     double tan_half_, aspect_, width_, height_;
 };
 
-// A camera looking at `target` from `eye`, with world +y up (the reference's
-// world axes, NOTES.md).
+// A camera looking at `target` from `eye`, with world +y up (docs/conventions.md
+// "World axes").
 Imath::M44d look_at(const Imath::V3d& eye, const Imath::V3d& target);
 
 // The automatic framing used when a scene has no camera: a three-quarter view

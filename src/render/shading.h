@@ -1,4 +1,4 @@
-// Jack's Phong shading, ray-traced (NOTES.md "Shading"):
+// Jack's Phong shading, ray-traced (docs/conventions.md "Shading"):
 //
 //   for each light l:  visible(l) * color_l * (kd max(0, N.L) + ks max(0, R.V)^glossiness)
 //                      + ka * ambient_l       (visible or not)
