@@ -49,3 +49,11 @@ set_tests_properties(slurm.render_array PROPERTIES
   TIMEOUT 600
   RUN_SERIAL TRUE
   LABELS slurm)
+
+# The project's docs explain every convention and decision in its own words
+# (docs/conventions.md): no file of the source tree may name the private
+# specification notes instead. git grep over the tracked files, or grep -r
+# outside .git and build folders when the tree is not a git checkout.
+add_test(NAME docs.no_private_spec_names
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/no_private_spec_names.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(docs.no_private_spec_names PROPERTIES TIMEOUT 60 LABELS docs)
