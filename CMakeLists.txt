@@ -143,6 +143,49 @@ add_dependencies(peabody peabody_imaging)
 # compile time: parsed once for the target, not once per file (CI time).
 target_precompile_headers(peabody PRIVATE <CLI/CLI.hpp> <nlohmann/json.hpp> <fmt/format.h> <filesystem> <string> <vector>)
 
+# Installing (`cmake --install build --prefix DIR`) and packaging (`cpack -G
+# DEB` in the build tree, scripts/package): the executable, its imaging
+# module, the man page, bash completion, the docs and the shipped scenes.
+# Nothing installed reads the source tree: the OpenColorIO config and the
+# contact sheets' font are compiled in.
+install(TARGETS peabody RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS peabody_imaging LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/peabody)
+# The man page gzipped as Debian installs man pages; the completion script
+# written by the executable itself, from its own option definitions.
+add_custom_command(OUTPUT ${PROJECT_BINARY_DIR}/share/peabody.1.gz
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${PROJECT_BINARY_DIR}/share/peabody.1.gz
+          "-DCOMMAND=gzip;-9n;-c;${PROJECT_SOURCE_DIR}/docs/man/peabody.1" -P ${PROJECT_SOURCE_DIR}/cmake/run_to_file.cmake
+  DEPENDS ${PROJECT_SOURCE_DIR}/docs/man/peabody.1 VERBATIM)
+add_custom_command(OUTPUT ${PROJECT_BINARY_DIR}/share/completions/peabody
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${PROJECT_BINARY_DIR}/share/completions/peabody
+          "-DCOMMAND=$<TARGET_FILE:peabody>;completion;bash" -P ${PROJECT_SOURCE_DIR}/cmake/run_to_file.cmake
+  DEPENDS peabody VERBATIM)
+add_custom_target(peabody_share ALL DEPENDS ${PROJECT_BINARY_DIR}/share/peabody.1.gz ${PROJECT_BINARY_DIR}/share/completions/peabody)
+install(FILES ${PROJECT_BINARY_DIR}/share/peabody.1.gz DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+install(FILES ${PROJECT_BINARY_DIR}/share/completions/peabody DESTINATION ${CMAKE_INSTALL_DATADIR}/bash-completion/completions)
+install(FILES ${PROJECT_SOURCE_DIR}/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR} FILES_MATCHING PATTERN "*.md")
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/scenes/ DESTINATION ${CMAKE_INSTALL_DATADIR}/peabody/scenes)
+
+# The Debian package. Its dependencies are computed from the installed
+# binaries by dpkg-shlibdeps (package dpkg-dev), never listed by hand.
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGE_NAME peabody)
+set(CPACK_PACKAGE_CONTACT "peabody developers <peabody@localhost>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "renderer for the Peabody articulated-figure language of Jack")
+set(CPACK_DEBIAN_PACKAGE_DESCRIPTION "renderer for the Peabody articulated-figure language of Jack
+ peabody reads Peabody environments, figures, psurfs, postures and motion
+ groups, reports every problem like a compiler, poses every figure through
+ its joints, evaluates the motions at each frame's time and ray-traces the
+ frames through Embree into OpenEXR and PNG sequences.")
+set(CPACK_DEBIAN_PACKAGE_SECTION graphics)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+# contact-sheet --mp4 runs ffmpeg when it is installed.
+set(CPACK_DEBIAN_PACKAGE_SUGGESTS ffmpeg)
+include(CPack)
+
 if(PEABODY_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

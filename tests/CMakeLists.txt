@@ -69,3 +69,11 @@ set_tests_properties(man.every_flag PROPERTIES
 add_test(NAME docs.no_private_spec_names
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/no_private_spec_names.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(docs.no_private_spec_names PROPERTIES TIMEOUT 60 LABELS docs)
+
+# `cmake --install` into a temporary prefix, then the installed peabody used
+# outside the source tree: check and render a scene, the language commands
+# loading no image library, the man page and bash completion installed, and
+# a clear error when the image module is missing (tests/install/install_test.sh).
+add_test(NAME install.outside_the_source_tree
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${CMAKE_COMMAND} ${PROJECT_BINARY_DIR} ${PEABODY_TEST_DATA}/install)
+set_tests_properties(install.outside_the_source_tree PROPERTIES TIMEOUT 120 LABELS install)
