@@ -562,3 +562,40 @@ figure track { segment route { site point->location = trans(0,0,0); site p0->loc
     EXPECT_EQ(cmd->messages()[0], "main.env:11:1: warning: motion 'm': JCL commands are kept but not executed");
     EXPECT_EQ(cmd->scene.motions[0].commands, (std::vector<std::string>{"a", "b", "c"}));
 }
+
+TEST(Loader, ConnectAfterAnArrowShowsTheBlockForm) {
+    // `connect` is a statement of a joint block (A.3.5), not a field, so the
+    // arrow form cannot set it; the message shows the block to write, with
+    // the names as they were written, and points at `connect`. The joint is
+    // still read as that block: no warning that the hand falls off the arm.
+    auto top = load_text(R"(figure fred {
+    segment arm { site end->location = trans(0,0,0); }
+    segment hand { site base->location = trans(0,0,0); }
+}
+joint fred.wrist->connect fred.arm.end to fred.hand.base;
+)");
+    EXPECT_EQ(top->diagnostics(),
+              "main.env:5:19: error: 'connect' is a statement, not a field, so it cannot follow '->'; write the joint "
+              "as a block: joint fred.wrist { connect fred.arm.end to fred.hand.base; }\n"
+              "joint fred.wrist->connect fred.arm.end to fred.hand.base;\n"
+              "                  ^\n");
+    auto inner = load_text(R"(figure fred {
+    segment arm { site end->location = trans(0,0,0); }
+    segment hand { site base->location = trans(0,0,0); }
+    joint wrist->connect arm.end hand.base;
+}
+)");
+    // Not a whole connect statement after it ('to' is missing): the block
+    // form with placeholders, and the statement is skipped, so the segments
+    // stay apart.
+    EXPECT_EQ(inner->messages(),
+              (std::vector<std::string>{"main.env:4:18: error: 'connect' is a statement, not a field, so it cannot "
+                                        "follow '->'; write the joint as a block: joint wrist { connect SEGMENT.SITE to "
+                                        "SEGMENT.SITE; }",
+                                        "main.env:3:13: warning: segment 'hand' of figure 'fred' is not connected by "
+                                        "joints to the root segment 'arm'; placed at the figure's location"}));
+    // Any other construct: connect belongs to joints.
+    auto segment = load_text("segment fred.arm->connect a.b to c.d;\n");
+    EXPECT_EQ(segment->messages(), (std::vector<std::string>{"main.env:1:19: error: 'connect' is a statement of a "
+                                                             "joint block, not a field of a segment"}));
+}

@@ -231,11 +231,7 @@ private:
         if (at_word("connect")) {
             s->kind = StmtKind::Connect;
             advance();
-            s->connect_from = qualified_name("the first site after 'connect'");
-            if (!at_word("to")) fail(fmt::format("expected 'to' between the two sites of 'connect', found {}", describe(cur())));
-            advance();
-            s->connect_to = qualified_name("the second site after 'to'");
-            expect(TokenKind::Semicolon, "after the connect statement");
+            connect_sites(*s);
             return s;
         }
         BlockKind kind;
@@ -263,6 +259,7 @@ private:
             const Token& f = expect(TokenKind::Identifier, "(a field name) after '->'");
             s->field = std::string(f.text);
             s->field_loc = f.loc;
+            if (s->field == "connect") return connect_after_arrow(std::move(s));
             expect(TokenKind::Equals, fmt::format("after '{}'", s->field));
             s->value = expression();
             expect(TokenKind::Semicolon, "after the assignment");
@@ -277,6 +274,60 @@ private:
             fail(fmt::format("expected '{{', '->' or ';' after {} {}, found {}", block_kind_name(kind), s->name.str(),
                              describe(cur())));
         block_body(*s);
+        return s;
+    }
+
+    // `A to B;` after the word connect.
+    void connect_sites(Stmt& s) {
+        s.connect_from = qualified_name("the first site after 'connect'");
+        if (!at_word("to")) fail(fmt::format("expected 'to' between the two sites of 'connect', found {}", describe(cur())));
+        advance();
+        s.connect_to = qualified_name("the second site after 'to'");
+        expect(TokenKind::Semicolon, "after the connect statement");
+    }
+
+    // The text of a dotted name starting at token `i`, advancing `i` past it;
+    // empty if no name starts there. Reads ahead without consuming.
+    std::string name_ahead(size_t& i) const {
+        auto tok = [&](size_t k) -> const Token& { return ahead(k - pos_); };
+        if (tok(i).kind != TokenKind::Identifier) return {};
+        std::string name(tok(i++).text);
+        while (tok(i).kind == TokenKind::Dot && tok(i + 1).kind == TokenKind::Identifier) {
+            name += ".";
+            name += tok(i + 1).text;
+            i += 2;
+        }
+        return name;
+    }
+
+    // `joint j->connect a.p to b.q;`: connect is a statement of a joint block
+    // (A.3.5), not a field, so no arrow can set it. Reported at the word, with
+    // the block to write in the user's own names. When a whole connect
+    // statement follows, the joint is still read as that block, so that its
+    // figure is not also reported as falling apart.
+    StmtPtr connect_after_arrow(StmtPtr s) {
+        size_t i = pos_;
+        std::string from = name_ahead(i), to;
+        if (!from.empty() && ahead(i - pos_).kind == TokenKind::Identifier && ahead(i - pos_).text == "to")
+            to = name_ahead(++i);
+        const bool whole = !to.empty() && ahead(i - pos_).kind == TokenKind::Semicolon;
+        if (s->block != BlockKind::Joint) {
+            error(s->field_loc, fmt::format("'connect' is a statement of a joint block, not a field of a {}",
+                                            block_kind_name(s->block)));
+            throw SyntaxError{};
+        }
+        error(s->field_loc, fmt::format("'connect' is a statement, not a field, so it cannot follow '->'; write the "
+                                        "joint as a block: joint {} {{ connect {}; }}",
+                                        s->name.str(), whole ? from + " to " + to : "SEGMENT.SITE to SEGMENT.SITE"));
+        if (!whole) throw SyntaxError{};
+        auto connect = std::make_unique<Stmt>();
+        connect->kind = StmtKind::Connect;
+        connect->loc = s->field_loc;
+        connect_sites(*connect);
+        s->kind = StmtKind::Block;
+        s->field.clear();
+        s->has_body = true;
+        s->body.push_back(std::move(connect));
         return s;
     }
 
