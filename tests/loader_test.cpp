@@ -599,3 +599,28 @@ joint fred.wrist->connect fred.arm.end to fred.hand.base;
     EXPECT_EQ(segment->messages(), (std::vector<std::string>{"main.env:1:19: error: 'connect' is a statement of a "
                                                              "joint block, not a field of a segment"}));
 }
+
+TEST(Motions, ACastNamesTheConstructThoughAVariableHasItsName) {
+    // A.3.11: "precede a figure name with the (figure) casting operator". A
+    // variable holding a number cannot name a figure, so it does not hide
+    // the figure of the same name; each kind of name has its own space.
+    const std::string scene = R"(camera = 3;
+figure camera { segment s { site base->location = trans(camera,0,0); } }
+who = "camera";
+motion m { figure = (figure)camera; type = "figure"; starttime = 0; duration = 1; data = (trans(1,0,0)); }
+motion n { figure = (figure)who; type = "figure"; starttime = 0; duration = 1; data = (trans(2,0,0)); }
+)";
+    auto l = load_text(scene);
+    EXPECT_EQ(l->diagnostics(), "");
+    ASSERT_EQ(l->scene.motions.size(), 2u);
+    EXPECT_EQ(l->scene.motions[0].figure_index, 0);
+    // A variable holding a name (a string, a reference: a motion group's
+    // parameter) is re-cast: who names the figure camera too.
+    EXPECT_EQ(l->scene.motions[1].figure_index, 0);
+    // The variable is still 3 where a value is read.
+    EXPECT_TRUE(matrix_near(site_of(*l, "camera", "s", "base").location, translation(3, 0, 0)));
+    // Without such a figure, the message names the figure looked for.
+    auto none = load_text("camera = 3;\nmotion m { figure = (figure)camera; type = \"figure\"; starttime = 0; duration = 1; "
+                          "data = (trans(1,0,0)); }\n");
+    EXPECT_EQ(none->messages(), (std::vector<std::string>{"main.env:2:21: error: motion 'm' names unknown figure 'camera'"}));
+}

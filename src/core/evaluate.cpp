@@ -253,13 +253,15 @@ Value Evaluator::eval_name(const Expr& e, const Scope& scope) {
 Value Evaluator::eval_cast(const Expr& e, const Scope& scope) {
     const Expr& operand = *e.items[0];
     if (operand.kind == ExprKind::Name) {
-        // (site)a.b names a construct; (figure)fig with fig a variable (a
-        // motion group parameter) re-casts the variable's value.
+        // (site)a.b names a construct (A.3.11: the cast precedes a figure
+        // name). (figure)fig with fig a variable holding a name (a motion
+        // group parameter) re-casts that name. A variable holding anything
+        // else cannot name a construct, so it does not hide the construct of
+        // the same name: after camera = 3, (figure)camera is the figure.
         if (operand.name.parts.size() == 1) {
             if (const Value* v = scope.find(operand.name.parts[0])) {
                 if (v->kind == ValueKind::Reference) return make_reference(e.cast, v->ref.path, e.loc);
                 if (v->kind == ValueKind::String) return make_reference(e.cast, split_dots(v->text), e.loc);
-                fail(operand.loc, fmt::format("cannot cast {} to a {}", value_phrase(*v), cast_kind_name(e.cast)));
             }
         }
         return make_reference(e.cast, operand.name.parts, e.loc);
