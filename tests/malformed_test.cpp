@@ -155,8 +155,8 @@ const Case kCases[] = {
      {{"main.env",
        "figure f {\n    segment a { site p->location = trans(0,0,0); }\n    segment b { site p->location = trans(0,0,0); }\n"
        "    joint one { connect a.p to b.p; }\n    joint two { connect b.p to a.p; }\n}\n"}},
-     "main.env:5:17: error: joint 'two' closes a loop of joints between segments 'b' and 'a'; figures may not have "
-     "closed loops (A.1.1.1)"},
+     "main.env:5:17: error: joints 'one' and 'two' form a loop through segments 'a' and 'b'; figures may not have "
+     "closed loops of joints (A.1.1.1)"},
     {"joint_between_figures",
      {{"main.env", "site f.a.p->location = trans(0,0,0);\nsite g.b.p->location = trans(0,0,0);\n"
                    "joint f.j {\n    connect a.p to g.b.p;\n}\n"}},

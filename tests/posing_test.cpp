@@ -212,8 +212,8 @@ TEST(Posing, ErrorsOfStructure) {
         {"figure f { segment a { site base->location = trans(0,0,0); site p->location = trans(0,0,0); }\n"
          "segment b { site base->location = trans(0,0,0); site p->location = trans(0,0,0); }\n"
          "joint j1 { connect a.p to b.base; }\njoint j2 { connect b.p to a.base; } }",
-         "main.env:4:12: error: joint 'j2' closes a loop of joints between segments 'b' and 'a'; figures may not have "
-         "closed loops (A.1.1.1)"},
+         "main.env:4:12: error: joints 'j1' and 'j2' form a loop through segments 'a' and 'b'; figures may not have "
+         "closed loops of joints (A.1.1.1)"},
         {"site f.a.base->location = trans(0,0,0);\nsite g.b.base->location = trans(0,0,0);\n"
          "joint f.j { connect a.base to g.b.base; }",
          "main.env:3:31: error: joint 'j' of figure 'f' names a site of figure 'g'; joints and roots stay within one figure"},
@@ -257,4 +257,49 @@ figure f {
     EXPECT_EQ(l->messages()[0], "main.env:5:70: error: expected an angle, found a distance");
     // b still hangs from a, at the joint's zero.
     EXPECT_TRUE(l->figure("f").reachable[1]);
+}
+
+TEST(Posing, ALoopIsReportedAtTheJointThatClosesIt) {
+    // j3 closes the loop a -j1- b -j2- c -j3- a: the last of the three
+    // declared, wherever the figure is rooted (posing from c meets the loop
+    // at j1 first, from a at j2). The loop is named joint by joint, once each.
+    const std::string loop = R"(figure f {
+    segment a { site p->location = trans(0,0,0); site q->location = trans(0,0,0); }
+    segment b { site p->location = trans(0,0,0); site q->location = trans(0,0,0); }
+    segment c { site p->location = trans(0,0,0); site q->location = trans(0,0,0); }
+    joint j1 { connect a.p to b.q; }
+    joint j2 { connect b.p to c.q; }
+    joint j3 { connect c.p to a.q; }
+)";
+    const std::string message =
+        "main.env:7:16: error: joints 'j1', 'j2' and 'j3' form a loop through segments 'a', 'b' and 'c'; figures may "
+        "not have closed loops of joints (A.1.1.1)";
+    for (const std::string root : {"", "    root = c.p;\n", "    root = b.q;\n"}) {
+        auto l = load_text(loop + root + "}\n");
+        EXPECT_EQ(l->messages(), std::vector<std::string>{message}) << root;
+        // The figure is posed through j1 and j2; j3 is left out.
+        const Figure& f = l->figure("f");
+        ASSERT_EQ(f.plan.size(), 3u) << root;
+        for (const PoseStep& step : f.plan) EXPECT_NE(step.joint, 2) << root;
+    }
+}
+
+TEST(Posing, EachLoopIsReportedOnce) {
+    // Two joints between the same two segments are a loop of two; a second,
+    // separate loop (b -j3- c -j4- b) is reported at its own closing joint.
+    auto l = load_text(R"(figure f {
+    segment a { site p->location = trans(0,0,0); }
+    segment b { site p->location = trans(0,0,0); }
+    segment c { site p->location = trans(0,0,0); }
+    joint j1 { connect a.p to b.p; }
+    joint j2 { connect b.p to a.p; }
+    joint j3 { connect b.p to c.p; }
+    joint j4 { connect c.p to b.p; }
+}
+)");
+    EXPECT_EQ(l->messages(),
+              (std::vector<std::string>{"main.env:6:16: error: joints 'j1' and 'j2' form a loop through segments 'a' "
+                                        "and 'b'; figures may not have closed loops of joints (A.1.1.1)",
+                                        "main.env:8:16: error: joints 'j3' and 'j4' form a loop through segments 'b' "
+                                        "and 'c'; figures may not have closed loops of joints (A.1.1.1)"}));
 }

@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "core/evaluate.h"
+#include "core/joint_loops.h"
 #include "core/loader.h"
 #include "core/psurf_checks.h"
 #include "core/psurf_file.h"
@@ -195,16 +196,18 @@ private:
         f.reachable.assign(n, 0);
         f.plan.clear();
         if (n == 0) return;
+        // The joints that close loops are reported and left out: the rest
+        // is a forest, posed tree by tree.
+        const std::vector<uint8_t> closes_loop = find_joint_loops(f, sink_);
         std::vector<std::vector<int>> joints_of(n);
         for (size_t j = 0; j < f.joints.size(); ++j) {
             const Joint& joint = f.joints[j];
-            if (!joint.valid) continue;
+            if (!joint.valid || closes_loop[j]) continue;
             joints_of[static_cast<size_t>(joint.from_segment)].push_back(static_cast<int>(j));
             joints_of[static_cast<size_t>(joint.to_segment)].push_back(static_cast<int>(j));
         }
         std::vector<uint8_t> visited(n, 0), used(f.joints.size(), 0);
-        // Breadth first from the root, then from each segment still unplaced,
-        // so a loop anywhere in the figure is found.
+        // Breadth first from the root, then from each segment still unplaced.
         auto walk = [&](int start) {
             visited[static_cast<size_t>(start)] = 1;
             f.plan.push_back(PoseStep{-1, true, start});
@@ -218,14 +221,7 @@ private:
                     const Joint& joint = f.joints[static_cast<size_t>(j)];
                     bool forward = joint.from_segment == cur;
                     int other = forward ? joint.to_segment : joint.from_segment;
-                    if (visited[static_cast<size_t>(other)]) {
-                        sink_.error(joint.connect_loc,
-                                    fmt::format("joint '{}' closes a loop of joints between segments '{}' and '{}'; "
-                                                "figures may not have closed loops (A.1.1.1)",
-                                                joint.name, f.segments[static_cast<size_t>(joint.from_segment)].name,
-                                                f.segments[static_cast<size_t>(joint.to_segment)].name));
-                        continue;
-                    }
+                    if (visited[static_cast<size_t>(other)]) continue;  // not in a forest; kept for safety
                     visited[static_cast<size_t>(other)] = 1;
                     f.plan.push_back(PoseStep{j, forward, other});
                     queue.push_back(other);
