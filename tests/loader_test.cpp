@@ -624,3 +624,41 @@ motion n { figure = (figure)who; type = "figure"; starttime = 0; duration = 1; d
                           "data = (trans(1,0,0)); }\n");
     EXPECT_EQ(none->messages(), (std::vector<std::string>{"main.env:2:21: error: motion 'm' names unknown figure 'camera'"}));
 }
+
+TEST(Loader, KeptFieldsWarnOnceEach) {
+    // Table A.1 fields that peabody keeps but nothing uses (docs/language.md
+    // lists them) warn at the field: one warning for each as written, however
+    // often its text is read (thing.fig, instantiated twice, warns once).
+    // Fields that do something (rgb, location, a camera's vrpd, which
+    // camera motions animate) do not warn.
+    auto l = load_text(R"(figure f {
+    light lamp { site base->location = trans(0,0,0); intensity = 2; mass = 1; }
+    segment s { site base->location = trans(0,0,0); density = 3; }
+    joint j { connect lamp.base to s.base; stiffness = 4; }
+    attribute glass { rgb = (1,1,1); transparency = 0.5; }
+    constraint c { goal = trans(0,0,0); weight = 1; tolerance = 0.1; }
+}
+segment f.s->globalforce = (0,1,0);
+camera view { location = trans(0,0,500); vrpd = 5m; }
+figure ["thing.fig"] a;
+figure ["thing.fig"] b;
+)",
+                       {{"thing.fig", "figure {\n    segment x { site base->location = trans(0,0,0); moment = 2; }\n}\n"}});
+    const char* const constraint = "is kept, has no effect on rendering (peabody does not solve constraints)";
+    EXPECT_EQ(l->messages(), (std::vector<std::string>{
+                                 "main.env:2:54: warning: 'intensity' is kept, has no effect on rendering",
+                                 "main.env:2:69: warning: 'mass' is kept, has no effect on rendering",
+                                 "main.env:3:53: warning: 'density' is kept, has no effect on rendering",
+                                 "main.env:4:44: warning: 'stiffness' is kept, has no effect on rendering",
+                                 "main.env:5:38: warning: 'transparency' is kept, has no effect on rendering",
+                                 std::string("main.env:6:20: warning: 'goal' ") + constraint,
+                                 std::string("main.env:6:41: warning: 'weight' ") + constraint,
+                                 std::string("main.env:6:53: warning: 'tolerance' ") + constraint,
+                                 "main.env:8:14: warning: 'globalforce' is kept, has no effect on rendering",
+                                 "thing.fig:2:53: warning: 'moment' is kept, has no effect on rendering",
+                             }));
+    // Kept all the same.
+    EXPECT_EQ(l->figure("f").segments[0].extra[0].first, "intensity");
+    EXPECT_EQ(l->figure("b").segments[0].extra[0].first, "moment");
+    EXPECT_EQ(l->scene.constraints[0].extra[0].first, "tolerance");
+}

@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <memory>
+#include <set>
 
 #include <fmt/format.h>
 
@@ -34,10 +35,14 @@ bool is_keyword(std::string_view word) {
 namespace {
 
 // Fields of each construct. Words after the first group are Table A.1 words
-// the language accepts and keeps (ExtraFields) without peabody using them.
+// the language accepts and keeps (ExtraFields) without peabody using them;
+// each such field warns where it is written (docs/language.md lists them).
 struct FieldSet {
     std::vector<std::string_view> used;
     std::vector<std::string_view> kept;
+    // Set when no field of the construct has any effect: why, for the warning
+    // every one of its fields then gets.
+    std::string_view inert = {};
     bool has(std::string_view f) const {
         return std::find(used.begin(), used.end(), f) != used.end() ||
                std::find(kept.begin(), kept.end(), f) != kept.end();
@@ -59,7 +64,8 @@ const FieldSet kAttributeFields{{"ambient", "diffuse", "specular", "glossiness",
                                 {"asurf", "blur", "concentration", "dullness", "hsv", "intensity", "nstrength",
                                  "pstrength", "refraction", "shademode", "texture", "transexp", "transparency"}};
 const FieldSet kCameraFields{{"location", "fov", "vrpd", "window"}, {}};
-const FieldSet kConstraintFields{{"type", "end", "goal", "startjoint", "weight"}, {"tolerance"}};
+const FieldSet kConstraintFields{
+    {"type", "end", "goal", "startjoint", "weight"}, {"tolerance"}, "peabody does not solve constraints"};
 // A.3.11: the fields of a motion, in the order they must appear.
 const std::vector<std::string_view> kMotionFieldOrder{"figure",          "type", "starttime", "duration", "off",
                                                       "velocitycontrol", "data"};
@@ -257,6 +263,7 @@ private:
         const FieldSet* fields = fields_of(ctx);
         if (fields && fields->has(s.field)) {
             set_field(ctx, s.field, s.field_loc, s);
+            warn_if_no_effect(*fields, s.field, s.field_loc);
             return;
         }
         if (is_keyword(s.field)) {
@@ -437,6 +444,7 @@ private:
                 fail(s.field_loc, fmt::format("'{}' is not a field of {}{}", s.field, where_name(inner),
                                               fields ? did_you_mean(s.field, *fields) : std::string()));
             set_field(inner, s.field, s.field_loc, s);
+            warn_if_no_effect(*fields, s.field, s.field_loc);
             return;
         }
         exec_all(s.body, inner);
@@ -535,6 +543,19 @@ private:
     }
 
     // ---- fields ----
+
+    // A field that is kept but changes nothing posed or rendered (a light's
+    // intensity) warns, so that a user does not wonder why it does nothing.
+    // Once per place it is written, not per read: a figure file instantiated
+    // twice is one text, and one warning each.
+    void warn_if_no_effect(const FieldSet& fields, const std::string& field, SourceLoc loc) {
+        if (!fields.keeps(field) && fields.inert.empty()) return;
+        const uint32_t file = sources_.inclusion(loc.inclusion).file;
+        if (!no_effect_warned_.emplace(file, loc.offset).second) return;
+        std::string message = fmt::format("'{}' is kept, has no effect on rendering", field);
+        if (!fields.inert.empty()) message += fmt::format(" ({})", fields.inert);
+        sink_.warning(loc, std::move(message));
+    }
 
     static void set_extra(ExtraFields& extra, const std::string& field, Value v) {
         for (auto& [name, value] : extra)
@@ -689,6 +710,7 @@ private:
                 else if (field == "goal") c.goal = v;
                 else if (field == "startjoint") c.startjoint = v;
                 else if (field == "weight") c.weight = v;
+                else set_extra(c.extra, field, std::move(v));
                 return;
             }
             case Where::Motion:
@@ -1003,6 +1025,7 @@ private:
     Scope globals_;
     std::vector<std::string> stack_;          // identities of the files being read
     std::vector<std::string> display_stack_;  // their paths, for messages
+    std::set<std::pair<uint32_t, uint32_t>> no_effect_warned_;  // (file, offset) of fields warned about
 };
 
 }  // namespace

@@ -148,6 +148,7 @@ struct Constraint {
     std::string figure;  // empty for a top-level constraint
     SourceLoc loc;
     std::optional<Value> type, end, goal, startjoint, weight;
+    ExtraFields extra;  // tolerance
 };
 
 // One step of posing a figure: across `joint`, from a placed segment to
