@@ -562,3 +562,103 @@ figure track { segment route { site point->location = trans(0,0,0); site p0->loc
     EXPECT_EQ(cmd->messages()[0], "main.env:11:1: warning: motion 'm': JCL commands are kept but not executed");
     EXPECT_EQ(cmd->scene.motions[0].commands, (std::vector<std::string>{"a", "b", "c"}));
 }
+
+TEST(Loader, ConnectAfterAnArrowShowsTheBlockForm) {
+    // `connect` is a statement of a joint block (A.3.5), not a field, so the
+    // arrow form cannot set it; the message shows the block to write, with
+    // the names as they were written, and points at `connect`. The joint is
+    // still read as that block: no warning that the hand falls off the arm.
+    auto top = load_text(R"(figure fred {
+    segment arm { site end->location = trans(0,0,0); }
+    segment hand { site base->location = trans(0,0,0); }
+}
+joint fred.wrist->connect fred.arm.end to fred.hand.base;
+)");
+    EXPECT_EQ(top->diagnostics(),
+              "main.env:5:19: error: 'connect' is a statement, not a field, so it cannot follow '->'; write the joint "
+              "as a block: joint fred.wrist { connect fred.arm.end to fred.hand.base; }\n"
+              "joint fred.wrist->connect fred.arm.end to fred.hand.base;\n"
+              "                  ^\n");
+    auto inner = load_text(R"(figure fred {
+    segment arm { site end->location = trans(0,0,0); }
+    segment hand { site base->location = trans(0,0,0); }
+    joint wrist->connect arm.end hand.base;
+}
+)");
+    // Not a whole connect statement after it ('to' is missing): the block
+    // form with placeholders, and the statement is skipped, so the segments
+    // stay apart.
+    EXPECT_EQ(inner->messages(),
+              (std::vector<std::string>{"main.env:4:18: error: 'connect' is a statement, not a field, so it cannot "
+                                        "follow '->'; write the joint as a block: joint wrist { connect SEGMENT.SITE to "
+                                        "SEGMENT.SITE; }",
+                                        "main.env:3:13: warning: segment 'hand' of figure 'fred' is not connected by "
+                                        "joints to the root segment 'arm'; placed at the figure's location"}));
+    // Any other construct: connect belongs to joints.
+    auto segment = load_text("segment fred.arm->connect a.b to c.d;\n");
+    EXPECT_EQ(segment->messages(), (std::vector<std::string>{"main.env:1:19: error: 'connect' is a statement of a "
+                                                             "joint block, not a field of a segment"}));
+}
+
+TEST(Motions, ACastNamesTheConstructThoughAVariableHasItsName) {
+    // A.3.11: "precede a figure name with the (figure) casting operator". A
+    // variable holding a number cannot name a figure, so it does not hide
+    // the figure of the same name; each kind of name has its own space.
+    const std::string scene = R"(camera = 3;
+figure camera { segment s { site base->location = trans(camera,0,0); } }
+who = "camera";
+motion m { figure = (figure)camera; type = "figure"; starttime = 0; duration = 1; data = (trans(1,0,0)); }
+motion n { figure = (figure)who; type = "figure"; starttime = 0; duration = 1; data = (trans(2,0,0)); }
+)";
+    auto l = load_text(scene);
+    EXPECT_EQ(l->diagnostics(), "");
+    ASSERT_EQ(l->scene.motions.size(), 2u);
+    EXPECT_EQ(l->scene.motions[0].figure_index, 0);
+    // A variable holding a name (a string, a reference: a motion group's
+    // parameter) is re-cast: who names the figure camera too.
+    EXPECT_EQ(l->scene.motions[1].figure_index, 0);
+    // The variable is still 3 where a value is read.
+    EXPECT_TRUE(matrix_near(site_of(*l, "camera", "s", "base").location, translation(3, 0, 0)));
+    // Without such a figure, the message names the figure looked for.
+    auto none = load_text("camera = 3;\nmotion m { figure = (figure)camera; type = \"figure\"; starttime = 0; duration = 1; "
+                          "data = (trans(1,0,0)); }\n");
+    EXPECT_EQ(none->messages(), (std::vector<std::string>{"main.env:2:21: error: motion 'm' names unknown figure 'camera'"}));
+}
+
+TEST(Loader, KeptFieldsWarnOnceEach) {
+    // Table A.1 fields that peabody keeps but nothing uses (docs/language.md
+    // lists them) warn at the field: one warning for each as written, however
+    // often its text is read (thing.fig, instantiated twice, warns once).
+    // Fields that do something (rgb, location, a camera's vrpd, which
+    // camera motions animate) do not warn.
+    auto l = load_text(R"(figure f {
+    light lamp { site base->location = trans(0,0,0); intensity = 2; mass = 1; }
+    segment s { site base->location = trans(0,0,0); density = 3; }
+    joint j { connect lamp.base to s.base; stiffness = 4; }
+    attribute glass { rgb = (1,1,1); transparency = 0.5; }
+    constraint c { goal = trans(0,0,0); weight = 1; tolerance = 0.1; }
+}
+segment f.s->globalforce = (0,1,0);
+camera view { location = trans(0,0,500); vrpd = 5m; }
+figure ["thing.fig"] a;
+figure ["thing.fig"] b;
+)",
+                       {{"thing.fig", "figure {\n    segment x { site base->location = trans(0,0,0); moment = 2; }\n}\n"}});
+    const char* const constraint = "is kept, has no effect on rendering (peabody does not solve constraints)";
+    EXPECT_EQ(l->messages(), (std::vector<std::string>{
+                                 "main.env:2:54: warning: 'intensity' is kept, has no effect on rendering",
+                                 "main.env:2:69: warning: 'mass' is kept, has no effect on rendering",
+                                 "main.env:3:53: warning: 'density' is kept, has no effect on rendering",
+                                 "main.env:4:44: warning: 'stiffness' is kept, has no effect on rendering",
+                                 "main.env:5:38: warning: 'transparency' is kept, has no effect on rendering",
+                                 std::string("main.env:6:20: warning: 'goal' ") + constraint,
+                                 std::string("main.env:6:41: warning: 'weight' ") + constraint,
+                                 std::string("main.env:6:53: warning: 'tolerance' ") + constraint,
+                                 "main.env:8:14: warning: 'globalforce' is kept, has no effect on rendering",
+                                 "thing.fig:2:53: warning: 'moment' is kept, has no effect on rendering",
+                             }));
+    // Kept all the same.
+    EXPECT_EQ(l->figure("f").segments[0].extra[0].first, "intensity");
+    EXPECT_EQ(l->figure("b").segments[0].extra[0].first, "moment");
+    EXPECT_EQ(l->scene.constraints[0].extra[0].first, "tolerance");
+}
