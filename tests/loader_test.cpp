@@ -286,6 +286,29 @@ TEST(Includes, FoundFromTheNamingFileThenSearchPath) {
     EXPECT_NE(scene2.find_figure("g"), nullptr);
 }
 
+// -I naming the naming file's own folder (spelt differently, even) finds the
+// same candidates again: each is looked for, and listed, once.
+TEST(Includes, EachCandidateIsListedOnce) {
+    MemoryFiles memory;
+    memory.add("lib1/box.env", "figure f { segment s { psurf = \"box.pss\"; } }\ninclude \"gone.env\";\n");
+    LoadOptions options;
+    options.files = &memory;
+    options.load_psurfs = false;
+    options.search.include_dirs = {"lib1", "./lib1/", "other"};
+    SourceManager sources;
+    DiagnosticSink sink;
+    load_scene_text("main.env", "include \"lib1/box.env\";\n", options, sources, sink);
+    std::vector<std::string> messages;
+    for (const Diagnostic& d : sink.diagnostics()) messages.push_back(format_location(d.loc, sources) + ": " + d.message);
+    EXPECT_EQ(messages, (std::vector<std::string>{
+                            // The loader's error, then the resolver's.
+                            "lib1/box.env:2:9: cannot find include file 'gone.env' (looked for lib1/gone.env, "
+                            "other/gone.env)",
+                            "lib1/box.env:1:32: cannot find psurf 'box.pss' (looked for lib1/box.pss, other/box.pss, "
+                            "lib1/box.bps, other/box.bps)",
+                        }));
+}
+
 TEST(Includes, InsideABlockInsertsIntoTheBlock) {
     auto l = load_text("figure f { include \"seg.env\"; }", {{"seg.env", "segment s { site base->location = trans(0,0,4); }"}});
     ASSERT_FALSE(l->sink.has_errors()) << l->diagnostics();

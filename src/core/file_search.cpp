@@ -2,6 +2,7 @@
 
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <filesystem>
 
 namespace peabody {
@@ -80,8 +81,15 @@ std::optional<std::string> find_file(const FileProvider& files, const std::strin
     dirs.insert(dirs.end(), search.include_dirs.begin(), search.include_dirs.end());
     dirs.insert(dirs.end(), search.peabody_path.begin(), search.peabody_path.end());
     std::optional<std::string> folder;
+    // An -I folder may be the naming file's own, or another spelling of an
+    // earlier one ("lib", "./lib/"): a file already looked for is not looked
+    // for, nor listed, again.
+    std::vector<std::string> seen;
     for (const std::string& dir : dirs) {
         std::string candidate = (fs::path(dir) / n).lexically_normal().string();
+        std::string id = files.identity(candidate);
+        if (std::find(seen.begin(), seen.end(), id) != seen.end()) continue;
+        seen.push_back(std::move(id));
         if (tried) tried->push_back(candidate);
         if (files.is_file(candidate)) return candidate;
         if (!folder && files.is_directory(candidate)) folder = candidate;

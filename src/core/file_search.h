@@ -55,7 +55,7 @@ std::vector<std::string> split_search_path(const std::string& value);
 
 // Finds `name` as named from a file in folder `from_dir`. An absolute name is
 // taken as it is. Returns the path found, or nullopt with `tried` listing the
-// candidates in order. When only a folder of that name exists, it is
+// candidates in order, each once (folders naming the same one are skipped). When only a folder of that name exists, it is
 // returned, so that reading it reports "is a directory".
 std::optional<std::string> find_file(const FileProvider& files, const std::string& name, const std::string& from_dir,
                                      const SearchPath& search, std::vector<std::string>* tried);
