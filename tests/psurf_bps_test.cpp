@@ -14,6 +14,9 @@
 #include <string>
 
 #include "core/diagnostics.h"
+#include "core/inspect.h"
+#include "core/loader.h"
+#include "core/posing.h"
 #include "core/psurf_bps.h"
 #include "core/psurf_file.h"
 #include "core/psurf_text.h"
@@ -526,6 +529,31 @@ TEST(PsurfFile, ErrorsInsideThePsurfShowWhereItWasNamed) {
     EXPECT_EQ(format_diagnostic(sink.diagnostics()[0], scene.sources),
               "in psurf named from scene.env:4:12:\n" + bad +
                   ":2:5: error: face index 9 is out of range: the psurf has 3 nodes\n1 2 9;\n    ^\n");
+}
+
+// A scene naming x.pss with an up-to-date x.bps beside it reads the bps, and
+// says so wherever it names the file: the segment's psurf_path, the psurfs
+// list, and the warnings.
+TEST(PsurfFile, SceneNamesTheBpsItRead) {
+    Files f;
+    f.write_decoy_bps();  // the triangle, whose face uses attribute 2
+    f.set_bps_age(std::chrono::seconds(10));
+    const std::string env = f.dir.write("scene.env", "figure f { segment s { psurf = \"cube.pss\"; } }\n");
+    SourceManager sources;
+    DiagnosticSink sink;
+    peabody::Scene scene = load_scene(env, LoadOptions{}, sources, sink);
+    ASSERT_FALSE(sink.has_errors()) << format_diagnostics(sink, sources);
+    EXPECT_EQ(scene.figures[0].segments[0].psurf_path, f.cube_bps);
+    ASSERT_EQ(scene.psurfs.size(), 1u);
+    EXPECT_EQ(scene.psurfs[0].path, f.cube_bps);
+    const nlohmann::ordered_json j = inspect_json(scene, pose_scene(scene));
+    EXPECT_EQ(j["figures"][0]["segments"][0]["psurf"], "cube.pss");  // as written
+    EXPECT_EQ(j["figures"][0]["segments"][0]["psurf_path"], f.cube_bps);
+    EXPECT_EQ(j["psurfs"][0]["file"], f.cube_bps);
+    ASSERT_EQ(sink.warning_count(), 1u);
+    EXPECT_EQ(sink.diagnostics()[0].message, "psurf '" + f.cube_bps +
+                                                 "' uses 3 attribute indices, but segment 's' names no attributes; "
+                                                 "all faces get the default material");
 }
 
 TEST(PsurfFile, WriteBpsFileWritesWhatDecodesToTheText) {

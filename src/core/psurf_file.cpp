@@ -61,6 +61,7 @@ public:
     }
 
     std::shared_ptr<const Psurf> bps(const std::string& path, DiagnosticSink& into) {
+        source_.path = path;
         DiagnosticSink decoding;
         std::shared_ptr<const Psurf> p = decode_bps_path(path, decoding);
         forward(decoding, into);
@@ -93,6 +94,7 @@ public:
 
     // Text, or a bps under another extension (found by its magic).
     std::shared_ptr<const Psurf> text(const std::string& path) {
+        source_.path = path;
         auto r = read_file(path, limits_.file_bytes);
         if (auto* e = std::get_if<FileReadError>(&r)) {
             read_error(path, e->message);
@@ -134,6 +136,10 @@ public:
         return text(path);
     }
 
+    // The last file read wins: a broken .bps given up for its text is not
+    // what the psurf came from.
+    PsurfSource source_;
+
 private:
     SourceManager& sources_;
     DiagnosticSink& sink_;
@@ -148,11 +154,13 @@ std::string default_bps_path(const std::string& pss_path) {
 }
 
 std::shared_ptr<const Psurf> load_psurf_file(const std::string& path, SourceManager& sources, DiagnosticSink& sink,
-                                             SourceLoc named_at, const InputLimits& limits) {
+                                             SourceLoc named_at, const InputLimits& limits, PsurfSource* source) {
     Loader loader(sources, sink, named_at, limits);
-    if (has_extension(path, ".bps")) return loader.bps(path, sink);
-    if (has_extension(path, ".pss")) return loader.pss(path);
-    return loader.text(path);
+    std::shared_ptr<const Psurf> p = has_extension(path, ".bps")   ? loader.bps(path, sink)
+                                     : has_extension(path, ".pss") ? loader.pss(path)
+                                                                   : loader.text(path);
+    if (source) *source = std::move(loader.source_);
+    return p;
 }
 
 bool write_bps_file(const std::string& pss_path, const std::string& bps_path, SourceManager& sources,

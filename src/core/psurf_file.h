@@ -22,8 +22,15 @@ namespace peabody {
 // `named_at`, so its diagnostics print "in psurf named from scene.env:4:12:".
 // A file that cannot be read is an error at `named_at` when it is valid, else
 // a file_error on the path. Returns null after any error.
+//
+// `source`, when given, says which file was read, so that what the scene
+// reports about the psurf names that file and not the one it was asked for.
+struct PsurfSource {
+    std::string path;  // the file read: `path`, or the .bps read in its place
+};
 std::shared_ptr<const Psurf> load_psurf_file(const std::string& path, SourceManager& sources, DiagnosticSink& sink,
-                                             SourceLoc named_at, const InputLimits& limits = {});
+                                             SourceLoc named_at, const InputLimits& limits = {},
+                                             PsurfSource* source = nullptr);
 
 // Parses the text psurf at `pss_path` (never a .bps beside it) and writes its
 // bps encoding to `bps_path` atomically. On any error writes nothing and

@@ -294,25 +294,30 @@ private:
         std::string id = files_.identity(*path);
         auto cached = psurf_cache_.find(id);
         if (cached == psurf_cache_.end()) {
-            std::shared_ptr<const Psurf> psurf = load_psurf_file(*path, sources_, sink_, s.psurf_loc, options_.limits);
+            PsurfSource source;
+            std::shared_ptr<const Psurf> psurf =
+                load_psurf_file(*path, sources_, sink_, s.psurf_loc, options_.limits, &source);
             if (psurf) check_psurf_orientation(*psurf, s.psurf_loc, sink_);
-            cached = psurf_cache_.emplace(id, psurf).first;
-            if (psurf) scene_.psurfs.push_back(PsurfEntry{*path, psurf});
+            cached = psurf_cache_.emplace(id, CachedPsurf{psurf, source.path}).first;
+            if (psurf) scene_.psurfs.push_back(PsurfEntry{source.path, psurf});
         }
-        s.psurf = cached->second;
+        s.psurf = cached->second.psurf;
         if (!s.psurf) return;
+        // The .bps beside a .pss may have been read in its place: the file
+        // read is the one to name.
+        s.psurf_path = cached->second.path;
         uint32_t used = s.psurf->attribute_count();
         size_t named = s.attribute_names.size();
         if (named > 0 && named != used)
             sink_.warning(s.attributes_loc,
                           fmt::format("segment '{}' names {} attribute{}, but its psurf '{}' uses {} attribute ind{}; {}",
-                                      s.name, named, named == 1 ? "" : "s", s.psurf_file, used, used == 1 ? "ex" : "ices",
+                                      s.name, named, named == 1 ? "" : "s", s.psurf_path, used, used == 1 ? "ex" : "ices",
                                       named < used ? "faces beyond the list get the default material"
                                                    : "the extra attributes are unused"));
         else if (named == 0 && used > 1)
             sink_.warning(s.psurf_loc, fmt::format("psurf '{}' uses {} attribute indices, but segment '{}' names no "
                                                    "attributes; all faces get the default material",
-                                                   s.psurf_file, used, s.name));
+                                                   s.psurf_path, used, s.name));
     }
 
     void resolve_path(const Figure& f, Segment& s) {
@@ -343,7 +348,11 @@ private:
     const FileProvider& files_;
     SourceManager& sources_;
     DiagnosticSink& sink_;
-    std::map<std::string, std::shared_ptr<const Psurf>> psurf_cache_;
+    struct CachedPsurf {
+        std::shared_ptr<const Psurf> psurf;
+        std::string path;  // the file read
+    };
+    std::map<std::string, CachedPsurf> psurf_cache_;
 };
 
 }  // namespace

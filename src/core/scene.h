@@ -103,7 +103,7 @@ struct Segment {
 
     // resolved
     std::shared_ptr<const Psurf> psurf;
-    std::string psurf_path;           // the file actually read
+    std::string psurf_path;           // the file actually read (a .bps for a .pss, maybe); found only, without load_psurfs
     std::vector<Material> materials;  // one per attribute name, in order
 
     Site* find_site(const std::string& n);
