@@ -556,6 +556,76 @@ TEST(PsurfFile, SceneNamesTheBpsItRead) {
                                                  "all faces get the default material");
 }
 
+// Nodes on lines 1-2, then one face a line. Face 2 (line 4) walks edge 2>1
+// twice, and face 1 walks it 1>2: three walks by two faces. Faces 3 and 4
+// (lines 5, 6) both walk 3>6. Face 5 (line 7) runs along the x axis: nodes
+// 1, 9 and 10 are collinear.
+const char* kOddPsurf =
+    "0 0 0  1 0 0  0 1 0  0 0 1  0 -1 0\n"
+    "1 1 0  0 1 1  1 1 1  5 0 0  6 0 0 ;;\n"
+    "1 2 3;\n"
+    "2 1 4 2 1 5;\n"
+    "3 6 7;\n"
+    "3 6 8;\n"
+    "1 9 10;\n"
+    ";;\n";
+
+// "figure f { segment s { psurf = " is 31 bytes: the name's quote is column 32.
+const char* kOddScene = "figure f { segment s { psurf = \"odd.pss\"; } }\n";
+
+// The orientation and zero-area warnings of a text psurf point at the line of
+// the face they are about, each face named once.
+TEST(PsurfFile, CheckWarningsPointAtTheFaceLine) {
+    test::TempDir dir;
+    const std::string pss = dir.write("odd.pss", kOddPsurf);
+    const std::string env = dir.write("scene.env", kOddScene);
+    SourceManager sources;
+    DiagnosticSink sink;
+    load_scene(env, LoadOptions{}, sources, sink);
+    EXPECT_EQ(sink.error_count(), 0u);
+    const std::string named = "in psurf named from " + env + ":1:32:\n";
+    EXPECT_EQ(format_diagnostics(sink, sources),
+              named + pss +
+                  ":4:1: warning: edge 1-2 is walked 3 times, by faces 1 and 2; an edge should be in at most two "
+                  "faces and walked at most twice (A.4.5)\n"
+                  "2 1 4 2 1 5;\n^\n" +
+                  named + pss +
+                  ":6:1: warning: edge 3-6 is used in the same direction by faces 3 and 4; faces must be oriented "
+                  "consistently (A.4.5), so one of each pair is likely flipped\n"
+                  "3 6 8;\n^\n" +
+                  named + pss +
+                  ":7:1: warning: face 5 has zero area (collinear or repeated vertices); its normal is undefined\n"
+                  "1 9 10;\n^\n");
+}
+
+// A bps has no lines: its warnings name the file read, say where the scene
+// named it, and name the faces.
+TEST(PsurfFile, CheckWarningsOfABpsNameTheFile) {
+    test::TempDir dir;
+    const std::string pss = dir.write("odd.pss", kOddPsurf);
+    const std::string bps = (dir.path() / "odd.bps").string();
+    const std::string env = dir.write("scene.env", kOddScene);
+    {
+        SourceManager sources;
+        DiagnosticSink sink;
+        ASSERT_TRUE(write_bps_file(pss, bps, sources, sink)) << format_diagnostics(sink, sources);
+    }
+    fs::last_write_time(bps, fs::last_write_time(pss) + std::chrono::seconds(10));
+    SourceManager sources;
+    DiagnosticSink sink;
+    load_scene(env, LoadOptions{}, sources, sink);
+    const std::string named = "in psurf named from " + env + ":1:32:\n";
+    EXPECT_EQ(format_diagnostics(sink, sources),
+              named + bps +
+                  ": warning: edge 3-6 is used in the same direction by faces 3 and 4; faces must be oriented "
+                  "consistently (A.4.5), so one of each pair is likely flipped\n" +
+                  named + bps +
+                  ": warning: edge 1-2 is walked 3 times, by faces 1 and 2; an edge should be in at most two faces "
+                  "and walked at most twice (A.4.5)\n" +
+                  named + bps +
+                  ": warning: face 5 has zero area (collinear or repeated vertices); its normal is undefined\n");
+}
+
 TEST(PsurfFile, WriteBpsFileWritesWhatDecodesToTheText) {
     Files f;
     SourceManager sources;

@@ -81,6 +81,58 @@ TEST(PsurfChecks, ThreeFacesOnOneEdge) {
                     "faces (A.4.5)");
 }
 
+// A face that walks an edge twice is one face: named once, and the edge is
+// reported for its walks, not for faces it does not have.
+TEST(PsurfChecks, AFaceWalkingAnEdgeTwiceIsNamedOnce) {
+    // Face 1 (1 2 3) walks 1>2; face 2 (1 2 4 1 2 5) walks 1>2 twice: three
+    // walks of edge 1-2, by two faces. Face 3 (1 2 6 1 2 7 1 2 8) walks it
+    // three more times, so with it the edge is in three faces.
+    const std::vector<V3d> nodes = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {0, -1, 1},
+                                    {0, 1, 1}, {1, 1, 1}, {0, 0, -1}};
+    std::vector<std::string> w = warnings_of(make_psurf(nodes, {{1, 2, 3}, {1, 2, 4, 1, 2, 5}}));
+    ASSERT_EQ(w.size(), 1u);
+    EXPECT_EQ(w[0], "edge 1-2 is walked 3 times, by faces 1 and 2; an edge should be in at most two faces and walked "
+                    "at most twice (A.4.5)");
+    w = warnings_of(make_psurf(nodes, {{1, 2, 3}, {1, 2, 4, 1, 2, 5}, {1, 2, 6, 1, 2, 7, 1, 2, 8}}));
+    ASSERT_EQ(w.size(), 1u);
+    EXPECT_EQ(w[0], "edge 1-2 is used by more than two faces (faces 1, 2 and 3); an edge should be in at most two "
+                    "faces (A.4.5)");
+    // Only face 1 (1 2 3 1 2 4) walks 1>2, twice: one face, not "faces 1 and 1".
+    w = warnings_of(make_psurf(nodes, {{1, 2, 3, 1, 2, 4}}));
+    ASSERT_EQ(w.size(), 1u);
+    EXPECT_EQ(w[0], "edge 1-2 is walked twice in the same direction by face 1; a face that walks an edge twice the "
+                    "same way crosses itself (A.4.5)");
+}
+
+// Each warning points at one face, through the caller's function: the face
+// where a reader going down the file meets the problem.
+TEST(PsurfChecks, WarningsPointAtAFace) {
+    // Faces 1 (1 2 3) and 2 (1 2 5) both walk 1>2: met at face 2. Faces 3
+    // (3 4 6: 3>4), 4 (4 3 7: 4>3) and 5 (3 4 8: 3>4) walk edge 3-4 three
+    // times: met at face 5. Face 6 (2 9 10) runs along the x axis.
+    const std::vector<V3d> nodes = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {0, -1, 0},
+                                    {1, 1, 0}, {1, 0, 1}, {0, 1, 1}, {2, 0, 0}, {3, 0, 0}};
+    Psurf p = make_psurf(nodes, {{1, 2, 3}, {1, 2, 5}, {3, 4, 6}, {4, 3, 7}, {3, 4, 8}, {2, 9, 10}});
+    DiagnosticSink sink;
+    std::vector<uint32_t> pointed;
+    check_psurf_orientation(
+        p,
+        [&](uint32_t face, std::string message) {
+            pointed.push_back(face + 1);
+            return DiagnosticSink::make(Severity::Warning, {}, "p.bps", std::move(message));
+        },
+        sink);
+    ASSERT_EQ(sink.warning_count(), 3u);
+    EXPECT_EQ(sink.diagnostics()[0].message,
+              std::string("edge 1-2 is used in the same direction by faces 1 and 2") + kSameDirectionTail);
+    EXPECT_EQ(sink.diagnostics()[1].message,
+              "edge 3-4 is used by more than two faces (faces 3, 4 and 5); an edge should be in at most two faces "
+              "(A.4.5)");
+    EXPECT_EQ(sink.diagnostics()[2].message,
+              "face 6 has zero area (collinear or repeated vertices); its normal is undefined");
+    EXPECT_EQ(pointed, (std::vector<uint32_t>{2, 5, 6}));
+}
+
 TEST(PsurfChecks, ManyFacesOnOneEdgeAreCounted) {
     // A book of 6 pages on the spine 1-2: faces 1..6 each 1 2 k.
     std::vector<V3d> nodes = {{0, 0, 0}, {0, 0, 1}};

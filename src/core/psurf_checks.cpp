@@ -25,8 +25,11 @@ bool use_less(const EdgeUse& a, const EdgeUse& b) {
 // A rule broken at one edge, with the faces to name (0-based here).
 struct Violation {
     uint32_t from, to;  // the edge as the named faces walk it (rule 2), or lower-higher
+    // The walk before the one that breaks the rule, and that one: its face
+    // is where the warning points (equal when one face walks the edge twice).
     uint32_t first_face, second_face;
-    std::vector<uint32_t> faces;  // rule 1: every face on the edge, in order
+    std::vector<uint32_t> faces;  // rule 1: every face on the edge, each once, in order
+    size_t walks = 0;             // rule 1: how many times the faces walk it
 };
 
 // Reports the violation whose faces come earliest in the file first: that is
@@ -40,9 +43,9 @@ bool earlier(const Violation& a, const Violation& b) {
 constexpr size_t kFacesShown = 4;
 
 // "faces 2, 5 and 9", or "faces 2, 5, 9, 11 and 3 more" when `total` exceeds
-// the faces given (0-based in, 1-based out).
+// the faces given, or "face 2" (0-based in, 1-based out).
 std::string face_list(const std::vector<uint32_t>& faces, size_t total) {
-    std::string out = "faces ";
+    std::string out = total == 1 ? "face " : "faces ";
     size_t shown = std::min(faces.size(), kFacesShown);
     for (size_t i = 0; i < shown; ++i) {
         if (i > 0) out += (i + 1 == shown && total <= shown) ? " and " : ", ";
@@ -83,6 +86,13 @@ bool zero_area(const Psurf& psurf, uint32_t begin, uint32_t end) {
 }  // namespace
 
 void check_psurf_orientation(const Psurf& psurf, SourceLoc where, DiagnosticSink& sink) {
+    check_psurf_orientation(
+        psurf,
+        [&](uint32_t, std::string message) { return DiagnosticSink::make(Severity::Warning, where, {}, std::move(message)); },
+        sink);
+}
+
+void check_psurf_orientation(const Psurf& psurf, const FaceWarning& warning, DiagnosticSink& sink) {
     const size_t node_count = psurf.nodes.size();
     const size_t face_count = psurf.face_count();
     const std::vector<uint32_t>& verts = psurf.face_vertices;
@@ -138,15 +148,17 @@ void check_psurf_orientation(const Psurf& psurf, SourceLoc where, DiagnosticSink
             size_t count = static_cast<size_t>(e - g);
             const auto lo = static_cast<uint32_t>(n);
             if (count > 2) {
-                Violation v{lo, g->other, g[0].face, g[1].face, {}};
-                for (EdgeUse* u = g; u < e; ++u) v.faces.push_back(u->face);
+                // Sorted by face: g[2] is the third walk, the one too many.
+                Violation v{lo, g->other, g[1].face, g[2].face, {}, count};
+                for (EdgeUse* u = g; u < e; ++u)
+                    if (v.faces.empty() || v.faces.back() != u->face) v.faces.push_back(u->face);
                 shared.push_back(std::move(v));
             } else if (count == 2 && g[0].forward == g[1].forward) {
                 // An over-shared edge is reported by rule 1 only: its
                 // orientation means nothing until it has two faces.
                 uint32_t from = g[0].forward ? lo : g->other;
                 uint32_t to = g[0].forward ? g->other : lo;
-                same_dir.push_back(Violation{from, to, g[0].face, g[1].face, {}});
+                same_dir.push_back(Violation{from, to, g[0].face, g[1].face, {}, 2});
             }
             g = e;
         }
@@ -157,30 +169,50 @@ void check_psurf_orientation(const Psurf& psurf, SourceLoc where, DiagnosticSink
         size_t shown = std::min(same_dir.size(), kEdgesShown);
         std::partial_sort(same_dir.begin(), same_dir.begin() + static_cast<ptrdiff_t>(shown), same_dir.end(), earlier);
         std::string message;
+        bool pairs = false;  // some edge shown is walked by two faces, not one face twice
         for (size_t i = 0; i < shown; ++i) {
             const Violation& v = same_dir[i];
-            message += i == 0 ? fmt::format("edge {}-{} is used in the same direction by faces {} and {}", v.from + 1,
-                                            v.to + 1, v.first_face + 1, v.second_face + 1)
-                              : fmt::format(", edge {}-{} by faces {} and {}", v.from + 1, v.to + 1,
-                                            v.first_face + 1, v.second_face + 1);
+            const bool one_face = v.first_face == v.second_face;
+            pairs |= !one_face;
+            if (one_face)
+                message += i == 0 ? fmt::format("edge {}-{} is walked twice in the same direction by face {}",
+                                                v.from + 1, v.to + 1, v.first_face + 1)
+                                  : fmt::format(", edge {}-{} twice by face {}", v.from + 1, v.to + 1, v.first_face + 1);
+            else
+                message += i == 0 ? fmt::format("edge {}-{} is used in the same direction by faces {} and {}",
+                                                v.from + 1, v.to + 1, v.first_face + 1, v.second_face + 1)
+                                  : fmt::format(", edge {}-{} by faces {} and {}", v.from + 1, v.to + 1,
+                                                v.first_face + 1, v.second_face + 1);
         }
         message += more_edges(same_dir.size(), shown);
-        message += "; faces must be oriented consistently (A.4.5), so one of each pair is likely flipped";
-        sink.warning(where, std::move(message));
+        message += pairs ? "; faces must be oriented consistently (A.4.5), so one of each pair is likely flipped"
+                         : "; a face that walks an edge twice the same way crosses itself (A.4.5)";
+        sink.add(warning(same_dir[0].second_face, std::move(message)));
     }
     if (!shared.empty()) {
         size_t shown = std::min(shared.size(), kEdgesShown);
         std::partial_sort(shared.begin(), shared.begin() + static_cast<ptrdiff_t>(shown), shared.end(), earlier);
         std::string message;
+        bool walked_again = false;  // some edge shown is in two faces or fewer, one walking it twice
         for (size_t i = 0; i < shown; ++i) {
             const Violation& v = shared[i];
-            message += i == 0 ? fmt::format("edge {}-{} is used by more than two faces ({})", v.from + 1, v.to + 1,
-                                            face_list(v.faces, v.faces.size()))
-                              : fmt::format(", edge {}-{} ({})", v.from + 1, v.to + 1, face_list(v.faces, v.faces.size()));
+            const std::string faces = face_list(v.faces, v.faces.size());
+            if (v.faces.size() > 2) {
+                message += i == 0 ? fmt::format("edge {}-{} is used by more than two faces ({})", v.from + 1, v.to + 1,
+                                                faces)
+                                  : fmt::format(", edge {}-{} ({})", v.from + 1, v.to + 1, faces);
+            } else {
+                walked_again = true;
+                message += i == 0 ? fmt::format("edge {}-{} is walked {} times, by {}", v.from + 1, v.to + 1, v.walks,
+                                                faces)
+                                  : fmt::format(", edge {}-{} (walked {} times, by {})", v.from + 1, v.to + 1, v.walks,
+                                                faces);
+            }
         }
         message += more_edges(shared.size(), shown);
-        message += "; an edge should be in at most two faces (A.4.5)";
-        sink.warning(where, std::move(message));
+        message += walked_again ? "; an edge should be in at most two faces and walked at most twice (A.4.5)"
+                                : "; an edge should be in at most two faces (A.4.5)";
+        sink.add(warning(shared[0].second_face, std::move(message)));
     }
 
     std::vector<uint32_t> flat;  // the first few, to name
@@ -195,14 +227,14 @@ void check_psurf_orientation(const Psurf& psurf, SourceLoc where, DiagnosticSink
         ++flat_count;
     }
     if (flat_count == 1) {
-        sink.warning(where, fmt::format("face {} has zero area (collinear or repeated vertices); its normal is "
-                                        "undefined",
-                                        flat[0] + 1));
+        sink.add(warning(flat[0], fmt::format("face {} has zero area (collinear or repeated vertices); its normal is "
+                                              "undefined",
+                                              flat[0] + 1)));
     } else if (flat_count > 1) {
         std::string list = face_list(flat, flat_count);
-        sink.warning(where, fmt::format("{} faces have zero area (collinear or repeated vertices): {}; their normals "
-                                        "are undefined",
-                                        flat_count, list));
+        sink.add(warning(flat[0], fmt::format("{} faces have zero area (collinear or repeated vertices): {}; their "
+                                              "normals are undefined",
+                                              flat_count, list)));
     }
 }
 

@@ -61,7 +61,7 @@ public:
     }
 
     std::shared_ptr<const Psurf> bps(const std::string& path, DiagnosticSink& into) {
-        source_.path = path;
+        source_ = PsurfSource{path};
         DiagnosticSink decoding;
         std::shared_ptr<const Psurf> p = decode_bps_path(path, decoding);
         forward(decoding, into);
@@ -94,7 +94,7 @@ public:
 
     // Text, or a bps under another extension (found by its magic).
     std::shared_ptr<const Psurf> text(const std::string& path) {
-        source_.path = path;
+        source_ = PsurfSource{path};
         auto r = read_file(path, limits_.file_bytes);
         if (auto* e = std::get_if<FileReadError>(&r)) {
             read_error(path, e->message);
@@ -109,7 +109,9 @@ public:
         }
         uint32_t file = sources_.add_file(path, std::move(bytes));
         uint32_t inclusion = sources_.add_inclusion(file, InclusionKind::Psurf, named_at_);
-        std::optional<Psurf> p = parse_psurf_text(sources_.file(file).text, inclusion, sink_, limits_);
+        source_.inclusion = inclusion;
+        std::optional<Psurf> p =
+            parse_psurf_text(sources_.file(file).text, inclusion, sink_, limits_, &source_.face_offsets);
         return p ? std::make_shared<const Psurf>(std::move(*p)) : nullptr;
     }
 
@@ -148,6 +150,15 @@ private:
 };
 
 }  // namespace
+
+Diagnostic PsurfSource::face_warning(uint32_t face, std::string message, SourceLoc named_at) const {
+    if (inclusion != SourceLoc::kNone && face < face_offsets.size())
+        return DiagnosticSink::make(Severity::Warning, SourceLoc{inclusion, face_offsets[face]}, {}, std::move(message));
+    // The message names the face by number; the file is the one read.
+    Diagnostic d = DiagnosticSink::make(Severity::Warning, {}, path, std::move(message));
+    d.named_at = named_at;
+    return d;
+}
 
 std::string default_bps_path(const std::string& pss_path) {
     return fs::path(pss_path).replace_extension(".bps").string();

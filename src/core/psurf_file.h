@@ -4,6 +4,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "core/diagnostics.h"
 #include "core/limits.h"
@@ -24,9 +25,16 @@ namespace peabody {
 // a file_error on the path. Returns null after any error.
 //
 // `source`, when given, says which file was read, so that what the scene
-// reports about the psurf names that file and not the one it was asked for.
+// reports about the psurf names that file and not the one it was asked for,
+// and points into its text when it has one.
 struct PsurfSource {
     std::string path;  // the file read: `path`, or the .bps read in its place
+    uint32_t inclusion = SourceLoc::kNone;  // a text psurf: the inclusion of its text
+    std::vector<uint32_t> face_offsets;     // a text psurf: each face's byte offset in it
+
+    // A warning about face `face` (0-based): at the face's line in a text
+    // psurf; on the file, with where it was named, for a bps (no lines).
+    Diagnostic face_warning(uint32_t face, std::string message, SourceLoc named_at) const;
 };
 std::shared_ptr<const Psurf> load_psurf_file(const std::string& path, SourceManager& sources, DiagnosticSink& sink,
                                              SourceLoc named_at, const InputLimits& limits = {},

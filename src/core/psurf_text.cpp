@@ -46,9 +46,10 @@ struct ParseFailure {
 
 class PsurfParser {
 public:
-    PsurfParser(std::string_view text, uint32_t inclusion, DiagnosticSink& sink, const InputLimits& limits)
+    PsurfParser(std::string_view text, uint32_t inclusion, DiagnosticSink& sink, const InputLimits& limits,
+                std::vector<uint32_t>* face_offsets)
         : begin_(text.data()), p_(text.data()), end_(text.data() + text.size()), inclusion_(inclusion),
-          sink_(sink), limits_(limits) {}
+          sink_(sink), limits_(limits), face_offsets_(face_offsets) {}
 
     Psurf parse();
     SourceLoc loc(const char* at) const { return SourceLoc{inclusion_, static_cast<uint32_t>(at - begin_)}; }
@@ -80,6 +81,7 @@ private:
     uint32_t inclusion_;
     DiagnosticSink& sink_;
     const InputLimits& limits_;
+    std::vector<uint32_t>* face_offsets_;  // may be null
     Psurf out_;
 
     // Degenerate faces: the first kDegenerateShown get a warning each, the rest
@@ -476,6 +478,7 @@ void PsurfParser::parse_faces(uint32_t component, size_t first_node) {
         out_.face_start.push_back(static_cast<uint32_t>(out_.face_vertices.size()));
         out_.face_attribute.push_back(attribute);
         out_.face_smooth.push_back(smooth ? 1 : 0);
+        if (face_offsets_) face_offsets_->push_back(static_cast<uint32_t>(face_begin - begin_));
         if (size < 3) note_degenerate(face_begin, size);
     }
 }
@@ -483,8 +486,8 @@ void PsurfParser::parse_faces(uint32_t component, size_t first_node) {
 }  // namespace
 
 std::optional<Psurf> parse_psurf_text(std::string_view text, uint32_t inclusion, DiagnosticSink& sink,
-                                      const InputLimits& limits) {
-    PsurfParser parser(text, inclusion, sink, limits);
+                                      const InputLimits& limits, std::vector<uint32_t>* face_offsets) {
+    PsurfParser parser(text, inclusion, sink, limits, face_offsets);
     try {
         return parser.parse();
     } catch (ParseFailure& failure) {

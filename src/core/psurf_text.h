@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <optional>
 #include <string_view>
+#include <vector>
 
 #include "core/diagnostics.h"
 #include "core/limits.h"
@@ -33,7 +34,9 @@ constexpr uint32_t kMaxPsurfAttribute = 65535;
 // first error it stops and returns nullopt: in a generated file one precise
 // error is worth more than the cascade that follows it.
 // `limits` bounds the nodes, faces and face vertices (InputLimits).
+// `face_offsets`, when given, receives the byte offset of each face's first
+// index, so that later checks can point at the face (psurf_checks.h).
 std::optional<Psurf> parse_psurf_text(std::string_view text, uint32_t inclusion, DiagnosticSink& sink,
-                                      const InputLimits& limits = {});
+                                      const InputLimits& limits = {}, std::vector<uint32_t>* face_offsets = nullptr);
 
 }  // namespace peabody

@@ -297,7 +297,13 @@ private:
             PsurfSource source;
             std::shared_ptr<const Psurf> psurf =
                 load_psurf_file(*path, sources_, sink_, s.psurf_loc, options_.limits, &source);
-            if (psurf) check_psurf_orientation(*psurf, s.psurf_loc, sink_);
+            if (psurf)
+                check_psurf_orientation(
+                    *psurf,
+                    [&](uint32_t face, std::string message) {
+                        return source.face_warning(face, std::move(message), s.psurf_loc);
+                    },
+                    sink_);
             cached = psurf_cache_.emplace(id, CachedPsurf{psurf, source.path}).first;
             if (psurf) scene_.psurfs.push_back(PsurfEntry{source.path, psurf});
         }
