@@ -223,6 +223,57 @@ TEST(PostureText, GimbalLockLocation) {
     }
 }
 
+// A pose made of exact angles is written with them: 90deg, not the
+// 89.99999999999999deg its rotation decomposes to, and 37.5deg for the
+// 37.49999999999999deg a quarter of the way from 30deg to 60deg comes to in
+// radians. Each number is the shortest that keeps the pose, read back,
+// within 1e-9 cm of the captured one.
+TEST(PostureText, ExactAnglesAreWrittenShort) {
+    TempDir dir;
+    const std::string env = dir.write("m.env", R"(figure f {
+    segment a { site base->location = trans(0,0,0); site tip->location = trans(0,0,30); }
+    segment b { site base->location = trans(0,0,0); site end->location = trans(0,0,20); }
+    joint j { connect a.tip to b.base; type = R(1,0,0); displacement = (30deg); }
+    location = xyz(0deg,0deg,45deg) * trans(10cm,0cm,0cm) * xyz(0deg,0deg,45deg);
+}
+motion bend { figure = (figure)f; type = "joint"; starttime = 0sec; duration = 1sec;
+              velocitycontrol = "constant"; data = (1, jointref((figure)f, "j"), (60deg)); }
+)");
+    auto r = run_peabody({"posture", "m.env", "--figure", "f", "--time", "0.25", "-o", "f.post"}, dir.path().string());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const std::string text = read_text((dir.path() / "f.post").string());
+    // By hand: the location turns 45deg twice about z, so 90deg, and moves
+    // (10, 0, 0) turned by 45deg: (5 sqrt 2, 5 sqrt 2, 0) = 7.0710678118654752...
+    // The seven numbers (three angles, three distances, the joint) share the
+    // 1e-9 cm: the fourth may bring the error to 4/7 of it, 5.7e-10 cm.
+    // 7.07106781 is 1.9e-9 off, 7.071067812 is 1.3e-10 off: ten digits, for
+    // x and for y (the y entry has its own error, also 1.3e-10 <= 5/7e-9).
+    EXPECT_NE(text.find("    location = xyz(0deg, 0deg, 90deg) * trans(7.071067812cm, 7.071067812cm, 0cm);\n"),
+              std::string::npos)
+        << text;
+    EXPECT_NE(text.find("    joint j->displacement = (37.5deg);\n"), std::string::npos) << text;
+
+    // Read back through the loader, posed without motion: every segment and
+    // site within 1e-9 of the motion's pose at 0.25 s.
+    dir.write("back.env", "include \"m.env\";\nposture [\"f.post\"] f.back;\n");
+    auto original = load(env);
+    auto back = load((dir.path() / "back.env").string());
+    ASSERT_FALSE(back->sink.has_errors()) << back->diagnostics();
+    const PosedScene expected = pose_scene(original->scene, Animation(original->scene).state_at(0.25));
+    const PosedScene actual = pose_scene(back->scene);
+    const PosedFigure& e = expected.figures[0];
+    const PosedFigure& a = actual.figures[0];
+    ASSERT_EQ(a.segments.size(), 2u);
+    for (size_t s = 0; s < e.segments.size(); ++s) {
+        EXPECT_LE(max_difference(a.segments[s].global, e.segments[s].global), 1e-9) << e.segments[s].name;
+        for (size_t k = 0; k < e.segments[s].sites.size(); ++k)
+            EXPECT_LE(max_difference(a.segments[s].sites[k].global, e.segments[s].sites[k].global), 1e-9)
+                << e.segments[s].name << "." << e.segments[s].sites[k].name;
+    }
+    // The shortening is real: the old spelling was 1e-15 off, the new 1.3e-10.
+    EXPECT_GT(max_difference(a.segments[0].global, e.segments[0].global), 1e-11);
+}
+
 // Numbers are the shortest text that reads back to the same value.
 TEST(PostureText, ShortestDecimals) {
     EXPECT_EQ(shortest_decimal(30 * kDeg, kDeg), "30");  // not 29.999999999999996

@@ -13,15 +13,14 @@ Transform inverse(const Transform& m) {
     return m.gjInverse();
 }
 
-// A site's location in its segment, as moved by the state if it is.
+}  // namespace
+
 Transform site_location(const Segment& s, int segment, int site, const FigureState& state) {
     if (site < 0) return Transform();
     for (const SiteMove& m : state.moved_sites)
         if (m.segment == segment && m.site == site) return m.location;
     return s.sites[static_cast<size_t>(site)].location;
 }
-
-}  // namespace
 
 FigureState initial_figure_state(const Figure& f) {
     FigureState s;

@@ -96,6 +96,10 @@ struct PosedScene {
 
 FigureState initial_figure_state(const Figure& f);
 
+// Site `site` of segment `s` (index `segment`) in its segment's frame: as
+// the state has moved it, else as declared; the identity for site -1.
+Transform site_location(const Segment& s, int segment, int site, const FigureState& state);
+
 // Global transforms of every segment of one figure, by segment index.
 std::vector<Transform> pose_figure(const Figure& f, const FigureState& state);
 std::vector<Transform> pose_figure(const Figure& f);

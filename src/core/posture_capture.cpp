@@ -7,23 +7,11 @@
 
 #include <fmt/format.h>
 
+#include "core/posture_numbers.h"
 #include "core/transform.h"
 #include "core/units.h"
 
 namespace peabody {
-
-std::string shortest_decimal(double value, double to_internal) {
-    // The first precision whose rounding reads back exactly; fmt's "{}" then
-    // spells that double in its shortest form (30, not 29.999999999999996).
-    const double user = value / to_internal;
-    for (int digits = 1; digits <= 17; ++digits) {
-        const double d = std::strtod(fmt::format("{:.{}g}", user, digits).c_str(), nullptr);
-        if (d * to_internal == value) return fmt::format("{}", d);
-    }
-    // No decimal reads back exactly through the unit: the nearest, off by
-    // one rounding at most.
-    return fmt::format("{}", user);
-}
 
 namespace {
 
@@ -47,21 +35,19 @@ ExprPtr make(ExprKind kind, std::vector<ExprPtr> items = {}) {
     return finish(std::move(e));
 }
 
-// A literal in `unit` ("deg", "cm") or bare (empty unit), negative values as
-// the parser reads them: a minus before the number.
-ExprPtr number(double value, std::string_view unit = {}) {
+// A literal in `unit` ("deg", "cm") or bare (empty unit) with the digits
+// chosen (posture_numbers.h), negative values as the parser reads them: a
+// minus before the number.
+ExprPtr number(const WrittenNumber& n, std::string_view unit = {}) {
     const std::optional<Unit> u = unit.empty() ? std::nullopt : find_unit(unit);
-    const double factor = u ? u->to_internal : 1.0;
-    if (value == 0) value = 0;  // -0 is written 0
-    const std::string digits = shortest_decimal(std::abs(value), factor);
     auto e = make(ExprKind::Number);
-    e->spelling = digits + std::string(unit);
-    e->number = std::strtod(digits.c_str(), nullptr) * factor;
+    e->spelling = n.digits + std::string(unit);
+    e->number = std::strtod(n.digits.c_str(), nullptr) * n.factor;
     if (u) {
         e->dim = u->dim;
         e->has_unit = true;
     }
-    if (value < 0) {
+    if (n.negative) {
         std::vector<ExprPtr> inner;
         inner.push_back(std::move(e));
         return make(ExprKind::Negate, std::move(inner));
@@ -95,12 +81,13 @@ QualifiedName qualified(std::vector<std::string> parts) {
 }
 
 // xyz(Adeg, Bdeg, Cdeg) * trans(Xcm, Ycm, Zcm), the rotation left out when
-// there is none, as Jack writes site locations (A.3.3).
-ExprPtr transform_expr(const XyzTrans& d) {
-    ExprPtr t = call("trans", items_of(number(d.translation.x, "cm"), number(d.translation.y, "cm"),
-                                       number(d.translation.z, "cm")));
-    if (d.a == 0 && d.b == 0 && d.c == 0) return t;
-    ExprPtr r = call("xyz", items_of(number(d.a, "deg"), number(d.b, "deg"), number(d.c, "deg")));
+// there is none (or its angles are written 0), as Jack writes site
+// locations (A.3.3).
+ExprPtr transform_expr(const WrittenTransform& d) {
+    const auto& n = d.numbers;
+    ExprPtr t = call("trans", items_of(number(n[3], "cm"), number(n[4], "cm"), number(n[5], "cm")));
+    if (!d.has_rotation()) return t;
+    ExprPtr r = call("xyz", items_of(number(n[0], "deg"), number(n[1], "deg"), number(n[2], "deg")));
     auto product = make(ExprKind::Binary, items_of(std::move(r), std::move(t)));
     product->op = BinaryOp::Mul;
     return product;
@@ -140,23 +127,28 @@ public:
 
     std::vector<StmtPtr> body() {
         std::vector<StmtPtr> out;
+        const WrittenPose w = written_pose(f_, state_);
         root(out);
-        out.push_back(assign("location", transform(state_.location, f_.location_loc.valid() ? f_.location_loc : f_.loc,
-                                                   fmt::format("the location of figure '{}'", f_.name))));
-        for (size_t i = 0; i < f_.joints.size(); ++i) out.push_back(joint(f_.joints[i], state_.joints[i]));
-        for (const SiteMove& m : state_.moved_sites) {
+        out.push_back(assign("location",
+                             transform(state_.location, w.location, f_.location_loc.valid() ? f_.location_loc : f_.loc,
+                                       fmt::format("the location of figure '{}'", f_.name))));
+        for (size_t i = 0; i < f_.joints.size(); ++i) out.push_back(joint(f_.joints[i], state_.joints[i], w, i));
+        for (size_t k = 0; k < state_.moved_sites.size(); ++k) {
+            const SiteMove& m = state_.moved_sites[k];
             const Segment& s = f_.segments[static_cast<size_t>(m.segment)];
             const Site& site = s.sites[static_cast<size_t>(m.site)];
             out.push_back(arrow(BlockKind::Site, {s.name, site.name}, "location",
-                                transform(m.location, site.loc,
+                                transform(m.location, w.site_locations[k], site.loc,
                                           fmt::format("the location of site '{}.{}'", s.name, site.name))));
         }
         for (size_t i = 0; i < f_.segments.size() && i < state_.light_colors.size(); ++i) {
             const Segment& s = f_.segments[i];
             const Imath::V3d& c = state_.light_colors[i];
             if (!s.is_light || c == s.light_color) continue;
+            // Colours do not place anything: exact.
             out.push_back(arrow(BlockKind::Light, {s.name}, "color",
-                                vector(items_of(number(c.x), number(c.y), number(c.z)))));
+                                vector(items_of(number(written_exactly(c.x)), number(written_exactly(c.y)),
+                                                number(written_exactly(c.z))))));
         }
         warn_not_captured();
         return out;
@@ -180,27 +172,26 @@ private:
         out.push_back(assign("root", std::move(name)));
     }
 
-    ExprPtr transform(const Transform& m, SourceLoc at, const std::string& what) {
-        const XyzTrans d = decompose_xyz_trans(m);
-        const double error = rigid_error(m, d);
+    // `written`, warning first when `m` is more than it can say.
+    ExprPtr transform(const Transform& m, const WrittenTransform& written, SourceLoc at, const std::string& what) {
+        const double error = rigid_error(m, decompose_xyz_trans(m));
         if (!(error <= kRigidTolerance))
             sink_.warning(at, fmt::format("{} at {}sec is not a rotation and a translation (it scales or shears, "
                                           "by up to {:g}); the posture writes only its rotation and translation",
                                           what, time_, error));
-        return transform_expr(d);
+        return transform_expr(written);
     }
 
-    StmtPtr joint(const Joint& j, const JointState& s) {
+    StmtPtr joint(const Joint& j, const JointState& s, const WrittenPose& w, size_t index) {
         ExprPtr value;
         if (j.has_type) {
             std::vector<ExprPtr> values;
-            for (size_t i = 0; i < j.type.size(); ++i) {
-                const double v = i < s.values.size() ? s.values[i] : 0.0;
-                values.push_back(j.type[i].translation ? number(v, "cm") : number(v, "deg"));
-            }
+            for (size_t i = 0; i < j.type.size(); ++i)
+                values.push_back(number(w.joint_values[index][i], j.type[i].translation ? "cm" : "deg"));
             value = vector(std::move(values));
         } else {
-            value = transform(s.free_transform, j.loc, fmt::format("the displacement of joint '{}'", j.name));
+            value = transform(s.free_transform, w.joint_transforms[index], j.loc,
+                              fmt::format("the displacement of joint '{}'", j.name));
         }
         return arrow(BlockKind::Joint, {j.name}, "displacement", std::move(value));
     }

@@ -13,6 +13,7 @@
 #include "core/ast.h"
 #include "core/diagnostics.h"
 #include "core/posing.h"
+#include "core/posture_numbers.h"  // shortest_decimal
 #include "core/scene.h"
 
 namespace peabody {
@@ -30,16 +31,13 @@ namespace peabody {
 //
 // Transforms are written as Jack writes them, `xyz(Adeg, Bdeg, Cdeg) *
 // trans(Xcm, Ycm, Zcm)` (just `trans(...)` without rotation), numbers with
-// the shortest text that reads back to the same value. `header` lines become
+// the shortest text that keeps the pose read back within 1e-9 cm of the
+// captured one (posture_numbers.h), colours exactly. `header` lines become
 // `// ` comments above the block. What the posture cannot hold is a warning
 // in `sink`: a root at a segment's origin (no site to name), a transform
 // that is not a rotation and translation, the figure's constraints, and
 // "hand control" motions of the figure started by `time`.
 ParsedFile capture_posture(const Scene& scene, size_t figure, const FigureState& state, double time,
                            const std::vector<std::string>& header, DiagnosticSink& sink);
-
-// The shortest decimal text d such that d * to_internal == value (as the
-// lexer reads `d` followed by a unit of that factor), for value >= 0.
-std::string shortest_decimal(double value, double to_internal = 1.0);
 
 }  // namespace peabody
