@@ -156,6 +156,124 @@ TEST(Cli, CheckWarningsExitZero) {
     EXPECT_NE(r.out.find("0 errors, 1 warning"), std::string::npos) << r.out;
 }
 
+// A figure file checked on its own (A.3.9.2, the braces the scan misplaced
+// put right): a figure named after the file, its body checked with its
+// parameters unbound. trans(width,height,0) and what is computed from a
+// parameter (half) are not checked, nor warned about; the unknown attribute
+// is an error all the same.
+TEST(Cli, CheckAFigureFileOnItsOwn) {
+    TempDir dir;
+    dir.write("x.pss", kCube);
+    dir.write("y.pss", kCube);
+    const std::string thing = R"(figure (height,width) {
+    segment x {
+        psurf = "x.pss";
+        site base->location = trans(0,0,0);
+        site p->location = trans(width,height,0);
+    }
+    half = width / 2;
+    site x.q->location = trans(half, 0, 0);
+    segment y {
+        psurf = "y.pss";
+        site base->location = trans(0,0,0);
+    }
+    joint elbow {
+        connect x.p to y.base;
+        type = R(0,0,1);
+        displacement = (height / 1cm * 1deg);
+    }
+}
+)";
+    dir.write("thing.fig", thing);
+    auto r = run_peabody({"check", "thing.fig"}, dir.path().string());
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(r.err, "");
+    EXPECT_EQ(r.out, "thing.fig: 1 figure, 2 segments, 1 joint, 2 psurfs, 0 motions; 0 errors, 0 warnings\n");
+
+    std::string bad = thing;
+    bad.replace(bad.find("        psurf = \"y.pss\";"), 0, "        attribute = nothere;\n");
+    dir.write("bad.fig", bad);
+    r = run_peabody({"check", "bad.fig"}, dir.path().string());
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_EQ(r.err, "bad.fig:10:21: error: unknown attribute 'nothere' (segment 'y' of figure 'bad')\n"
+                     "        attribute = nothere;\n"
+                     "                    ^\n"
+                     "bad.fig: 1 figure, 2 segments, 1 joint, 2 psurfs, 0 motions; 1 error, 0 warnings\n");
+}
+
+// A posture file on its own (A.3.10): its names are the reading figure's,
+// so nothing is built; what its values say is checked.
+TEST(Cli, CheckAPostureFileOnItsOwn) {
+    TempDir dir;
+    dir.write("standing.post", R"(posture (length) {
+    root = lower_torso.distal;
+    joint left_shoulder->displacement = (10deg, 0deg, 5deg);
+    location = trans(length, 0cm, 0cm);
+}
+)");
+    auto r = run_peabody({"check", "standing.post"}, dir.path().string());
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(r.err, "");
+    EXPECT_EQ(r.out, "standing.post: 0 figures, 0 segments, 0 joints, 0 psurfs, 0 motions; 0 errors, 0 warnings\n");
+
+    dir.write("bad.post", "posture {\n    location = 5cm;\n}\n");
+    r = run_peabody({"check", "bad.post"}, dir.path().string());
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.err.find("bad.post:2:16: error: expected a transform"), std::string::npos) << r.err;
+}
+
+// A motion group file on its own (A.3.11, with the typeset quotes): its
+// motions, with fig, start and durate unbound; a figure named in it but not
+// held by it is the reading environment's. A bad velocity control is still
+// an error.
+TEST(Cli, CheckAMotionGroupFileOnItsOwn) {
+    TempDir dir;
+    const std::string move = R"(motiongroup (fig, start, durate) {
+    motion arm4 {
+        figure = fig;
+        type = "joint";
+        starttime = start + (0 * durate);
+        duration = 0.67 * durate;
+        velocitycontrol = "constant";
+        data = (3,jointref(fig,''joint4''),(0.00deg,0.00deg)
+        ,jointref(fig,''joint3''),(0.00deg,0.00deg)
+        ,jointref(fig,''joint2''),(0.00deg,0.00deg)
+        );
+    }
+    motion chain {
+        figure = (figure)human;
+        type = "figure";
+        starttime = 1sec;
+        duration = 2sec;
+        velocitycontrol = "constant";
+        data = (trans(5.62cm, 0.00cm, -202.27cm));
+    }
+}
+)";
+    dir.write("move.mgp", move);
+    auto r = run_peabody({"check", "move.mgp"}, dir.path().string());
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(r.err, "");
+    EXPECT_EQ(r.out, "move.mgp: 0 figures, 0 segments, 0 joints, 0 psurfs, 2 motions; 0 errors, 0 warnings\n");
+
+    std::string bad = move;
+    bad.replace(bad.rfind("\"constant\""), 10, "\"sudden\"");
+    dir.write("bad.mgp", bad);
+    r = run_peabody({"check", "bad.mgp"}, dir.path().string());
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.err.find("bad.mgp:18:27: error: unknown velocity control \"sudden\""), std::string::npos) << r.err;
+}
+
+// Only check reads such a file on its own: an environment it is not.
+TEST(Cli, InspectRefusesAFigureFile) {
+    TempDir dir;
+    dir.write("thing.fig", "figure { segment x { site base->location = trans(0,0,0); } }\n");
+    auto r = run_peabody({"inspect", "thing.fig"}, dir.path().string());
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.err.find("thing.fig:1:1: error: a figure without a name belongs in a figure file"), std::string::npos)
+        << r.err;
+}
+
 TEST(Cli, WarningsAsErrors) {
     TempDir dir;
     dir.write("w.env", "x = y + 1;\n");

@@ -33,7 +33,10 @@ using namespace peabody::cli;
 int run_check(const SceneOptions& opts, bool warnings_are_errors) {
     SourceManager sources;
     DiagnosticSink sink;
-    Scene scene = load_scene(opts.scene, load_options(opts), sources, sink);
+    // A figure, posture or motion group file is checked on its own too.
+    LoadOptions options = load_options(opts);
+    options.file_on_its_own = true;
+    Scene scene = load_scene(opts.scene, options, sources, sink);
     print_diagnostics(sink, sources);
     size_t segments = 0, joints = 0;
     for (const Figure& f : scene.figures) {
@@ -104,7 +107,8 @@ int main(int argc, char** argv) {
     app.require_subcommand(1);
 
     SceneOptions check_opts;
-    CLI::App* check = app.add_subcommand("check", "Read an environment and report every problem");
+    CLI::App* check = app.add_subcommand(
+        "check", "Read an environment (or a figure, posture or motion group file on its own) and report every problem");
     add_scene_options(check, check_opts);
     bool werror = false;
     check->add_flag("--werror", werror, "Treat warnings as errors (exit status 2), e.g. for CI");

@@ -19,6 +19,13 @@ const Value* Scope::find(const std::string& name) const {
 
 void Scope::assign(const std::string& name, Value v) { variables[name] = std::move(v); }
 
+Value unbound_value(SourceLoc loc) {
+    Value v;
+    v.kind = ValueKind::Unbound;
+    v.loc = loc;
+    return v;
+}
+
 namespace {
 
 [[noreturn]] void fail(SourceLoc loc, std::string message) { throw EvalError{loc, std::move(message)}; }
@@ -233,6 +240,7 @@ Value Evaluator::eval_name(const Expr& e, const Scope& scope) {
                                 e.name.str(), e.name.str()));
     const std::string& name = e.name.parts[0];
     if (const Value* v = scope.find(name)) {
+        if (v->kind == ValueKind::Unbound) throw UnboundValue{e.loc};
         if (v->kind == ValueKind::Vector) spend_values(count_values(*v), e.loc);
         Value copy = *v;
         copy.loc = e.loc;
@@ -257,6 +265,7 @@ Value Evaluator::eval_cast(const Expr& e, const Scope& scope) {
         // motion group parameter) re-casts the variable's value.
         if (operand.name.parts.size() == 1) {
             if (const Value* v = scope.find(operand.name.parts[0])) {
+                if (v->kind == ValueKind::Unbound) throw UnboundValue{operand.loc};
                 if (v->kind == ValueKind::Reference) return make_reference(e.cast, v->ref.path, e.loc);
                 if (v->kind == ValueKind::String) return make_reference(e.cast, split_dots(v->text), e.loc);
                 fail(operand.loc, fmt::format("cannot cast {} to a {}", value_phrase(*v), cast_kind_name(e.cast)));

@@ -20,6 +20,17 @@ struct EvalError {
     std::string message;
 };
 
+// Thrown when an expression uses a parameter that has no value: a figure,
+// posture or motion group file checked on its own (LoadOptions::
+// file_on_its_own). Its value cannot be known, so the statement is left
+// unchecked, without a diagnostic: it is not an error in the file.
+struct UnboundValue {
+    SourceLoc loc;
+};
+
+// The value of a parameter given none.
+Value unbound_value(SourceLoc loc);
+
 // Variables (A.2.1): `name = expr;` anywhere. A figure, posture or motion
 // group file gets its own scope holding its parameters, inside the scope of
 // the file that instantiated it.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <filesystem>
 #include <memory>
 
 #include <fmt/format.h>
@@ -136,6 +137,14 @@ public:
         Ctx ctx;
         ctx.dir = folder_of(path);
         ctx.scope = &globals_;
+        if (options_.file_on_its_own) {
+            for (const StmtPtr& s : parsed.statements)
+                if (s->kind == StmtKind::FileHeader) {
+                    const BlockKind kind = s->block;
+                    run_on_its_own(OpenedFile{std::move(parsed), path}, kind, ctx);
+                    return;
+                }
+        }
         exec_all(parsed.statements, ctx);
     }
 
@@ -196,6 +205,54 @@ private:
         display_stack_.pop_back();
     }
 
+    // A figure, posture or motion group file as the root (LoadOptions::
+    // file_on_its_own): its block read as an instantiation would read it,
+    // with no value for its parameters, under a name taken from the file.
+    void run_on_its_own(const OpenedFile& file, BlockKind kind, const Ctx& ctx) {
+        scene_.on_its_own = true;
+        const std::string name = std::filesystem::path(file.path).stem().string();
+        Scope scope;
+        scope.parent = ctx.scope;
+        Ctx file_ctx;
+        file_ctx.dir = ctx.dir;
+        file_ctx.scope = &scope;
+        try {
+            const Stmt* header = file_block(file, kind, SourceLoc{}, file_ctx);
+            for (size_t i = 0; i < header->params.size(); ++i)
+                scope.variables[parameter_name(*header, i)] = unbound_value(header->param_locs[i]);
+            switch (kind) {
+                case BlockKind::Figure:
+                    file_ctx.where = Where::Figure;
+                    file_ctx.fig = figure_index(name, header->loc);
+                    fig(file_ctx.fig).figure_file = file.path;
+                    exec_all(header->body, file_ctx);
+                    break;
+                case BlockKind::Posture: {
+                    // The statements are checked in a figure of their own,
+                    // which is then dropped: what they name (segments,
+                    // joints, sites) is the reading figure's, not theirs.
+                    file_ctx.where = Where::Figure;
+                    file_ctx.posture = true;
+                    file_ctx.fig = figure_index(name, header->loc);
+                    exec_all(header->body, file_ctx);
+                    scene_.figures.clear();
+                    scene_.figure_index.clear();
+                    std::erase_if(scene_.constraints, [&](const Constraint& c) { return c.figure == name; });
+                    break;
+                }
+                case BlockKind::MotionGroup:
+                    record_group(MotionGroup{name, file.path, {}, header->loc});
+                    file_ctx.where = Where::MotionGroup;
+                    file_ctx.group = name;
+                    exec_all(header->body, file_ctx);
+                    break;
+                default: break;
+            }
+        } catch (const EvalError& e) {
+            sink_.error(e.loc, e.message);
+        }
+    }
+
     // ---- statements ----
 
     void exec_all(const std::vector<StmtPtr>& statements, Ctx& ctx) {
@@ -218,6 +275,9 @@ private:
             }
         } catch (const EvalError& e) {
             sink_.error(e.loc, e.message);
+        } catch (const UnboundValue&) {
+            // It uses a parameter of a file checked on its own: nothing to
+            // check, and the field keeps its value.
         }
     }
 
@@ -271,8 +331,13 @@ private:
                 sink_.warning(s.field_loc, fmt::format("'{}' is not a field of {}; it is assigned as a variable{}",
                                                        s.field, where_name(ctx), hint));
         }
-        Value v = eval_.eval(*s.value, *ctx.scope);
-        ctx.scope->assign(s.field, std::move(v));
+        try {
+            ctx.scope->assign(s.field, eval_.eval(*s.value, *ctx.scope));
+        } catch (const UnboundValue& u) {
+            // Computed from a parameter without a value: none either, so
+            // that using it is not "used before it is assigned".
+            ctx.scope->assign(s.field, unbound_value(u.loc));
+        }
     }
 
     void check_name(const QualifiedName& n, const char* what) {
@@ -632,7 +697,16 @@ private:
             case Where::Joint: {
                 Joint& j = fig(ctx.fig).joints[ctx.joint];
                 if (field == "type") {
-                    std::vector<JointPrimitive> type = to_joint_type(value());
+                    Value given;
+                    try {
+                        given = value();
+                    } catch (const UnboundValue&) {
+                        // Unknown, so the displacement cannot be checked against it.
+                        j.type_unbound = true;
+                        return;
+                    }
+                    j.type_unbound = false;
+                    std::vector<JointPrimitive> type = to_joint_type(given);
                     if (type.size() > 3)
                         fail(start, fmt::format("a joint type has at most three primitives; this one has {}", type.size()));
                     j.type = std::move(type);
@@ -894,18 +968,26 @@ private:
                              header.params.size() == 1 ? "" : "s", names.empty() ? "" : " (" + names + ")",
                              use.args.size(), use.args.size() == 1 ? "was" : "were"));
         }
-        for (size_t i = 0; i < header.params.size(); ++i) {
-            if (is_keyword(header.params[i]))
-                fail(header.param_locs[i], fmt::format("'{}' is a keyword and cannot name a parameter", header.params[i]));
-            scope.variables[header.params[i]] = args[i];
-        }
+        for (size_t i = 0; i < header.params.size(); ++i) scope.variables[parameter_name(header, i)] = args[i];
+    }
+
+    static const std::string& parameter_name(const Stmt& header, size_t i) {
+        if (is_keyword(header.params[i]))
+            fail(header.param_locs[i], fmt::format("'{}' is a keyword and cannot name a parameter", header.params[i]));
+        return header.params[i];
     }
 
     void exec_instantiate(const Stmt& s, Ctx& ctx) {
         const char* what = block_kind_name(s.block);
         check_name(s.name, what);
         std::vector<Value> args;
-        for (const ExprPtr& a : s.args) args.push_back(eval_.eval(*a, *ctx.scope));
+        for (const ExprPtr& a : s.args) {
+            try {
+                args.push_back(eval_.eval(*a, *ctx.scope));
+            } catch (const UnboundValue& u) {
+                args.push_back(unbound_value(u.loc));  // the file is read with that parameter unbound too
+            }
+        }
         switch (s.block) {
             case BlockKind::Figure: {
                 if (ctx.where != Where::Top) fail(s.loc, fmt::format("a figure cannot be declared inside {}", where_name(ctx)));

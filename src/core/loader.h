@@ -17,6 +17,13 @@ struct LoadOptions {
     const FileProvider* files = nullptr;  // null: the disk
     bool load_psurfs = true;               // false: psurfs are found but not read
     InputLimits limits;
+    // `peabody check FILE`: the root may also be a figure, posture or motion
+    // group file (its one `kind (params) { ... }` block), read on its own
+    // (Scene::on_its_own): a figure file gives a figure named after the file,
+    // a motion group file a group; a posture's names belong to the figure
+    // that reads it, so its body is checked without building one. Its
+    // parameters have no value: what uses them is left unchecked.
+    bool file_on_its_own = false;
 };
 
 // Reads the environment at `path` with everything it names, then resolves it

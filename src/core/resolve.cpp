@@ -100,7 +100,9 @@ private:
         j.to_segment = to->segment;
         j.to_site = to->site;
         try {
-            resolve_joint_values(j, what);
+            // A type from a parameter without a value: nothing to check the
+            // displacement and limits against, so they are not.
+            if (!j.type_unbound) resolve_joint_values(j, what);
         } catch (const EvalError& e) {
             // Reported; the joint still connects its segments (at zero), so
             // the figure is not also reported as falling apart.

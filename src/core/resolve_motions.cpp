@@ -19,6 +19,11 @@ namespace {
 
 [[noreturn]] void fail(SourceLoc loc, std::string message) { throw EvalError{loc, std::move(message)}; }
 
+// A figure the motion names is not in a file read on its own: it belongs to
+// the environment that reads the file, so the motion cannot be checked
+// against it, and that is no error.
+struct Elsewhere {};
+
 class MotionResolver {
 public:
     MotionResolver(Scene& scene, DiagnosticSink& sink) : scene_(scene), sink_(sink) {}
@@ -30,6 +35,8 @@ public:
             } catch (const EvalError& e) {
                 sink_.error(e.loc, e.message);
                 m.figure_index = -1;  // not evaluated
+            } catch (const Elsewhere&) {
+                m.figure_index = -1;
             }
         }
         check_figure_path_cycles();
@@ -77,6 +84,7 @@ private:
     int figure_named(const std::string& name, SourceLoc loc, const std::string& what) {
         auto it = scene_.figure_index.find(name);
         if (it == scene_.figure_index.end()) {
+            if (scene_.on_its_own) throw Elsewhere{};
             fail(loc, fmt::format("{} names unknown figure '{}'{}", what, name, did_you_mean_name(name, scene_.figures)));
         }
         return static_cast<int>(it->second);

@@ -120,6 +120,7 @@ struct Joint {
     bool has_type = false;
     std::vector<JointPrimitive> type;
     SourceLoc type_loc;
+    bool type_unbound = false;  // its type uses a parameter without a value (a file on its own): values unchecked
     std::optional<Value> displacement, ulimit, llimit;  // checked when resolved
     ExtraFields extra;
 
@@ -246,6 +247,10 @@ struct PsurfEntry {
 
 struct Scene {
     std::string path;  // the environment file
+    // A figure, posture or motion group file read on its own (LoadOptions::
+    // file_on_its_own): figures it names but does not hold belong to the
+    // environment that reads it, so they are not looked for.
+    bool on_its_own = false;
     std::vector<Figure> figures;
     std::unordered_map<std::string, size_t> figure_index;
     std::vector<Attribute> attributes;  // top-level attributes

@@ -14,6 +14,7 @@ std::string value_phrase(const Value& v) {
         case ValueKind::Matrix: return "a transform";
         case ValueKind::Reference: return fmt::format("a {} reference", cast_kind_name(v.ref.kind));
         case ValueKind::JointType: return "a joint type";
+        case ValueKind::Unbound: return "a parameter without a value";
     }
     return "a value";
 }
@@ -52,6 +53,7 @@ std::string format_value(const Value& v) {
         case ValueKind::Matrix: return "a transform";
         case ValueKind::Reference: return fmt::format("({}){}", cast_kind_name(v.ref.kind), v.ref.str());
         case ValueKind::JointType: return format_joint_type(v.primitives);
+        case ValueKind::Unbound: return "?";
     }
     return "?";
 }

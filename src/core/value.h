@@ -2,7 +2,9 @@
 //
 // A value is a number with a dimension, a string, a vector of any values, a
 // transform, a reference to a construct (from a typecast or siteref/...), or
-// a joint type (a product of R and T primitives, A.3.5.1).
+// a joint type (a product of R and T primitives, A.3.5.1). A parameter of a
+// file checked on its own holds no value: it is Unbound, and evaluating it
+// throws UnboundValue (evaluate.h).
 #pragma once
 
 #include <string>
@@ -14,7 +16,7 @@
 
 namespace peabody {
 
-enum class ValueKind { Number, String, Vector, Matrix, Reference, JointType };
+enum class ValueKind { Number, String, Vector, Matrix, Reference, JointType, Unbound };
 
 // One degree of freedom of a joint type: R(axis) or T(axis) over a signed
 // coordinate axis.
