@@ -19,7 +19,8 @@ struct CommandWords {
     std::map<std::string, std::string> choices;  // option name -> its allowed values
     std::vector<std::string> folders;       // options whose value is a folder
     std::vector<std::string> numbers;       // options whose value is a number: nothing to offer
-    std::string positional = "files";       // what a bare word is: "scenes", "psurfs", "files" or "none"
+    std::string positional = "files";       // what a bare word is: "scenes", "psurfs", "files", "choices" or "none"
+    std::string positional_choices;         // for "choices": the values a bare word may take
 };
 
 std::string join(const std::vector<std::string>& words) {
@@ -56,6 +57,7 @@ void collect(CLI::App& cmd, const std::string& path, std::map<std::string, Comma
         if (opt->get_positional() && opt->nonpositional() == false) {
             const std::string& name = opt->get_name();
             if (name == "scene") scene_positional = true;
+            else if (std::string c = choices_of(type); !c.empty()) words.positional = "choices", words.positional_choices = c;
             else if (name == "input" && path == "peabody bps") words.positional = "psurfs";
             continue;
         }
@@ -87,7 +89,7 @@ std::string assoc(const std::map<std::string, std::string>& entries) {
 std::string bash_completion_script(CLI::App& app) {
     std::map<std::string, CommandWords> commands;
     collect(app, "peabody", commands);
-    std::map<std::string, std::string> subs, flags, takes, folders, numbers, kinds, choices;
+    std::map<std::string, std::string> subs, flags, takes, folders, numbers, kinds, choices, words_of;
     for (const auto& [path, w] : commands) {
         subs[path] = join(w.subcommands);
         flags[path] = join(w.flags);
@@ -95,6 +97,7 @@ std::string bash_completion_script(CLI::App& app) {
         folders[path] = join(w.folders);
         numbers[path] = join(w.numbers);
         kinds[path] = w.positional;
+        if (!w.positional_choices.empty()) words_of[path] = w.positional_choices;
         for (const auto& [opt, values] : w.choices) choices[path + " " + opt] = values;
     }
     // Keys and values are padded with spaces so that a word is found with
@@ -113,6 +116,7 @@ _peabody()
     local -A numbers=({})
     local -A kinds=({})
     local -A choices=({})
+    local -A words=({})
     local path=peabody word i skip=0
     for ((i = 1; i < COMP_CWORD; i++)); do
         word=${{COMP_WORDS[i]}}
@@ -142,6 +146,7 @@ _peabody()
     fi
     case ${{kinds[$path]# }} in
         "none "*) COMPREPLY=($(compgen -W "${{subs[$path]}}" -- "$cur")) ;;
+        "choices "*) COMPREPLY=($(compgen -W "${{words[$path]}}" -- "$cur")) ;;
         "scenes "*)
             compopt -o filenames 2>/dev/null
             COMPREPLY=($(compgen -d -- "$cur") $(compgen -f -X '!*.env' -- "$cur") $(compgen -f -X '!*.fig' -- "$cur")
@@ -158,7 +163,7 @@ _peabody()
 complete -F _peabody peabody
 )",
                        assoc(subs), assoc(flags), assoc(takes), assoc(folders), assoc(numbers), assoc(kinds),
-                       assoc(choices));
+                       assoc(choices), assoc(words_of));
 }
 
 }  // namespace peabody::cli

@@ -60,6 +60,8 @@ if [[ -s $completion ]]; then
     [[ $got == render ]] || fail "completion of 'peabody ren' gave '$got'"
     got=$(bash -c 'source "$1"; COMP_WORDS=(peabody render s.env --falloff ""); COMP_CWORD=4; _peabody; echo "${COMPREPLY[*]}"' _ "$completion")
     [[ $got == "none inverse-square" ]] || fail "completion of 'render --falloff' gave '$got'"
+    got=$(bash -c 'source "$1"; COMP_WORDS=(peabody completion ""); COMP_CWORD=2; _peabody; echo "${COMPREPLY[*]}"' _ "$completion")
+    [[ $got == bash ]] || fail "completion of 'peabody completion' gave '$got'"
 else
     fail "no bash completion $completion"
 fi
