@@ -257,3 +257,71 @@ TEST(Cli, ByteOrderMarkIsIgnored) {
     dir.write("bom.env", "\xEF\xBB\xBFx = 1;\n");
     EXPECT_EQ(run_peabody({"check", "bom.env"}, dir.path().string()).exit_code, 0);
 }
+
+// Every number option of every command is checked as it is parsed, with
+// peabody's own words: what it expected, from where to where, and what it
+// got; nothing is read or written. The ranges are the options' own.
+TEST(Cli, NumberOptionsSayWhatTheyExpected) {
+    TempDir dir;
+    struct Case {
+        std::vector<std::string> args;
+        std::string err;
+    };
+    const Case cases[] = {
+        {{"render", "x.env", "-o", "x.png", "--spp", "0"},
+         "peabody render: error: --spp: expected a whole number from 1 to 16777216, not '0'\n"},
+        // Given again, each value is checked; the last one counts.
+        {{"render", "x.env", "-o", "x.png", "--spp", "1", "--spp", "2.5"},
+         "peabody render: error: --spp: expected a whole number from 1 to 16777216, not '2.5'\n"},
+        {{"render", "x.env", "-o", "x.png", "-t", "5000"},
+         "peabody render: error: --threads: expected a whole number from 0 to 4096, not '5000'\n"},
+        {{"render", "x.env", "-o", "x.png", "--fps", "0"},
+         "peabody render: error: --fps: expected a number from 0.001 to 1000000, not '0'\n"},
+        {{"render", "x.env", "-o", "x.png", "--fov", "inf"},
+         "peabody render: error: --fov: expected a number from 0.001 to 179, not 'inf'\n"},
+        {{"render", "x.env", "-o", "x.png", "-f", "0x10"},
+         "peabody render: error: --frame: expected a whole number from 0 to 2147483647, not '0x10'\n"},
+        {{"golden", "record", "--dir", "g", "--spp", "1", "--spp", "2.5"},
+         "peabody golden record: error: --spp: expected a whole number from 1 to 16777216, not '2.5'\n"},
+        {{"golden", "record", "--dir", "g", "--failing-fraction", "2"},
+         "peabody golden record: error: --failing-fraction: expected a number from 0 to 1, not '2'\n"},
+        {{"golden", "check", "--dir", "g", "-t", "-1"},
+         "peabody golden check: error: --threads: expected a whole number from 0 to 4096, not '-1'\n"},
+        {{"contact-sheet", "f.####.png", "-o", "s.png", "--gap", "2000"},
+         "peabody contact-sheet: error: --gap: expected a whole number from 0 to 1024, not '2000'\n"},
+        {{"contact-sheet", "f.####.png", "-o", "s.png", "--fps", "1001"},
+         "peabody contact-sheet: error: --fps: expected a number from 0.001 to 1000, not '1001'\n"},
+        {{"relight", "in.exr", "--study", "s.png", "--tile-width", "0"},
+         "peabody relight: error: --tile-width: expected a whole number from 1 to 8192, not '0'\n"},
+        {{"inspect", "x.env", "--time", "nan"},
+         "peabody inspect: error: --time: expected a number from -1000000000 to 1000000000, not 'nan'\n"},
+        {{"posture", "x.env", "--figure", "f", "-f", "12.0"},
+         "peabody posture: error: --frame: expected a whole number from 0 to 2147483647, not '12.0'\n"},
+        {{"posture", "x.env", "--figure", "f", "-f", "1", "--fps", "abc"},
+         "peabody posture: error: --fps: expected a number from 0.001 to 1000000, not 'abc'\n"},
+    };
+    for (const Case& c : cases) {
+        const peabody::test::RunResult r = run_peabody(c.args, dir.path().string());
+        EXPECT_EQ(r.exit_code, 2) << c.err;
+        EXPECT_EQ(r.err, c.err);
+        EXPECT_EQ(r.out, "");
+    }
+    EXPECT_TRUE(std::filesystem::is_empty(dir.path())) << "nothing is written for bad input";
+}
+
+// A number option given again takes the last value, as every option does.
+TEST(Cli, RepeatedNumberOptionsTakeTheLast) {
+    TempDir dir;
+    dir.write("elbow.env", kElbow);
+    const auto r = run_peabody({"inspect", "elbow.env", "--json", "-f", "1", "-f", "36", "--fps", "10", "--fps", "12"},
+                               dir.path().string());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j.at("frame"), 36);
+    EXPECT_EQ(j.at("fps"), 12.0);
+    EXPECT_EQ(j.at("time"), 3.0);  // 36 / 12
+    const auto p = run_peabody({"posture", "elbow.env", "--figure", "arm", "--time", "1", "--time", "2.5"},
+                               dir.path().string());
+    ASSERT_EQ(p.exit_code, 0) << p.err;
+    EXPECT_EQ(p.out.rfind("// Posture of figure arm at 2.5sec in elbow.env", 0), 0u) << p.out;
+}

@@ -289,7 +289,8 @@ TEST(Sequence, NotANumberIsRefusedForTimesAndRates) {
           std::vector<std::string>{"render", kShot, "-o", (dir.path() / "f.####.png").string(), "--fov", "NaN"}}) {
         RunResult r = run_peabody(args);
         EXPECT_EQ(r.exit_code, 2) << args[2] << " " << args.back();
-        EXPECT_NE(r.err.find("a number is needed"), std::string::npos) << r.err;
+        EXPECT_NE(r.err.find(": expected a number from "), std::string::npos) << r.err;
+        EXPECT_NE(r.err.find(", not '" + args.back() + "'\n"), std::string::npos) << r.err;
     }
     EXPECT_TRUE(files_in(dir.path()).empty());
 }
@@ -308,7 +309,7 @@ TEST(Sequence, ProgressJsonForOneFrameIsJsonOnly) {
 TEST(Sequence, InspectTimeNeedsANumberAndFpsNeedsAFrame) {
     RunResult text = run_peabody({"inspect", kShot, "--time", "abc"});
     EXPECT_EQ(text.exit_code, 2);
-    EXPECT_NE(text.err.find("a number is needed, not 'abc'"), std::string::npos) << text.err;
+    EXPECT_EQ(text.err, "peabody inspect: error: --time: expected a number from -1000000000 to 1000000000, not 'abc'\n");
     RunResult fps = run_peabody({"inspect", kShot, "--fps", "30"});
     EXPECT_EQ(fps.exit_code, 2);
     EXPECT_NE(fps.err.find("--fps requires --frame"), std::string::npos) << fps.err;

@@ -1,8 +1,13 @@
 #include "cli_common.h"
 
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <string_view>
 
 namespace peabody::cli {
 
@@ -25,15 +30,71 @@ LoadOptions load_options(const SceneOptions& opts) {
     return lo;
 }
 
-CLI::Validator finite_number() {
-    return CLI::Validator(
-        [](std::string& text) -> std::string {
-            char* end = nullptr;
-            const double v = std::strtod(text.c_str(), &end);
-            const bool whole = !text.empty() && end && *end == '\0';
-            return !whole || std::isnan(v) ? "a number is needed, not '" + text + "'" : std::string();
-        },
-        "");
+namespace {
+
+// A bound as a person writes it: 1000000, not 1e+06; 0.001; 1e+30.
+std::string bound_text(double v) {
+    if (v == std::floor(v) && std::fabs(v) < 1e15) return fmt::format("{}", static_cast<long long>(v));
+    return fmt::format("{}", v);
+}
+
+// The text without one leading '+', which from_chars does not take.
+std::string_view unsigned_part(const std::string& text) {
+    std::string_view s = text;
+    if (s.size() > 1 && s[0] == '+' && s[1] != '-') s.remove_prefix(1);
+    return s;
+}
+
+}  // namespace
+
+CLI::Option* whole_number(CLI::Option* option, long long lo, long long hi) {
+    const std::string range = fmt::format("[{} - {}]", lo, hi);
+    return option
+        ->check(CLI::Validator(
+            [lo, hi](std::string& text) -> std::string {
+                const std::string_view s = unsigned_part(text);
+                long long v = 0;
+                const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+                if (s.empty() || ec != std::errc() || end != s.data() + s.size() || v < lo || v > hi)
+                    return fmt::format("expected a whole number from {} to {}, not '{}'", lo, hi, text);
+                // CLI11 reads "010" as octal: what it converts is the number checked.
+                text = std::to_string(v);
+                return {};
+            },
+            range))
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+}
+
+CLI::Option* real_number(CLI::Option* option, double lo, double hi) {
+    const std::string range = fmt::format("[{} - {}]", bound_text(lo), bound_text(hi));
+    return option
+        ->check(CLI::Validator(
+            [lo, hi](std::string& text) -> std::string {
+                const std::string_view s = unsigned_part(text);
+                double v = 0;
+                const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+                if (s.empty() || ec != std::errc() || end != s.data() + s.size() || !std::isfinite(v) || v < lo ||
+                    v > hi)
+                    return fmt::format("expected a number from {} to {}, not '{}'", bound_text(lo), bound_text(hi),
+                                       text);
+                return {};
+            },
+            range))
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+}
+
+CLI::Option* last_wins(CLI::Option* option) { return option->multi_option_policy(CLI::MultiOptionPolicy::TakeLast); }
+
+std::string format_parse_error(const CLI::App* app, const CLI::Error& error) {
+    std::string command = "peabody";
+    for (const CLI::App* at = app;;) {
+        const std::vector<CLI::App*> parsed = at->get_subcommands();
+        auto named = std::find_if(parsed.begin(), parsed.end(), [](const CLI::App* s) { return !s->get_name().empty(); });
+        if (named == parsed.end()) break;
+        at = *named;
+        command += " " + at->get_name();
+    }
+    return fmt::format("{}: error: {}\n", command, error.what());
 }
 
 void print_diagnostics(const DiagnosticSink& sink, const SourceManager& sources) {

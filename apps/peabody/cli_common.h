@@ -26,9 +26,20 @@ struct SceneOptions {
 
 void add_scene_options(CLI::App* cmd, SceneOptions& opts);
 
-// Refuses "nan" (which passes CLI::Range, as every comparison with it is
-// false); "inf" is refused by the ranges themselves.
-CLI::Validator finite_number();
+// Number options, checked as they are parsed: anything but a whole number
+// from `lo` to `hi` (or a number, for real_number) is refused with
+// "--spp: expected a whole number from 1 to 16777216, not '2.5'" (printed as
+// "peabody render: error: ..."); "nan" and "inf" are never numbers in range.
+// An option given again takes its last value, each value checked. Returns
+// `option`, so that more settings can follow.
+CLI::Option* whole_number(CLI::Option* option, long long lo, long long hi);
+CLI::Option* real_number(CLI::Option* option, double lo, double hi);
+// A string option given again takes its last value, like the numbers.
+CLI::Option* last_wins(CLI::Option* option);
+
+// How CLI11's errors are printed: like every other diagnostic of peabody,
+// "peabody render: error: MESSAGE", naming the subcommand parsed.
+std::string format_parse_error(const CLI::App* app, const CLI::Error& error);
 LoadOptions load_options(const SceneOptions& opts);
 Limits limits_of(const SceneOptions& opts);
 void print_diagnostics(const DiagnosticSink& sink, const SourceManager& sources);

@@ -17,8 +17,9 @@ namespace peabody::cli {
 CLI::App* add_fmt_command(CLI::App& app, FmtOptions& o) {
     CLI::App* cmd = app.add_subcommand("fmt", "Print a peabody file (.env .fig .post .mgp) in canonical form");
     cmd->add_option("file", o.file, "The file; only it is read, not the files it names")->required();
-    CLI::Option* out = cmd->add_option("-o,--output", o.output, "Write the canonical form to this file instead of "
-                                                                "standard output (atomically)");
+    CLI::Option* out = last_wins(cmd->add_option("-o,--output", o.output,
+                                                 "Write the canonical form to this file instead of standard output "
+                                                 "(atomically)"));
     CLI::Option* in_place = cmd->add_flag("--in-place", o.in_place, "Rewrite FILE in canonical form (atomically)");
     cmd->add_flag("--check", o.check, "Write nothing; exit 1 naming FILE when it is not already in canonical form")
         ->excludes(out)

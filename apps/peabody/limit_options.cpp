@@ -35,7 +35,7 @@ const LimitSpec kSpecs[] = {
      "values held by vectors, summed over every vector built (a vector variable counted each time it is used)"},
     {"resolution", &Limits::resolution, 1u << 20, "pixels along either side of an image"},
     {"pixels", &Limits::pixels, uint64_t{1} << 34, "pixels in one image (width x height)"},
-    {"spp", &Limits::spp, 1u << 24, "samples per pixel"},
+    {"spp", &Limits::spp, kSppCeiling, "samples per pixel"},
     {"frames", &Limits::frames, INT32_MAX, "frames rendered by one run"},
 };
 

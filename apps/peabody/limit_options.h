@@ -14,6 +14,10 @@
 
 namespace peabody::cli {
 
+// The most samples per pixel --limit spp= may allow: --spp is checked
+// against it as it is parsed, and against the limit spp when it runs.
+inline constexpr uint64_t kSppCeiling = uint64_t{1} << 24;
+
 struct Limits {
     // The core's InputLimits, field for field (input() converts).
     uint64_t expression_depth = InputLimits{}.expression_depth;

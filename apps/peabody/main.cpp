@@ -115,18 +115,14 @@ int main(int argc, char** argv) {
     CLI::App* inspect = app.add_subcommand("inspect", "Print every figure posed: segments, sites, joints, lights, cameras");
     add_scene_options(inspect, inspect_opts.scene);
     inspect->add_flag("--json", inspect_opts.json, "Print one JSON object (schema: docs/inspect.md)");
-    CLI::Option* inspect_frame =
-        inspect->add_option("-f,--frame", inspect_opts.frame, "Pose the motions at this frame's time, FRAME/fps")
-            ->check(CLI::Range(0, std::numeric_limits<int>::max()));
-    inspect->add_option("--time", inspect_opts.time, "Pose the motions at this time in seconds")
-        ->check(finite_number())
-        ->check(CLI::Range(-1e9, 1e9))
+    CLI::Option* inspect_frame = whole_number(
+        inspect->add_option("-f,--frame", inspect_opts.frame, "Pose the motions at this frame's time, FRAME/fps"), 0,
+        std::numeric_limits<int>::max());
+    real_number(inspect->add_option("--time", inspect_opts.time, "Pose the motions at this time in seconds"), -1e9, 1e9)
         ->excludes(inspect_frame);
-    inspect->add_option("--fps", inspect_opts.fps, "Frames per second for --frame")
-        ->needs(inspect_frame)
-        ->capture_default_str()
-        ->check(finite_number())
-        ->check(CLI::Range(1e-3, 1e6));
+    real_number(inspect->add_option("--fps", inspect_opts.fps, "Frames per second for --frame")->capture_default_str(),
+                1e-3, 1e6)
+        ->needs(inspect_frame);
 
     std::string bps_in, bps_out;
     CLI::App* bps = app.add_subcommand("bps", "Convert a text psurf (.pss) to a binary psurf (.bps)");
@@ -160,6 +156,7 @@ int main(int argc, char** argv) {
         "completion", "Print a shell completion script: `source <(peabody completion bash)` (packages install it)");
     completion->add_option("shell", shell, "The shell: bash")->required()->check(CLI::IsMember({"bash"}));
 
+    app.failure_message(format_parse_error);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

@@ -18,24 +18,22 @@ namespace peabody::cli {
 CLI::App* add_posture_command(CLI::App& app, PostureOptions& o) {
     CLI::App* cmd = app.add_subcommand("posture", "Write a figure's pose at a time as a posture file (.post)");
     add_scene_options(cmd, o.scene);
-    cmd->add_option("--figure", o.figure, "The figure whose pose to write")->required();
-    CLI::Option* frame = cmd->add_option("-f,--frame", o.frame, "Pose the motions at this frame's time, FRAME/fps")
-                             ->check(CLI::Range(0, std::numeric_limits<int>::max()));
-    CLI::Option* time = cmd->add_option("--time", o.time, "Pose the motions at this time in seconds")
-                            ->check(finite_number())
-                            ->check(CLI::Range(-1e9, 1e9))
-                            ->excludes(frame);
-    cmd->add_option("--fps", o.fps, "Frames per second for --frame")
-        ->needs(frame)
-        ->capture_default_str()
-        ->check(finite_number())
-        ->check(CLI::Range(1e-3, 1e6));
+    last_wins(cmd->add_option("--figure", o.figure, "The figure whose pose to write"))->required();
+    CLI::Option* frame = whole_number(
+        cmd->add_option("-f,--frame", o.frame, "Pose the motions at this frame's time, FRAME/fps"), 0,
+        std::numeric_limits<int>::max());
+    CLI::Option* time =
+        real_number(cmd->add_option("--time", o.time, "Pose the motions at this time in seconds"), -1e9, 1e9)
+            ->excludes(frame);
+    real_number(cmd->add_option("--fps", o.fps, "Frames per second for --frame")->capture_default_str(), 1e-3, 1e6)
+        ->needs(frame);
     // Exactly one of --time and --frame: a posture is of one moment.
     auto* when = cmd->add_option_group("when", "The moment: --time or --frame");
     when->add_option(time);
     when->add_option(frame);
     when->require_option(1);
-    cmd->add_option("-o,--output", o.output, "Write the posture to this file (atomically) instead of standard output");
+    last_wins(cmd->add_option("-o,--output", o.output,
+                              "Write the posture to this file (atomically) instead of standard output"));
     return cmd;
 }
 

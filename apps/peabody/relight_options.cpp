@@ -30,14 +30,11 @@ CLI::App* add_relight_command(CLI::App& app, RelightCliOptions& o) {
     cmd->add_option("--variant", o.variants,
                     "A tile of the study: \"NAME: LIGHT=R,G,B LIGHT=off ambient=K ...\" (repeatable)")
         ->allow_extra_args(false);
-    cmd->add_option("--tile-width", o.tile_width, "Width of each study tile in pixels")
-        ->capture_default_str()
-        ->check(CLI::Range(1, 8192))
-        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
-    cmd->add_option("--columns", o.columns,
-                    "Study tiles across (default: the number that makes the sheet nearest 16:9)")
-        ->check(CLI::Range(1, 10000))
-        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    whole_number(cmd->add_option("--tile-width", o.tile_width, "Width of each study tile in pixels")->capture_default_str(),
+                 1, 8192);
+    whole_number(cmd->add_option("--columns", o.columns,
+                                 "Study tiles across (default: the number that makes the sheet nearest 16:9)"),
+                 1, 10000);
     cmd->add_option("--display", o.display, "OpenColorIO display for display-referred outputs and the study")
         ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
     cmd->add_option("--view", o.view, "OpenColorIO view (default: the display's default)")

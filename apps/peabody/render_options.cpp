@@ -14,26 +14,18 @@ CLI::App* add_render_command(CLI::App& app, RenderOptions& o) {
                     "any other OpenImageIO format). #### or %04d is the frame number. Repeatable.")
         ->required()
         ->allow_extra_args(false);
-    cmd->add_option("--res", o.resolution, "Resolution WIDTHxHEIGHT")->capture_default_str()
-        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
-    cmd->add_option("--spp", o.spp, "Samples per pixel")->capture_default_str()->check(CLI::PositiveNumber)
-        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
-    cmd->add_option("-t,--threads", o.threads, "Threads; 0 = all cores")
-        ->capture_default_str()
-        ->check(CLI::Range(0, 4096))
-        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
-    cmd->add_option("-f,--frame", o.frame, "One frame: posed at time FRAME/fps; names the output and keys the sample pattern")
-        ->capture_default_str()
-        ->check(CLI::Range(0, std::numeric_limits<int>::max()))
-        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
-    cmd->add_option("--frames", o.frames,
-                    "Frames to render: 1-120, 1-120:10, 1,5,9 or a mix (default: every frame the motions span)")
-        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
-    cmd->add_option("--fps", o.fps, "Frames per second: frame f is at time f/fps")
-        ->capture_default_str()
-        ->check(finite_number())
-        ->check(CLI::Range(1e-3, 1e6))
-        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    last_wins(cmd->add_option("--res", o.resolution, "Resolution WIDTHxHEIGHT")->capture_default_str());
+    whole_number(cmd->add_option("--spp", o.spp, "Samples per pixel")->capture_default_str(), 1,
+                 static_cast<long long>(kSppCeiling));
+    whole_number(cmd->add_option("-t,--threads", o.threads, "Threads; 0 = all cores")->capture_default_str(), 0, 4096);
+    whole_number(cmd->add_option("-f,--frame", o.frame,
+                                 "One frame: posed at time FRAME/fps; names the output and keys the sample pattern")
+                     ->capture_default_str(),
+                 0, std::numeric_limits<int>::max());
+    last_wins(cmd->add_option("--frames", o.frames,
+                              "Frames to render: 1-120, 1-120:10, 1,5,9 or a mix (default: every frame the motions span)"));
+    real_number(cmd->add_option("--fps", o.fps, "Frames per second: frame f is at time f/fps")->capture_default_str(),
+                1e-3, 1e6);
     cmd->add_option("--progress", o.progress, "Progress: auto (a bar on a terminal), bar, json (a line per frame), none")
         ->capture_default_str()
         ->check(CLI::IsMember({"auto", "bar", "json", "none"}))
@@ -44,10 +36,8 @@ CLI::App* add_render_command(CLI::App& app, RenderOptions& o) {
     cmd->add_option("--camera-xform", o.camera_xform,
                     "Camera global transform as a peabody expression, e.g. \"xyz(-20deg,30deg,0deg)*trans(100cm,150cm,400cm)\"")
         ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
-    cmd->add_option("--fov", o.fov_deg, "Vertical field of view in degrees (default: the camera's, else 40)")
-        ->check(finite_number())
-        ->check(CLI::Range(0.001, 179.0))
-        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    real_number(cmd->add_option("--fov", o.fov_deg, "Vertical field of view in degrees (default: the camera's, else 40)"),
+                0.001, 179.0);
     cmd->add_option("--falloff", o.falloff, "Light falloff: none (Jack) or inverse-square (colour is the irradiance at 1 m)")
         ->capture_default_str()
         ->check(CLI::IsMember({"none", "inverse-square"}))
