@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <sstream>
 
 #include "support/test_support.h"
 
@@ -315,4 +316,30 @@ TEST(RenderCli, EmptyNamesAndUnusedViewsAreStillChecked) {
     EXPECT_EQ(r.exit_code, 2);
     EXPECT_NE(r.err.find("view 'Filmic' is not a view of display 'sRGB'"), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(s / "x.exr"));
+}
+
+// render --help tells the truth about the frames: -f shows no default (a
+// scene with motions renders its whole span without it), says what happens
+// without -f and --frames, and that -f and --frames exclude each other.
+TEST(RenderCli, HelpSaysWhichFramesRenderByDefault) {
+    const auto r = run_peabody({"render", "--help"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    // Each option's lines: its names and type, and its description on the
+    // same line or the next.
+    std::string frame, frames, *current = nullptr;
+    std::istringstream lines(r.out);
+    for (std::string line; std::getline(lines, line);) {
+        const size_t text = line.find_first_not_of(' ');
+        if (text != std::string::npos && line[text] == '-')
+            current = line.rfind("  -f,--frame ", 0) == 0 ? &frame : line.rfind("  --frames ", 0) == 0 ? &frames : nullptr;
+        if (current) *current += line + "\n";
+    }
+    ASSERT_FALSE(frame.empty()) << r.out;
+    ASSERT_FALSE(frames.empty()) << r.out;
+    EXPECT_EQ(frame.find("=1"), std::string::npos) << frame;
+    EXPECT_NE(frame.find("Render only this frame (not with --frames)"), std::string::npos) << frame;
+    EXPECT_NE(frame.find("Without -f or --frames: every frame the motions span, or frame 1 for a still scene"),
+              std::string::npos)
+        << frame;
+    EXPECT_NE(frames.find("(not with -f)"), std::string::npos) << frames;
 }

@@ -18,12 +18,16 @@ CLI::App* add_render_command(CLI::App& app, RenderOptions& o) {
     whole_number(cmd->add_option("--spp", o.spp, "Samples per pixel")->capture_default_str(), 1,
                  static_cast<long long>(kSppCeiling));
     whole_number(cmd->add_option("-t,--threads", o.threads, "Threads; 0 = all cores")->capture_default_str(), 0, 4096);
+    // No default shown: without -f or --frames a scene with motions renders
+    // its whole span, a still scene frame 1.
     whole_number(cmd->add_option("-f,--frame", o.frame,
-                                 "One frame: posed at time FRAME/fps; names the output and keys the sample pattern")
-                     ->capture_default_str(),
+                                 "Render only this frame (not with --frames): posed at time FRAME/fps; names the "
+                                 "output and keys the sample pattern. Without -f or --frames: every frame the "
+                                 "motions span, or frame 1 for a still scene"),
                  0, std::numeric_limits<int>::max());
     last_wins(cmd->add_option("--frames", o.frames,
-                              "Frames to render: 1-120, 1-120:10, 1,5,9 or a mix (default: every frame the motions span)"));
+                              "Frames to render (not with -f): 1-120, 1-120:10, 1,5,9 or a mix (default: every frame "
+                              "the motions span, or frame 1 for a still scene)"));
     real_number(cmd->add_option("--fps", o.fps, "Frames per second: frame f is at time f/fps")->capture_default_str(),
                 1e-3, 1e6);
     cmd->add_option("--progress", o.progress, "Progress: auto (a bar on a terminal), bar, json (a line per frame), none")
