@@ -343,3 +343,22 @@ TEST(RenderCli, HelpSaysWhichFramesRenderByDefault) {
         << frame;
     EXPECT_NE(frames.find("(not with -f)"), std::string::npos) << frames;
 }
+
+// An image name where -o was meant: the error suggests the flag.
+TEST(RenderCli, AnImageNameWithoutItsFlagIsSuggestedOne) {
+    WallScene s;
+    auto r = run_peabody({"render", "wall.env", "out.png"}, s.dir.path().string());
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_EQ(r.err, "peabody render: error: --output is required (did you mean -o out.png?)\n");
+    EXPECT_EQ(r.out, "");
+    auto two = run_peabody({"render", "wall.env", "-o", "a.exr", "shot.####.png"}, s.dir.path().string());
+    EXPECT_EQ(two.exit_code, 2);
+    EXPECT_EQ(two.err,
+              "peabody render: error: The following argument was not expected: shot.####.png (did you mean -o "
+              "shot.####.png?)\n");
+    // Anything else left over is not taken for an image.
+    auto other = run_peabody({"render", "wall.env", "notes.txt"}, s.dir.path().string());
+    EXPECT_EQ(other.exit_code, 2);
+    EXPECT_EQ(other.err, "peabody render: error: --output is required\n");
+    EXPECT_EQ(files_in(s.dir.path()), (std::vector<std::string>{"wall.env", "wall.pss"}));
+}

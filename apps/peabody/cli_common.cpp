@@ -85,7 +85,7 @@ CLI::Option* real_number(CLI::Option* option, double lo, double hi) {
 
 CLI::Option* last_wins(CLI::Option* option) { return option->multi_option_policy(CLI::MultiOptionPolicy::TakeLast); }
 
-std::string format_parse_error(const CLI::App* app, const CLI::Error& error) {
+std::string format_parse_error(const CLI::App* app, const CLI::Error& error, const std::string& hint) {
     std::string command = "peabody";
     for (const CLI::App* at = app;;) {
         const std::vector<CLI::App*> parsed = at->get_subcommands();
@@ -94,7 +94,7 @@ std::string format_parse_error(const CLI::App* app, const CLI::Error& error) {
         at = *named;
         command += " " + at->get_name();
     }
-    return fmt::format("{}: error: {}\n", command, error.what());
+    return fmt::format("{}: error: {}{}\n", command, error.what(), hint);
 }
 
 void print_diagnostics(const DiagnosticSink& sink, const SourceManager& sources) {

@@ -38,8 +38,9 @@ CLI::Option* real_number(CLI::Option* option, double lo, double hi);
 CLI::Option* last_wins(CLI::Option* option);
 
 // How CLI11's errors are printed: like every other diagnostic of peabody,
-// "peabody render: error: MESSAGE", naming the subcommand parsed.
-std::string format_parse_error(const CLI::App* app, const CLI::Error& error);
+// "peabody render: error: MESSAGE", naming the subcommand parsed; `hint`
+// follows the message on its line.
+std::string format_parse_error(const CLI::App* app, const CLI::Error& error, const std::string& hint = {});
 LoadOptions load_options(const SceneOptions& opts);
 Limits limits_of(const SceneOptions& opts);
 void print_diagnostics(const DiagnosticSink& sink, const SourceManager& sources);

@@ -156,7 +156,11 @@ int main(int argc, char** argv) {
         "completion", "Print a shell completion script: `source <(peabody completion bash)` (packages install it)");
     completion->add_option("shell", shell, "The shell: bash")->required()->check(CLI::IsMember({"bash"}));
 
-    app.failure_message(format_parse_error);
+    app.failure_message([render](const CLI::App* top, const CLI::Error& e) {
+        // `render scene.env out.png`: the image name wants its -o.
+        const bool left_over = dynamic_cast<const CLI::RequiredError*>(&e) || dynamic_cast<const CLI::ExtrasError*>(&e);
+        return format_parse_error(top, e, *render && left_over ? output_hint(*render) : std::string());
+    });
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

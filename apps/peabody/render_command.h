@@ -37,6 +37,11 @@ struct RenderOptions {
 };
 
 CLI::App* add_render_command(CLI::App& app, RenderOptions& opts);
+
+// For a parse error of `render`: " (did you mean -o out.png?)" when an
+// argument left over looks like an image's name (`render scene.env
+// out.png`), else empty.
+std::string output_hint(const CLI::App& render);
 int run_render(const RenderOptions& opts);
 
 }  // namespace peabody::cli

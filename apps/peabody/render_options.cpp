@@ -2,9 +2,35 @@
 // command itself is in the imaging module (imaging/render_command.cpp).
 #include "render_command.h"
 
+#include <algorithm>
+#include <cctype>
+#include <filesystem>
 #include <limits>
 
 namespace peabody::cli {
+
+namespace {
+
+// A name an image would have: a frame field, or an image format's extension.
+bool looks_like_image(const std::string& arg) {
+    if (arg.empty() || arg[0] == '-') return false;
+    if (arg.find('#') != std::string::npos) return true;
+    std::string ext = std::filesystem::path(arg).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    for (const char* known : {".exr", ".sxr", ".hdr", ".png", ".jpg", ".jpeg", ".tif", ".tiff", ".tga", ".bmp",
+                              ".webp", ".gif", ".dpx", ".jp2", ".ppm", ".pfm"})
+        if (ext == known) return true;
+    return false;
+}
+
+}  // namespace
+
+std::string output_hint(const CLI::App& render) {
+    std::string flags;
+    for (const std::string& arg : render.remaining(true))
+        if (looks_like_image(arg)) flags += (flags.empty() ? "" : " ") + ("-o " + arg);
+    return flags.empty() ? std::string() : " (did you mean " + flags + "?)";
+}
 
 CLI::App* add_render_command(CLI::App& app, RenderOptions& o) {
     CLI::App* cmd = app.add_subcommand("render", "Ray-trace the posed environment into images (EXR, PNG, ...)");
