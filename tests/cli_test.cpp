@@ -325,3 +325,17 @@ TEST(Cli, RepeatedNumberOptionsTakeTheLast) {
     ASSERT_EQ(p.exit_code, 0) << p.err;
     EXPECT_EQ(p.out.rfind("// Posture of figure arm at 2.5sec in elbow.env", 0), 0u) << p.out;
 }
+
+// `bps` says what it wrote, like the other commands, unless -q.
+TEST(Cli, BpsSaysWhatItWrote) {
+    TempDir dir;
+    dir.write("cube.pss", kCube);
+    auto r = run_peabody({"bps", "cube.pss"}, dir.path().string());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(r.out, "wrote cube.bps (8 nodes, 6 faces)\n");
+    EXPECT_EQ(r.err, "");
+    auto q = run_peabody({"bps", "cube.pss", "other.bps", "-q"}, dir.path().string());
+    ASSERT_EQ(q.exit_code, 0) << q.err;
+    EXPECT_EQ(q.out, "");
+    EXPECT_TRUE(std::filesystem::exists(dir.path() / "other.bps"));
+}

@@ -89,13 +89,26 @@ int run_inspect(const InspectOptions& o) {
     return kExitOk;
 }
 
-int run_bps(const std::string& in, std::string out, const std::vector<std::string>& limit_overrides) {
-    if (out.empty()) out = default_bps_path(in);
+struct BpsOptions {
+    std::string input, output;
+    std::vector<std::string> limit_overrides;
+    bool quiet = false;
+};
+
+int run_bps(const BpsOptions& o) {
+    const std::string out = o.output.empty() ? default_bps_path(o.input) : o.output;
     SourceManager sources;
     DiagnosticSink sink;
-    bool ok = write_bps_file(in, out, sources, sink, resolve_limits(limit_overrides).input());
+    BpsWritten written;
+    bool ok = write_bps_file(o.input, out, sources, sink, resolve_limits(o.limit_overrides).input(), &written);
     print_diagnostics(sink, sources);
-    return ok && !sink.has_errors() ? kExitOk : kExitBadInput;
+    if (written.write_failed) return kExitFailure;
+    if (!ok || sink.has_errors()) return kExitBadInput;
+    // As the other commands say what they wrote.
+    if (!o.quiet)
+        std::printf("wrote %s (%zu node%s, %zu face%s)\n", out.c_str(), written.nodes, written.nodes == 1 ? "" : "s",
+                    written.faces, written.faces == 1 ? "" : "s");
+    return kExitOk;
 }
 
 }  // namespace
@@ -124,12 +137,12 @@ int main(int argc, char** argv) {
                 1e-3, 1e6)
         ->needs(inspect_frame);
 
-    std::string bps_in, bps_out;
+    BpsOptions bps_opts;
     CLI::App* bps = app.add_subcommand("bps", "Convert a text psurf (.pss) to a binary psurf (.bps)");
-    bps->add_option("input", bps_in, "The text psurf")->required();
-    bps->add_option("output", bps_out, "The binary psurf (default: the input's name with .bps)");
-    std::vector<std::string> bps_limits;
-    add_limit_option(bps, bps_limits);
+    bps->add_option("input", bps_opts.input, "The text psurf")->required();
+    bps->add_option("output", bps_opts.output, "The binary psurf (default: the input's name with .bps)");
+    add_limit_option(bps, bps_opts.limit_overrides);
+    bps->add_flag("-q,--quiet", bps_opts.quiet, "Print only errors and warnings");
 
     CLI::App* limits = app.add_subcommand("limits", "Print every --limit: its name, default, ceiling and what it bounds");
 
@@ -170,7 +183,7 @@ int main(int argc, char** argv) {
     try {
         if (*check) return run_check(check_opts, werror);
         if (*inspect) return run_inspect(inspect_opts);
-        if (*bps) return run_bps(bps_in, bps_out, bps_limits);
+        if (*bps) return run_bps(bps_opts);
         if (*limits) {
             std::fputs(fmt::format("{:<20} {:>12} {:>14}  {}\n{}", "limit", "default", "ceiling", "bounds",
                                    limits_table())

@@ -156,7 +156,7 @@ std::shared_ptr<const Psurf> load_psurf_file(const std::string& path, SourceMana
 }
 
 bool write_bps_file(const std::string& pss_path, const std::string& bps_path, SourceManager& sources,
-                    DiagnosticSink& sink, const InputLimits& limits) {
+                    DiagnosticSink& sink, const InputLimits& limits, BpsWritten* written) {
     std::error_code ec;
     if (pss_path == bps_path || fs::equivalent(pss_path, bps_path, ec)) {
         sink.file_error(bps_path, fmt::format("refusing to overwrite the text psurf '{}' with its bps", pss_path));
@@ -179,8 +179,10 @@ bool write_bps_file(const std::string& pss_path, const std::string& bps_path, So
     std::string message = write_file_atomic(bps_path, encode_bps(*p));
     if (!message.empty()) {
         sink.file_error(bps_path, fmt::format("cannot write '{}': {}", bps_path, message));
+        if (written) written->write_failed = true;
         return false;
     }
+    if (written) *written = BpsWritten{p->nodes.size(), p->face_count()};
     return true;
 }
 

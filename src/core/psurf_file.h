@@ -25,11 +25,18 @@ namespace peabody {
 std::shared_ptr<const Psurf> load_psurf_file(const std::string& path, SourceManager& sources, DiagnosticSink& sink,
                                              SourceLoc named_at, const InputLimits& limits = {});
 
+// What write_bps_file did, for its message and exit status.
+struct BpsWritten {
+    size_t nodes = 0, faces = 0;  // of the psurf written
+    bool write_failed = false;    // the text was good, the file could not be written
+};
+
 // Parses the text psurf at `pss_path` (never a .bps beside it) and writes its
 // bps encoding to `bps_path` atomically. On any error writes nothing and
-// returns false; warnings (e.g. degenerate faces) still go to `sink`.
+// returns false; warnings (e.g. degenerate faces) still go to `sink`. Fills
+// `written` when given.
 bool write_bps_file(const std::string& pss_path, const std::string& bps_path, SourceManager& sources,
-                    DiagnosticSink& sink, const InputLimits& limits = {});
+                    DiagnosticSink& sink, const InputLimits& limits = {}, BpsWritten* written = nullptr);
 
 // `pss_path` with its extension replaced by ".bps" (added when it has none).
 std::string default_bps_path(const std::string& pss_path);
