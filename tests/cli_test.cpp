@@ -339,3 +339,39 @@ TEST(Cli, BpsSaysWhatItWrote) {
     EXPECT_EQ(q.out, "");
     EXPECT_TRUE(std::filesystem::exists(dir.path() / "other.bps"));
 }
+
+// Every command that writes a file creates its missing folders, as render
+// does; a folder that cannot be made (a file in the way) is an error.
+TEST(Cli, WritersCreateMissingFolders) {
+    TempDir dir;
+    dir.write("cube.pss", kCube);
+    dir.write("elbow.env", kElbow);
+    dir.write("blocker", "a file where a folder should be");
+    const struct {
+        std::vector<std::string> args;
+        std::string written;
+    } cases[] = {
+        {{"bps", "cube.pss", "out/bps/cube.bps"}, "out/bps/cube.bps"},
+        {{"fmt", "elbow.env", "-o", "out/fmt/elbow.env"}, "out/fmt/elbow.env"},
+        {{"posture", "elbow.env", "--figure", "arm", "--time", "0", "-o", "out/posture/arm.post"},
+         "out/posture/arm.post"},
+    };
+    for (const auto& c : cases) {
+        const auto r = run_peabody(c.args, dir.path().string());
+        EXPECT_EQ(r.exit_code, 0) << c.args[0] << ": " << r.err;
+        EXPECT_TRUE(std::filesystem::is_regular_file(dir.path() / c.written)) << c.written;
+    }
+    EXPECT_EQ(read_text((dir.path() / "out/fmt/elbow.env").string()),
+              run_peabody({"fmt", "elbow.env"}, dir.path().string()).out);
+    const auto blocked = run_peabody({"posture", "elbow.env", "--figure", "arm", "--time", "0", "-o", "blocker/arm.post"},
+                                     dir.path().string());
+    EXPECT_EQ(blocked.exit_code, 1);
+    EXPECT_EQ(blocked.err,
+              "peabody posture: error: cannot write 'blocker/arm.post': cannot create the folder 'blocker': Not a "
+              "directory\n");
+    const auto bps = run_peabody({"bps", "cube.pss", "blocker/cube.bps"}, dir.path().string());
+    EXPECT_EQ(bps.exit_code, 1);
+    EXPECT_EQ(bps.err,
+              "blocker/cube.bps: error: cannot write 'blocker/cube.bps': cannot create the folder 'blocker': Not a "
+              "directory\n");
+}

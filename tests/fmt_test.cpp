@@ -474,10 +474,18 @@ TEST(FmtCli, OutputFile) {
     // No temporary is left beside it.
     for (const auto& entry : fs::directory_iterator(dir.path()))
         EXPECT_EQ(entry.path().filename().string().find(".tmp"), std::string::npos) << entry.path();
-    // A folder that does not exist: an error, exit 1.
+    // A folder that does not exist is created.
     auto missing = run_peabody({"fmt", in, "-o", (dir.path() / "no" / "such" / "out.env").string()});
-    EXPECT_EQ(missing.exit_code, 1);
-    EXPECT_NE(missing.err.find("cannot write"), std::string::npos) << missing.err;
+    EXPECT_EQ(missing.exit_code, 0) << missing.err;
+    EXPECT_EQ(read_text((dir.path() / "no" / "such" / "out.env").string()), "figure f {\n    x = 1;\n}\n");
+    // One that cannot be (a file in the way): an error, exit 1.
+    dir.write("blocker", "a file");
+    auto blocked = run_peabody({"fmt", in, "-o", (dir.path() / "blocker" / "out.env").string()});
+    EXPECT_EQ(blocked.exit_code, 1);
+    EXPECT_EQ(blocked.err, fmt::format("peabody fmt: error: cannot write '{}': cannot create the folder '{}': Not a "
+                                       "directory\n",
+                                       (dir.path() / "blocker" / "out.env").string(),
+                                       (dir.path() / "blocker").string()));
 }
 
 TEST(FmtCli, InPlaceRewritesAndKeepsPermissions) {

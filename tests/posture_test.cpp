@@ -332,9 +332,16 @@ TEST(PostureCli, Errors) {
         EXPECT_TRUE(r.out.empty()) << r.out;
         EXPECT_FALSE(fs::exists(out)) << bad.message;
     }
-    // A folder that does not exist: exit 1, and no temporary left behind.
+    // A folder that does not exist is created, as render creates its output's.
     auto r = run_peabody({"posture", "a.env", "--figure", "human", "--time", "0", "-o", "no/such/x.post"},
                          dir.path().string());
-    EXPECT_EQ(r.exit_code, 1);
-    EXPECT_NE(r.err.find("cannot write 'no/such/x.post'"), std::string::npos) << r.err;
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_TRUE(fs::is_regular_file(dir.path() / "no/such/x.post"));
+    // One that cannot be (a file in the way): exit 1, and no temporary left behind.
+    dir.write("blocker", "a file");
+    auto blocked = run_peabody({"posture", "a.env", "--figure", "human", "--time", "0", "-o", "blocker/x.post"},
+                               dir.path().string());
+    EXPECT_EQ(blocked.exit_code, 1);
+    EXPECT_EQ(blocked.err, "peabody posture: error: cannot write 'blocker/x.post': cannot create the folder "
+                           "'blocker': Not a directory\n");
 }

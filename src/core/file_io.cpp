@@ -59,6 +59,12 @@ std::string write_file_atomic(const std::string& path, std::string_view bytes) {
     namespace fs = std::filesystem;
     fs::path target(path);
     fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+    // Missing folders are created, as for every file peabody writes.
+    if (target.has_parent_path()) {
+        std::error_code ec;
+        fs::create_directories(dir, ec);
+        if (ec) return fmt::format("cannot create the folder '{}': {}", dir.string(), ec.message());
+    }
     std::string tmpl = (dir / ("." + target.filename().string() + ".tmpXXXXXX")).string();
     int fd = ::mkstemp(tmpl.data());
     if (fd < 0) return std::strerror(errno);

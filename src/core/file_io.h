@@ -20,8 +20,9 @@ std::variant<std::string, FileReadError> read_file(const std::string& path, uint
 std::string too_large_message(uint64_t max_bytes);
 
 // Writes atomically: a temporary file in the same folder, then rename, so a
-// crash never leaves a truncated file under the final name. Returns an empty
-// string on success, else the error message.
+// crash never leaves a truncated file under the final name. Creates the
+// missing folders of `path` first. Returns an empty string on success, else
+// the error message (to follow "cannot write 'PATH': ").
 std::string write_file_atomic(const std::string& path, std::string_view bytes);
 
 }  // namespace peabody

@@ -32,9 +32,9 @@ struct BpsWritten {
 };
 
 // Parses the text psurf at `pss_path` (never a .bps beside it) and writes its
-// bps encoding to `bps_path` atomically. On any error writes nothing and
-// returns false; warnings (e.g. degenerate faces) still go to `sink`. Fills
-// `written` when given.
+// bps encoding to `bps_path` atomically, creating missing folders. On any
+// error writes nothing and returns false; warnings (e.g. degenerate faces)
+// still go to `sink`. Fills `written` when given.
 bool write_bps_file(const std::string& pss_path, const std::string& bps_path, SourceManager& sources,
                     DiagnosticSink& sink, const InputLimits& limits = {}, BpsWritten* written = nullptr);
 
