@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -11,6 +12,7 @@
 #include <set>
 #include <thread>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <OpenImageIO/imagebuf.h>
@@ -184,17 +186,28 @@ TEST(Sequence, ProgressJsonIsOneObjectPerFrame) {
     EXPECT_EQ(frames, (std::vector<int>{4, 2, 9}));  // in the order asked
 }
 
-// A frame that cannot be written does not stop the others; the command
-// names every failed frame and exits 1.
-TEST(Sequence, FailedFramesAreListedAndTheExitIsNonZero) {
+// An output that cannot be written does not stop the frame's other outputs,
+// nor the other frames. The command says truthfully what it did: how many
+// frames it rendered, which output it wrote for how many, and which it could
+// not write for which frames; it exits 1.
+TEST(Sequence, AnOutputNotWrittenIsReportedWithTheFramesOfTheOthers) {
     TempDir dir;
     std::ofstream(dir.path() / "blocker") << "a file where a folder should be";
-    RunResult r = run_peabody({"render", kShot, "-o", (dir.path() / "blocker" / "f.####.png").string(), "-o",
-                               (dir.path() / "ok.####.png").string(), "--frames", "0-2", "--res", "8x6", "--spp", "1"});
+    const std::string bad = (dir.path() / "blocker" / "f.####.png").string(), ok = (dir.path() / "ok.####.png").string();
+    RunResult r = run_peabody({"render", kShot, "-o", bad, "-o", ok, "--frames", "0-2", "--res", "8x6", "--spp", "1"});
     EXPECT_EQ(r.exit_code, 1);
-    EXPECT_NE(r.err.find("3 frames failed: 0, 1, 2"), std::string::npos) << r.err;
     // The other output of each frame is still written.
     EXPECT_EQ(files_in(dir.path()), (std::set<std::string>{"blocker", "ok.0000.png", "ok.0001.png", "ok.0002.png"}));
+    std::string err;
+    for (int f = 0; f <= 2; ++f)
+        err += fmt::format("peabody render: error: frame {}: cannot write '{}': cannot create the folder '{}': Not a "
+                           "directory\n",
+                           f, frame_name(dir.path() / "blocker", f, "png"), (dir.path() / "blocker").string());
+    err += "peabody render: error: " + bad + " not written for 3 of 3 frames: 0, 1, 2\n";
+    EXPECT_EQ(r.err, err);
+    EXPECT_EQ(r.out.rfind("rendered 3 frames of 3, 8x6, 1 spp, camera shot: ", 0), 0u) << r.out;
+    EXPECT_NE(r.out.find("\nwrote " + ok + " for 3 of 3 frames\n"), std::string::npos) << r.out;
+    EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 2) << r.out;
 }
 
 // SIGTERM (and SIGINT) mid-sequence: the render stops, leaves only whole

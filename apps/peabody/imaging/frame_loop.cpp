@@ -47,7 +47,11 @@ int render_frames(FrameJob& job, const std::vector<int>& frames) {
     InterruptGuard interrupt;
     job.settings.cancel = &interrupt.flag();
     Progress progress(job.progress, frames.size());
-    std::vector<int> failed;
+    std::vector<int> failed;  // frames that could not be rendered at all
+    // By output pattern: how many frames it was written for, and which
+    // rendered frames it could not be written for.
+    std::vector<size_t> written(job.outputs.size(), 0);
+    std::vector<std::vector<int>> not_written(job.outputs.size());
     size_t rendered = 0, skipped = 0;
     double mrays_sum = 0;
     int exit_status = kExitOk;
@@ -111,25 +115,24 @@ int render_frames(FrameJob& job, const std::vector<int>& frames) {
                         job.width, job.height, job.settings.spp, lights.size(), lights.size() == 1 ? "" : "s",
                         job.camera.name.c_str(), stats.seconds, report.mrays_per_s, job.threads);
         report.status = "rendered";
-        for (const std::string& path : report.outputs) {
+        ++rendered;
+        mrays_sum += report.mrays_per_s;
+        for (size_t i = 0; i < report.outputs.size(); ++i) {
+            const std::string& path = report.outputs[i];
             std::string error = write_image(path, film, job.meta, job.image_options);
-            if (!error.empty()) {
-                progress.interrupt_line();
-                if (sequence) error = fmt::format("frame {}: {}", frame, error);
-                std::fprintf(stderr, "peabody render: error: %s\n", error.c_str());
-                report.status = "failed";
-                report.error = report.error.empty() ? error : report.error + "; " + error;
-            } else if (chatty) {
-                std::printf("wrote %s\n", path.c_str());
+            if (error.empty()) {
+                ++written[i];
+                if (chatty) std::printf("wrote %s\n", path.c_str());
+                continue;
             }
+            not_written[i].push_back(frame);
+            progress.interrupt_line();
+            if (sequence) error = fmt::format("frame {}: {}", frame, error);
+            std::fprintf(stderr, "peabody render: error: %s\n", error.c_str());
+            report.status = "failed";
+            report.error = report.error.empty() ? error : report.error + "; " + error;
         }
-        if (report.status == "failed") {
-            failed.push_back(frame);
-            if (exit_status == kExitOk) exit_status = kExitFailure;
-        } else {
-            ++rendered;
-            mrays_sum += report.mrays_per_s;
-        }
+        if (report.status == "failed" && exit_status == kExitOk) exit_status = kExitFailure;
         report.seconds = seconds_since(frame_start);
         progress.report(report);
     }
@@ -150,6 +153,22 @@ int render_frames(FrameJob& job, const std::vector<int>& frames) {
                     skipped ? fmt::format(" ({} skipped: already written)", skipped).c_str() : "", frames.size(),
                     job.width, job.height, job.settings.spp, job.camera.name.c_str(), total,
                     rendered / std::max(total, 1e-9), rendered ? mrays_sum / static_cast<double>(rendered) : 0.0);
+    }
+    // When an output could not be written for some frame, which outputs hold
+    // which frames: what was written on stdout, what was not on stderr.
+    const bool any_unwritten =
+        std::any_of(not_written.begin(), not_written.end(), [](const std::vector<int>& f) { return !f.empty(); });
+    if (sequence && any_unwritten) {
+        for (size_t i = 0; i < job.outputs.size(); ++i)
+            if (written[i] > 0 && !job.quiet && job.progress != ProgressMode::Json)
+                std::printf("wrote %s for %zu of %zu frame%s\n", job.outputs[i].c_str(), written[i], rendered,
+                            rendered == 1 ? "" : "s");
+        std::fflush(stdout);
+        for (size_t i = 0; i < job.outputs.size(); ++i)
+            if (!not_written[i].empty())
+                std::fprintf(stderr, "peabody render: error: %s not written for %zu of %zu frame%s: %s\n",
+                             job.outputs[i].c_str(), not_written[i].size(), rendered, rendered == 1 ? "" : "s",
+                             frames_text(not_written[i]).c_str());
     }
     if (!failed.empty() && sequence)
         std::fprintf(stderr, "peabody render: error: %zu frame%s failed: %s\n", failed.size(),

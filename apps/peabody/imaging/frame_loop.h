@@ -49,8 +49,9 @@ struct FrameJob {
 };
 
 // Renders `frames` in order; returns the command's exit status: 0, 1 if any
-// frame failed (listed on stderr), 2 if a single frame's input was refused,
-// 128 + the signal when interrupted.
+// frame failed or any output could not be written (each output's frames
+// listed), 2 if a single frame's input was refused, 128 + the signal when
+// interrupted.
 int render_frames(FrameJob& job, const std::vector<int>& frames);
 
 // "0, 1, 2, ... (61 in all)" for messages.
