@@ -10,6 +10,7 @@
 #include <fstream>
 #include <regex>
 #include <set>
+#include <sstream>
 #include <thread>
 
 #include <fmt/format.h>
@@ -208,6 +209,59 @@ TEST(Sequence, AnOutputNotWrittenIsReportedWithTheFramesOfTheOthers) {
     EXPECT_EQ(r.out.rfind("rendered 3 frames of 3, 8x6, 1 spp, camera shot: ", 0), 0u) << r.out;
     EXPECT_NE(r.out.find("\nwrote " + ok + " for 3 of 3 frames\n"), std::string::npos) << r.out;
     EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 2) << r.out;
+}
+
+// A frame's images record a fingerprint of the settings and of the scene's
+// files: --resume renders again a frame rendered otherwise (another --spp,
+// an edited scene or psurf), keeps one rendered the same way (at another
+// thread count too), and what it writes is byte for byte what an
+// uninterrupted render writes.
+TEST(Sequence, ResumeRendersAgainWhatOtherSettingsOrFilesRendered) {
+    TempDir dir, reference;
+    const std::string scene = dir.write("box.env", R"(
+figure box { segment a { psurf = "cube.pss"; site base->location = trans(0,0,0); } }
+figure lamp { light bulb { site base->location = trans(0,0,0); } location = trans(50cm,300cm,400cm); }
+motion out { figure = (figure)box; type = "figure"; starttime = 0sec; duration = 1sec; data = (trans(100cm,0cm,0cm)); }
+)");
+    const char* cube = "0 0 0  0 100 0  100 100 0  100 0 0\n0 0 100  0 100 100  100 100 100  100 0 100\n;;\n"
+                       "1 2 3 4; 1 4 8 5; 3 7 8 4; 1 5 6 2; 5 8 7 6; 2 6 7 3;\n;;\n";
+    dir.write("cube.pss", cube);
+    const fs::path out = dir.path() / "out";
+    auto statuses = [](const RunResult& r) {
+        std::vector<std::string> s;
+        std::istringstream lines(r.out);
+        for (std::string line; std::getline(lines, line);) s.push_back(nlohmann::json::parse(line)["status"]);
+        return s;
+    };
+    const std::vector<std::string> skipped{"skipped", "skipped"}, rendered{"rendered", "rendered"};
+    const std::vector<std::string> resume{"--frames", "0-1", "--resume", "--progress", "json"};
+    ASSERT_EQ(render(out, {"--frames", "0-1"}, scene).exit_code, 0);
+    EXPECT_EQ(statuses(render(out, resume, scene)), skipped);
+    // Another --spp (the last one given counts): rendered again, and again
+    // back at the first one.
+    std::vector<std::string> other_spp = resume;
+    other_spp.insert(other_spp.end(), {"--spp", "1"});
+    EXPECT_EQ(statuses(render(out, other_spp, scene)), rendered);
+    EXPECT_EQ(statuses(render(out, resume, scene)), rendered);
+    // The same settings on one thread: the same pixels, kept.
+    std::vector<std::string> one_thread = resume;
+    one_thread.insert(one_thread.end(), {"-t", "1"});
+    EXPECT_EQ(statuses(render(out, one_thread, scene)), skipped);
+    // The environment edited (the lamp moved), then a psurf edited.
+    std::string text = peabody::test::read_text(scene);
+    text.replace(text.find("50cm,300cm"), 10, "60cm,300cm");
+    std::ofstream(scene) << text;
+    EXPECT_EQ(statuses(render(out, resume, scene)), rendered);
+    EXPECT_EQ(statuses(render(out, resume, scene)), skipped);
+    std::string edited = cube;
+    edited.replace(edited.find("100 100 100"), 11, "100 120 100");
+    dir.write("cube.pss", edited);
+    EXPECT_EQ(statuses(render(out, resume, scene)), rendered);
+    // What --resume wrote equals an uninterrupted render of the same files.
+    ASSERT_EQ(render(reference.path(), {"--frames", "0-1"}, scene).exit_code, 0);
+    for (int f = 0; f <= 1; ++f)
+        EXPECT_EQ(peabody::test::read_text(frame_name(out, f)), peabody::test::read_text(frame_name(reference.path(), f)))
+            << "frame " << f;
 }
 
 // SIGTERM (and SIGINT) mid-sequence: the render stops, leaves only whole

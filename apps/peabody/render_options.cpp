@@ -60,7 +60,9 @@ CLI::App* add_render_command(CLI::App& app, RenderOptions& o) {
         ->capture_default_str()
         ->check(CLI::IsMember({"auto", "bar", "json", "none"}))
         ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
-    cmd->add_flag("--resume", o.resume, "Skip frames whose every output already exists whole");
+    cmd->add_flag("--resume", o.resume,
+                  "Skip frames whose every output already exists whole, rendered with the same settings from the same "
+                  "scene files");
     cmd->add_option("--camera", o.camera, "Render through this camera of the scene (default: the first declared)")
         ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
     cmd->add_option("--camera-xform", o.camera_xform,

@@ -112,6 +112,7 @@ void add_metadata(OIIO::ImageSpec& spec, const ImageMetadata& meta, const std::s
     spec.attribute("peabody:segment_ids", join_names(meta.segment_names));
     spec.attribute("peabody:figure_ids", join_names(meta.figure_names));
     spec.attribute("peabody:lights", lights_to_text(meta.lights));
+    if (!meta.fingerprint.empty()) spec.attribute("peabody:fingerprint", meta.fingerprint);
 }
 
 using Output = std::unique_ptr<OIIO::ImageOutput>;
@@ -245,7 +246,7 @@ std::string write_image(const std::string& path, const Film& film, const ImageMe
         options);
 }
 
-bool image_complete(const std::string& path, int width, int height) {
+bool image_complete(const std::string& path, int width, int height, const std::string& fingerprint) {
     std::error_code ec;
     if (!fs::is_regular_file(path, ec) || fs::file_size(path, ec) == 0 || ec) return false;
     auto in = OIIO::ImageInput::open(path);
@@ -254,7 +255,8 @@ bool image_complete(const std::string& path, int width, int height) {
         return false;
     }
     const OIIO::ImageSpec& spec = in->spec();
-    return spec.width == width && spec.height == height;
+    return spec.width == width && spec.height == height &&
+           spec.get_string_attribute("peabody:fingerprint") == fingerprint;
 }
 
 struct ImageHeader {

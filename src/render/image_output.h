@@ -42,6 +42,10 @@ struct ImageMetadata {
     std::vector<std::string> segment_names;  // by segment_id - 1, "figure.segment"
     std::vector<std::string> figure_names;   // by figure_id - 1
     std::vector<LightRecord> lights;         // peabody:lights: the colours each light layer was rendered with
+    // peabody:fingerprint, when not empty: a digest of everything the image
+    // depends on besides the frame (the settings and the scene's files), so
+    // that --resume keeps only frames rendered exactly so.
+    std::string fingerprint;
 };
 
 struct ImageOptions {
@@ -62,10 +66,12 @@ std::string check_image_output(const std::string& path, const ImageOptions& opti
 std::string write_image(const std::string& path, const Film& film, const ImageMetadata& meta,
                         const ImageOptions& options);
 
-// Whether `path` holds a readable image of that size: what --resume takes
-// as a finished frame. Writes are atomic, so an image under its final name is
-// whole; this also skips files of another resolution or a foreign format.
-bool image_complete(const std::string& path, int width, int height);
+// Whether `path` holds a readable image of that size whose peabody:fingerprint
+// is `fingerprint`: what --resume takes as a finished frame. Writes are
+// atomic, so an image under its final name is whole; an image of another
+// resolution, rendered with other settings or from another scene, by
+// another version, or of a format that holds no such attribute is not.
+bool image_complete(const std::string& path, int width, int height, const std::string& fingerprint);
 
 // Removes the temporary files killed writers of `paths` left on this host
 // (".NAME.HOST.PID.tmp" whose process is gone), listing each folder once;

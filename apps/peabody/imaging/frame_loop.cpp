@@ -71,7 +71,7 @@ int render_frames(FrameJob& job, const std::vector<int>& frames) {
         report.time = frame_time(frame, job.fps);
         for (const std::string& pattern : job.outputs) report.outputs.push_back(expand_frame_pattern(pattern, frame));
         if (job.resume && std::all_of(report.outputs.begin(), report.outputs.end(),
-                                      [&](const std::string& p) { return image_complete(p, job.width, job.height); })) {
+                                      [&](const std::string& p) { return image_complete(p, job.width, job.height, job.meta.fingerprint); })) {
             report.status = "skipped";
             ++skipped;
             progress.report(report);

@@ -413,7 +413,9 @@ int run_relight(const RelightCliOptions& o) {
         if (!o.outputs.empty()) {
             relight_pixels(p.image.pixels.data(), count, nch, p.channels, scales);
             // What the layers now hold, so that the output can itself be relit.
-            p.image.replaced_strings = {{"peabody:lights", lights_to_text(relit)}};
+            // The render's fingerprint does not describe relit pixels: a
+            // render --resume must not take a relit image for its own frame.
+            p.image.replaced_strings = {{"peabody:lights", lights_to_text(relit)}, {"peabody:fingerprint", ""}};
             for (const std::string& out : o.outputs) {
                 const std::string target = pattern ? expand_frame_pattern(out, n) : out;
                 if (std::string e = write_layered_image(target, p.image, image_options); !e.empty()) {

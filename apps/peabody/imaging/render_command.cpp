@@ -1,7 +1,9 @@
 #include "render_command.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <limits>
 #include <optional>
@@ -13,6 +15,7 @@
 
 #include "core/expression_text.h"
 #include "core/posing.h"
+#include "core/psurf_bps.h"
 #include "core/suggest.h"
 #include "core/units.h"
 #include "core/version.h"
@@ -77,6 +80,61 @@ std::string cameras_list(const SceneState& state) {
     std::string s;
     for (const PosedCamera& c : state.cameras) s += (s.empty() ? "" : ", ") + c.name;
     return s.empty() ? "the scene has no camera" : "cameras: " + s;
+}
+
+// 64-bit FNV-1a over parts, each prefixed by its length so that no two
+// different lists of parts run together into the same bytes.
+class Digest {
+public:
+    Digest& add(std::string_view part) {
+        const std::string length = fmt::format("{}:", part.size());
+        bytes(length);
+        bytes(part);
+        return *this;
+    }
+    std::string hex() const { return fmt::format("{:016x}", hash_); }
+
+private:
+    void bytes(std::string_view s) {
+        for (unsigned char c : s) hash_ = (hash_ ^ c) * 0x100000001b3ULL;
+    }
+    uint64_t hash_ = 0xcbf29ce484222325ULL;
+};
+
+// What a frame's files depend on besides the frame number (docs/rendering.md
+// "--resume"): this peabody, every setting that changes their bytes, the
+// camera as chosen (a fixed or automatic view by its transform), and the
+// content of every file the scene read: the text of each environment,
+// include, figure, posture, motion group and text psurf in the order read,
+// and every psurf as loaded (binary ones too). Paths are left out, so that
+// the same files give the same fingerprint wherever they are (a farm's
+// nodes). Threads, progress and --stamp change no pixel and are left out.
+std::string render_fingerprint(const RenderOptions& o, int width, int height, const AovSelection& aovs,
+                               const FrameCamera& camera, const SourceManager& sources, const Scene& scene) {
+    Digest d;
+    d.add(kVersion);
+    d.add(fmt::format("res {}x{} spp {} fps {} falloff {}", width, height, o.spp, o.fps, o.falloff));
+    d.add(fmt::format("aovs {}{}{}{}{}{}{}", aovs.z, aovs.normal, aovs.albedo, aovs.ids, aovs.ambient, aovs.unlit,
+                      aovs.lights));
+    d.add(fmt::format("float {} compression {}", o.float_exr, o.compression));
+    const char* ocio = std::getenv("OCIO");
+    d.add(fmt::format("display {} view {} ocio {}", o.display, o.view, ocio ? ocio : ""));
+    std::string view = fmt::format("camera {} {} {} fov {}", static_cast<int>(camera.kind), camera.index, camera.name,
+                                   camera.fov);
+    if (camera.kind == FrameCamera::Fixed)
+        for (int r = 0; r < 4; ++r)
+            for (int c = 0; c < 4; ++c) view += fmt::format(" {}", camera.fixed[r][c]);
+    d.add(view);
+    std::vector<bool> seen;
+    for (size_t i = 0; i < sources.inclusion_count(); ++i) {
+        const uint32_t file = sources.inclusion(static_cast<uint32_t>(i)).file;
+        if (file >= seen.size()) seen.resize(file + 1, false);
+        if (seen[file]) continue;
+        seen[file] = true;
+        d.add(sources.file(file).text);
+    }
+    for (const PsurfEntry& p : scene.psurfs) d.add(p.psurf ? encode_bps(*p.psurf) : std::string());
+    return d.hex();
 }
 
 }  // namespace
@@ -248,6 +306,7 @@ int run_render(const RenderOptions& o) {
             scene.figures[inst.figure].name + "." + scene.figures[inst.figure].segments[inst.segment].name;
     }
     for (const Figure& f : scene.figures) meta.figure_names.push_back(f.name);
+    meta.fingerprint = render_fingerprint(o, width, height, aovs, choice, sources, scene);
 
     RenderSettings settings;
     settings.spp = o.spp;
