@@ -264,6 +264,46 @@ TEST(GoldenRecord, AgainKeepsTheSettingsAndDropsFramesNoLongerListed) {
     EXPECT_EQ(f.check().exit_code, 0);
 }
 
+// Re-recording with one setting changed keeps a max_error set by hand (in
+// the manifest, or with --max-error), whatever else changes; a computed one
+// follows the new settings: value + max(brightest, 1) / spp, here 0.001 + 1/8.
+TEST(GoldenRecord, AgainKeepsAHandSetMaxErrorAndRecomputesTheDefault) {
+    Fixture f;
+    ASSERT_EQ(f.record().exit_code, 0);
+    replace_in_file(manifest_path(f), R"("max_error": 0.251)", R"("max_error": 0.5)");
+    const std::string scene = (f.golden / "../../scene/shadow.env").lexically_normal().string();
+    const RunResult r = run_peabody({"golden", "record", "--dir", f.golden.string(), "--spp", "8"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(r.err, "");
+    EXPECT_EQ(r.out, fmt::format("recorded 1 frame (3) of {} at 40x30, 8 spp into {}\n"
+                                 "thresholds: value 0.001, failing fraction 0.001, max error 0.5 (set by hand: kept)\n",
+                                 scene, manifest_path(f)));
+    std::string m = read_text(manifest_path(f));
+    EXPECT_NE(m.find(R"("spp": 8)"), std::string::npos) << m;
+    EXPECT_NE(m.find(R"("max_error": 0.5)"), std::string::npos) << m;
+    // A new value threshold does not move it either.
+    ASSERT_EQ(run_peabody({"golden", "record", "--dir", f.golden.string(), "--value", "0.01", "-q"}).exit_code, 0);
+    m = read_text(manifest_path(f));
+    EXPECT_NE(m.find(R"("value": 0.01,)"), std::string::npos) << m;
+    EXPECT_NE(m.find(R"("max_error": 0.5)"), std::string::npos) << m;
+
+    // The default, computed by record: recomputed for the new spp.
+    Fixture g;
+    ASSERT_EQ(g.record().exit_code, 0);
+    ASSERT_NE(read_text(manifest_path(g)).find(R"("max_error": 0.251)"), std::string::npos);
+    const RunResult again = run_peabody({"golden", "record", "--dir", g.golden.string(), "--spp", "8"});
+    ASSERT_EQ(again.exit_code, 0) << again.err;
+    EXPECT_NE(again.out.find("thresholds: value 0.001, failing fraction 0.001, max error 0.126\n"), std::string::npos)
+        << again.out;
+    m = read_text(manifest_path(g));
+    EXPECT_NE(m.find(R"("max_error": 0.126)"), std::string::npos) << m;
+    // And again for a new value: 0.01 + 1/8.
+    ASSERT_EQ(run_peabody({"golden", "record", "--dir", g.golden.string(), "--value", "0.01", "-q"}).exit_code, 0);
+    m = read_text(manifest_path(g));
+    EXPECT_NE(m.find(R"("max_error": 0.135)"), std::string::npos) << m;
+    EXPECT_EQ(g.check().exit_code, 0);
+}
+
 TEST(GoldenRecord, AFailedRenderLeavesTheGoldenAsItWas) {
     Fixture f;
     ASSERT_EQ(f.record().exit_code, 0);

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <limits>
@@ -111,6 +112,25 @@ int render_golden_frames(const GoldenOptions& o, const std::string& scene, const
     r.progress = "none";
     r.quiet = true;
     return run_render(r);
+}
+
+// Whether the manifest's max_error is the default of its own recorded frames,
+// value + max(brightest, 1) / spp, so that a re-record computes it afresh for
+// the new settings and frames. Any other value was set by hand (--max-error,
+// or an edit of the manifest) and is kept. When a recorded frame cannot be
+// read the default cannot be told, and the value is kept: a hand-set cap is
+// never lost.
+bool max_error_is_default(const GoldenManifest& m, const fs::path& dir) {
+    double brightest = 0;
+    for (int f : m.frames) {
+        std::string error;
+        brightest = std::max(brightest, brightest_value((dir / expand_frame_pattern(m.files, f)).string(), error));
+        if (!error.empty()) return false;
+    }
+    // The manifest holds the number as JSON wrote it, which reads back
+    // exactly; the tolerance only forgives a hand-copied last digit.
+    const double computed = default_max_error(m.thresholds.value, brightest, m.render.spp);
+    return std::abs(m.thresholds.max_error - computed) <= 1e-12 * computed;
 }
 
 // `path` as the manifest writes a scene: relative to the golden folder, so
@@ -240,6 +260,9 @@ int run_golden_record(const GoldenOptions& o) {
         }
     }
 
+    // Decided before the new frames replace the ones it was computed from.
+    const bool recompute_max_error = !previous || max_error_is_default(*previous, dir);
+
     // Rendered beside the folder's frames, then moved in: a failed render
     // leaves the golden as it was.
     fs::create_directories(dir, ec);
@@ -264,8 +287,11 @@ int run_golden_record(const GoldenOptions& o) {
     if (!previous || o.was_given("--value")) t.value = o.was_given("--value") ? o.value : kDefaultValue;
     if (!previous || o.was_given("--failing-fraction"))
         t.failing_fraction = o.was_given("--failing-fraction") ? o.failing_fraction : kDefaultFailingFraction;
+    // A default max error follows the settings and frames it was computed
+    // from; one set by hand stays what it was set to.
+    const bool kept_by_hand = !o.was_given("--max-error") && !recompute_max_error;
     if (o.was_given("--max-error")) t.max_error = o.max_error;
-    else if (!previous || o.was_given("--value") || o.was_given("--spp")) t.max_error = default_max_error(t.value, brightest, s.spp);
+    else if (recompute_max_error) t.max_error = default_max_error(t.value, brightest, s.spp);
 
     // The frames first, then frames no longer recorded go, then the manifest:
     // until it is written the old manifest names frames that all still exist.
@@ -285,9 +311,10 @@ int run_golden_record(const GoldenOptions& o) {
         return kExitFailure;
     }
     if (!o.quiet)
-        std::printf("recorded %zu frame%s (%s) of %s at %s, %d spp into %s\nthresholds: value %g, failing fraction %g, max error %g\n",
+        std::printf("recorded %zu frame%s (%s) of %s at %s, %d spp into %s\nthresholds: value %g, failing fraction %g, max error %g%s\n",
                     m.frames.size(), m.frames.size() == 1 ? "" : "s", compact_frame_list(m.frames).c_str(), scene.c_str(),
-                    s.resolution.c_str(), s.spp, manifest_path.string().c_str(), t.value, t.failing_fraction, t.max_error);
+                    s.resolution.c_str(), s.spp, manifest_path.string().c_str(), t.value, t.failing_fraction, t.max_error,
+                    kept_by_hand ? " (set by hand: kept)" : "");
     return kExitOk;
 }
 
