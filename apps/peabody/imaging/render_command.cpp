@@ -14,6 +14,7 @@
 #include <tbb/info.h>
 
 #include "core/expression_text.h"
+#include "core/file_io.h"
 #include "core/posing.h"
 #include "core/psurf_bps.h"
 #include "core/suggest.h"
@@ -102,8 +103,9 @@ private:
 };
 
 // What a frame's files depend on besides the frame number (docs/rendering.md
-// "--resume"): this peabody, every setting that changes their bytes, the
-// camera as chosen (a fixed or automatic view by its transform), and the
+// "--resume"): this peabody, every setting that changes their bytes (for
+// PNGs and other display-referred files also the display, the view and the
+// OpenColorIO config, by content), the camera as chosen (a fixed or automatic view by its transform), and the
 // content of every file the scene read: the text of each environment,
 // include, figure, posture, motion group and text psurf in the order read,
 // and every psurf as loaded (binary ones too). Paths are left out, so that
@@ -117,8 +119,17 @@ std::string render_fingerprint(const RenderOptions& o, int width, int height, co
     d.add(fmt::format("aovs {}{}{}{}{}{}{}", aovs.z, aovs.normal, aovs.albedo, aovs.ids, aovs.ambient, aovs.unlit,
                       aovs.lights));
     d.add(fmt::format("float {} compression {}", o.float_exr, o.compression));
-    const char* ocio = std::getenv("OCIO");
-    d.add(fmt::format("display {} view {} ocio {}", o.display, o.view, ocio ? ocio : ""));
+    // The display transform changes display-referred files only. Its config
+    // counts by content, so that nodes mounting it at different paths agree.
+    if (std::any_of(o.outputs.begin(), o.outputs.end(), [](const std::string& p) { return !is_scene_linear_format(p); })) {
+        d.add(fmt::format("display {} view {}", o.display, o.view));
+        std::string config = "built-in";
+        if (const char* ocio = std::getenv("OCIO")) {
+            auto read = read_file(ocio);
+            config = std::holds_alternative<std::string>(read) ? std::get<std::string>(read) : fmt::format("unread {}", ocio);
+        }
+        d.add(config);
+    }
     std::string view = fmt::format("camera {} {} {} fov {}", static_cast<int>(camera.kind), camera.index, camera.name,
                                    camera.fov);
     if (camera.kind == FrameCamera::Fixed)
