@@ -4,13 +4,16 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <regex>
 #include <set>
+#include <sstream>
 #include <thread>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <OpenImageIO/imagebuf.h>
@@ -184,17 +187,81 @@ TEST(Sequence, ProgressJsonIsOneObjectPerFrame) {
     EXPECT_EQ(frames, (std::vector<int>{4, 2, 9}));  // in the order asked
 }
 
-// A frame that cannot be written does not stop the others; the command
-// names every failed frame and exits 1.
-TEST(Sequence, FailedFramesAreListedAndTheExitIsNonZero) {
+// An output that cannot be written does not stop the frame's other outputs,
+// nor the other frames. The command says truthfully what it did: how many
+// frames it rendered, which output it wrote for how many, and which it could
+// not write for which frames; it exits 1.
+TEST(Sequence, AnOutputNotWrittenIsReportedWithTheFramesOfTheOthers) {
     TempDir dir;
     std::ofstream(dir.path() / "blocker") << "a file where a folder should be";
-    RunResult r = run_peabody({"render", kShot, "-o", (dir.path() / "blocker" / "f.####.png").string(), "-o",
-                               (dir.path() / "ok.####.png").string(), "--frames", "0-2", "--res", "8x6", "--spp", "1"});
+    const std::string bad = (dir.path() / "blocker" / "f.####.png").string(), ok = (dir.path() / "ok.####.png").string();
+    RunResult r = run_peabody({"render", kShot, "-o", bad, "-o", ok, "--frames", "0-2", "--res", "8x6", "--spp", "1"});
     EXPECT_EQ(r.exit_code, 1);
-    EXPECT_NE(r.err.find("3 frames failed: 0, 1, 2"), std::string::npos) << r.err;
     // The other output of each frame is still written.
     EXPECT_EQ(files_in(dir.path()), (std::set<std::string>{"blocker", "ok.0000.png", "ok.0001.png", "ok.0002.png"}));
+    std::string err;
+    for (int f = 0; f <= 2; ++f)
+        err += fmt::format("peabody render: error: frame {}: cannot write '{}': cannot create the folder '{}': Not a "
+                           "directory\n",
+                           f, frame_name(dir.path() / "blocker", f, "png"), (dir.path() / "blocker").string());
+    err += "peabody render: error: " + bad + " not written for 3 of 3 frames: 0, 1, 2\n";
+    EXPECT_EQ(r.err, err);
+    EXPECT_EQ(r.out.rfind("rendered 3 frames of 3, 8x6, 1 spp, camera shot: ", 0), 0u) << r.out;
+    EXPECT_NE(r.out.find("\nwrote " + ok + " for 3 of 3 frames\n"), std::string::npos) << r.out;
+    EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 2) << r.out;
+}
+
+// A frame's images record a fingerprint of the settings and of the scene's
+// files: --resume renders again a frame rendered otherwise (another --spp,
+// an edited scene or psurf), keeps one rendered the same way (at another
+// thread count too), and what it writes is byte for byte what an
+// uninterrupted render writes.
+TEST(Sequence, ResumeRendersAgainWhatOtherSettingsOrFilesRendered) {
+    TempDir dir, reference;
+    const std::string scene = dir.write("box.env", R"(
+figure box { segment a { psurf = "cube.pss"; site base->location = trans(0,0,0); } }
+figure lamp { light bulb { site base->location = trans(0,0,0); } location = trans(50cm,300cm,400cm); }
+motion out { figure = (figure)box; type = "figure"; starttime = 0sec; duration = 1sec; data = (trans(100cm,0cm,0cm)); }
+)");
+    const char* cube = "0 0 0  0 100 0  100 100 0  100 0 0\n0 0 100  0 100 100  100 100 100  100 0 100\n;;\n"
+                       "1 2 3 4; 1 4 8 5; 3 7 8 4; 1 5 6 2; 5 8 7 6; 2 6 7 3;\n;;\n";
+    dir.write("cube.pss", cube);
+    const fs::path out = dir.path() / "out";
+    auto statuses = [](const RunResult& r) {
+        std::vector<std::string> s;
+        std::istringstream lines(r.out);
+        for (std::string line; std::getline(lines, line);) s.push_back(nlohmann::json::parse(line)["status"]);
+        return s;
+    };
+    const std::vector<std::string> skipped{"skipped", "skipped"}, rendered{"rendered", "rendered"};
+    const std::vector<std::string> resume{"--frames", "0-1", "--resume", "--progress", "json"};
+    ASSERT_EQ(render(out, {"--frames", "0-1"}, scene).exit_code, 0);
+    EXPECT_EQ(statuses(render(out, resume, scene)), skipped);
+    // Another --spp (the last one given counts): rendered again, and again
+    // back at the first one.
+    std::vector<std::string> other_spp = resume;
+    other_spp.insert(other_spp.end(), {"--spp", "1"});
+    EXPECT_EQ(statuses(render(out, other_spp, scene)), rendered);
+    EXPECT_EQ(statuses(render(out, resume, scene)), rendered);
+    // The same settings on one thread: the same pixels, kept.
+    std::vector<std::string> one_thread = resume;
+    one_thread.insert(one_thread.end(), {"-t", "1"});
+    EXPECT_EQ(statuses(render(out, one_thread, scene)), skipped);
+    // The environment edited (the lamp moved), then a psurf edited.
+    std::string text = peabody::test::read_text(scene);
+    text.replace(text.find("50cm,300cm"), 10, "60cm,300cm");
+    std::ofstream(scene) << text;
+    EXPECT_EQ(statuses(render(out, resume, scene)), rendered);
+    EXPECT_EQ(statuses(render(out, resume, scene)), skipped);
+    std::string edited = cube;
+    edited.replace(edited.find("100 100 100"), 11, "100 120 100");
+    dir.write("cube.pss", edited);
+    EXPECT_EQ(statuses(render(out, resume, scene)), rendered);
+    // What --resume wrote equals an uninterrupted render of the same files.
+    ASSERT_EQ(render(reference.path(), {"--frames", "0-1"}, scene).exit_code, 0);
+    for (int f = 0; f <= 1; ++f)
+        EXPECT_EQ(peabody::test::read_text(frame_name(out, f)), peabody::test::read_text(frame_name(reference.path(), f)))
+            << "frame " << f;
 }
 
 // SIGTERM (and SIGINT) mid-sequence: the render stops, leaves only whole
@@ -289,7 +356,8 @@ TEST(Sequence, NotANumberIsRefusedForTimesAndRates) {
           std::vector<std::string>{"render", kShot, "-o", (dir.path() / "f.####.png").string(), "--fov", "NaN"}}) {
         RunResult r = run_peabody(args);
         EXPECT_EQ(r.exit_code, 2) << args[2] << " " << args.back();
-        EXPECT_NE(r.err.find("a number is needed"), std::string::npos) << r.err;
+        EXPECT_NE(r.err.find(": expected a number from "), std::string::npos) << r.err;
+        EXPECT_NE(r.err.find(", not '" + args.back() + "'\n"), std::string::npos) << r.err;
     }
     EXPECT_TRUE(files_in(dir.path()).empty());
 }
@@ -308,7 +376,7 @@ TEST(Sequence, ProgressJsonForOneFrameIsJsonOnly) {
 TEST(Sequence, InspectTimeNeedsANumberAndFpsNeedsAFrame) {
     RunResult text = run_peabody({"inspect", kShot, "--time", "abc"});
     EXPECT_EQ(text.exit_code, 2);
-    EXPECT_NE(text.err.find("a number is needed, not 'abc'"), std::string::npos) << text.err;
+    EXPECT_EQ(text.err, "peabody inspect: error: --time: expected a number from -1000000000 to 1000000000, not 'abc'\n");
     RunResult fps = run_peabody({"inspect", kShot, "--fps", "30"});
     EXPECT_EQ(fps.exit_code, 2);
     EXPECT_NE(fps.err.find("--fps requires --frame"), std::string::npos) << fps.err;

@@ -2,9 +2,35 @@
 // command itself is in the imaging module (imaging/render_command.cpp).
 #include "render_command.h"
 
+#include <algorithm>
+#include <cctype>
+#include <filesystem>
 #include <limits>
 
 namespace peabody::cli {
+
+namespace {
+
+// A name an image would have: a frame field, or an image format's extension.
+bool looks_like_image(const std::string& arg) {
+    if (arg.empty() || arg[0] == '-') return false;
+    if (arg.find('#') != std::string::npos) return true;
+    std::string ext = std::filesystem::path(arg).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    for (const char* known : {".exr", ".sxr", ".hdr", ".png", ".jpg", ".jpeg", ".tif", ".tiff", ".tga", ".bmp",
+                              ".webp", ".gif", ".dpx", ".jp2", ".ppm", ".pfm"})
+        if (ext == known) return true;
+    return false;
+}
+
+}  // namespace
+
+std::string output_hint(const CLI::App& render) {
+    std::string flags;
+    for (const std::string& arg : render.remaining(true))
+        if (looks_like_image(arg)) flags += (flags.empty() ? "" : " ") + ("-o " + arg);
+    return flags.empty() ? std::string() : " (did you mean " + flags + "?)";
+}
 
 CLI::App* add_render_command(CLI::App& app, RenderOptions& o) {
     CLI::App* cmd = app.add_subcommand("render", "Ray-trace the posed environment into images (EXR, PNG, ...)");
@@ -14,40 +40,36 @@ CLI::App* add_render_command(CLI::App& app, RenderOptions& o) {
                     "any other OpenImageIO format). #### or %04d is the frame number. Repeatable.")
         ->required()
         ->allow_extra_args(false);
-    cmd->add_option("--res", o.resolution, "Resolution WIDTHxHEIGHT")->capture_default_str()
-        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
-    cmd->add_option("--spp", o.spp, "Samples per pixel")->capture_default_str()->check(CLI::PositiveNumber)
-        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
-    cmd->add_option("-t,--threads", o.threads, "Threads; 0 = all cores")
-        ->capture_default_str()
-        ->check(CLI::Range(0, 4096))
-        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
-    cmd->add_option("-f,--frame", o.frame, "One frame: posed at time FRAME/fps; names the output and keys the sample pattern")
-        ->capture_default_str()
-        ->check(CLI::Range(0, std::numeric_limits<int>::max()))
-        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
-    cmd->add_option("--frames", o.frames,
-                    "Frames to render: 1-120, 1-120:10, 1,5,9 or a mix (default: every frame the motions span)")
-        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
-    cmd->add_option("--fps", o.fps, "Frames per second: frame f is at time f/fps")
-        ->capture_default_str()
-        ->check(finite_number())
-        ->check(CLI::Range(1e-3, 1e6))
-        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    last_wins(cmd->add_option("--res", o.resolution, "Resolution WIDTHxHEIGHT")->capture_default_str());
+    whole_number(cmd->add_option("--spp", o.spp, "Samples per pixel")->capture_default_str(), 1,
+                 static_cast<long long>(kSppCeiling));
+    whole_number(cmd->add_option("-t,--threads", o.threads, "Threads; 0 = all cores")->capture_default_str(), 0, 4096);
+    // No default shown: without -f or --frames a scene with motions renders
+    // its whole span, a still scene frame 1.
+    whole_number(cmd->add_option("-f,--frame", o.frame,
+                                 "Render only this frame (not with --frames): posed at time FRAME/fps; names the "
+                                 "output and keys the sample pattern. Without -f or --frames: every frame the "
+                                 "motions span, or frame 1 for a still scene"),
+                 0, std::numeric_limits<int>::max());
+    last_wins(cmd->add_option("--frames", o.frames,
+                              "Frames to render (not with -f): 1-120, 1-120:10, 1,5,9 or a mix (default: every frame "
+                              "the motions span, or frame 1 for a still scene)"));
+    real_number(cmd->add_option("--fps", o.fps, "Frames per second: frame f is at time f/fps")->capture_default_str(),
+                1e-3, 1e6);
     cmd->add_option("--progress", o.progress, "Progress: auto (a bar on a terminal), bar, json (a line per frame), none")
         ->capture_default_str()
         ->check(CLI::IsMember({"auto", "bar", "json", "none"}))
         ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
-    cmd->add_flag("--resume", o.resume, "Skip frames whose every output already exists whole");
+    cmd->add_flag("--resume", o.resume,
+                  "Skip frames whose every output already exists whole, rendered with the same settings from the same "
+                  "scene files");
     cmd->add_option("--camera", o.camera, "Render through this camera of the scene (default: the first declared)")
         ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
     cmd->add_option("--camera-xform", o.camera_xform,
                     "Camera global transform as a peabody expression, e.g. \"xyz(-20deg,30deg,0deg)*trans(100cm,150cm,400cm)\"")
         ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
-    cmd->add_option("--fov", o.fov_deg, "Vertical field of view in degrees (default: the camera's, else 40)")
-        ->check(finite_number())
-        ->check(CLI::Range(0.001, 179.0))
-        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    real_number(cmd->add_option("--fov", o.fov_deg, "Vertical field of view in degrees (default: the camera's, else 40)"),
+                0.001, 179.0);
     cmd->add_option("--falloff", o.falloff, "Light falloff: none (Jack) or inverse-square (colour is the irradiance at 1 m)")
         ->capture_default_str()
         ->check(CLI::IsMember({"none", "inverse-square"}))
