@@ -47,12 +47,13 @@ int render_frames(FrameJob& job, const std::vector<int>& frames) {
     InterruptGuard interrupt;
     job.settings.cancel = &interrupt.flag();
     Progress progress(job.progress, frames.size());
-    std::vector<int> failed;  // frames that could not be rendered at all
-    // By output pattern: how many frames it was written for, and which
-    // rendered frames it could not be written for.
+    // Frames with nothing on disk: not rendered, or no output written.
+    std::vector<int> failed;
+    // By output pattern: how many of the traced frames it was written for,
+    // and which it could not be written for.
     std::vector<size_t> written(job.outputs.size(), 0);
     std::vector<std::vector<int>> not_written(job.outputs.size());
-    size_t rendered = 0, skipped = 0;
+    size_t rendered = 0, skipped = 0, traced = 0;  // rendered: traced and written to some output
     double mrays_sum = 0;
     int exit_status = kExitOk;
     const auto run_start = std::chrono::steady_clock::now();
@@ -70,8 +71,9 @@ int render_frames(FrameJob& job, const std::vector<int>& frames) {
         report.frame = frame;
         report.time = frame_time(frame, job.fps);
         for (const std::string& pattern : job.outputs) report.outputs.push_back(expand_frame_pattern(pattern, frame));
-        if (job.resume && std::all_of(report.outputs.begin(), report.outputs.end(),
-                                      [&](const std::string& p) { return image_complete(p, job.width, job.height, job.meta.fingerprint); })) {
+        if (job.resume && std::all_of(report.outputs.begin(), report.outputs.end(), [&](const std::string& p) {
+                return image_complete(p, job.width, job.height, job.meta.fingerprint);
+            })) {
             report.status = "skipped";
             ++skipped;
             progress.report(report);
@@ -115,13 +117,14 @@ int render_frames(FrameJob& job, const std::vector<int>& frames) {
                         job.width, job.height, job.settings.spp, lights.size(), lights.size() == 1 ? "" : "s",
                         job.camera.name.c_str(), stats.seconds, report.mrays_per_s, job.threads);
         report.status = "rendered";
-        ++rendered;
-        mrays_sum += report.mrays_per_s;
+        ++traced;
+        bool any_written = false;
         for (size_t i = 0; i < report.outputs.size(); ++i) {
             const std::string& path = report.outputs[i];
             std::string error = write_image(path, film, job.meta, job.image_options);
             if (error.empty()) {
                 ++written[i];
+                any_written = true;
                 if (chatty) std::printf("wrote %s\n", path.c_str());
                 continue;
             }
@@ -133,6 +136,12 @@ int render_frames(FrameJob& job, const std::vector<int>& frames) {
             report.error = report.error.empty() ? error : report.error + "; " + error;
         }
         if (report.status == "failed" && exit_status == kExitOk) exit_status = kExitFailure;
+        if (any_written) {
+            ++rendered;
+            mrays_sum += report.mrays_per_s;
+        } else {
+            failed.push_back(frame);
+        }
         report.seconds = seconds_since(frame_start);
         progress.report(report);
     }
@@ -154,20 +163,22 @@ int render_frames(FrameJob& job, const std::vector<int>& frames) {
                     job.width, job.height, job.settings.spp, job.camera.name.c_str(), total,
                     rendered / std::max(total, 1e-9), rendered ? mrays_sum / static_cast<double>(rendered) : 0.0);
     }
-    // When an output could not be written for some frame, which outputs hold
-    // which frames: what was written on stdout, what was not on stderr.
+    // With several outputs, when one could not be written for some frame:
+    // which outputs hold which of the traced frames, what was written on
+    // stdout, what was not on stderr. (With one output that is the list of
+    // failed frames below.)
     const bool any_unwritten =
         std::any_of(not_written.begin(), not_written.end(), [](const std::vector<int>& f) { return !f.empty(); });
-    if (sequence && any_unwritten) {
+    if (sequence && job.outputs.size() > 1 && any_unwritten) {
         for (size_t i = 0; i < job.outputs.size(); ++i)
             if (written[i] > 0 && !job.quiet && job.progress != ProgressMode::Json)
-                std::printf("wrote %s for %zu of %zu frame%s\n", job.outputs[i].c_str(), written[i], rendered,
-                            rendered == 1 ? "" : "s");
+                std::printf("wrote %s for %zu of %zu frame%s\n", job.outputs[i].c_str(), written[i], traced,
+                            traced == 1 ? "" : "s");
         std::fflush(stdout);
         for (size_t i = 0; i < job.outputs.size(); ++i)
             if (!not_written[i].empty())
                 std::fprintf(stderr, "peabody render: error: %s not written for %zu of %zu frame%s: %s\n",
-                             job.outputs[i].c_str(), not_written[i].size(), rendered, rendered == 1 ? "" : "s",
+                             job.outputs[i].c_str(), not_written[i].size(), traced, traced == 1 ? "" : "s",
                              frames_text(not_written[i]).c_str());
     }
     if (!failed.empty() && sequence)
