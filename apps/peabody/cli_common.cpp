@@ -89,7 +89,8 @@ std::string format_parse_error(const CLI::App* app, const CLI::Error& error, con
     std::string command = "peabody";
     for (const CLI::App* at = app;;) {
         const std::vector<CLI::App*> parsed = at->get_subcommands();
-        auto named = std::find_if(parsed.begin(), parsed.end(), [](const CLI::App* s) { return !s->get_name().empty(); });
+        auto named =
+            std::find_if(parsed.begin(), parsed.end(), [](const CLI::App* s) { return !s->get_name().empty(); });
         if (named == parsed.end()) break;
         at = *named;
         command += " " + at->get_name();

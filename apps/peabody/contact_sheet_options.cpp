@@ -18,9 +18,11 @@ CLI::App* add_contact_sheet_command(CLI::App& app, ContactSheetCliOptions& o) {
     cmd->add_option("--mp4", o.mp4, "Also encode the frames into this H.264 movie with ffmpeg, if it is installed")
         ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
     real_number(cmd->add_option("--fps", o.fps, "Frames per second of the movie")->capture_default_str(), 1e-3, 1000.0);
-    whole_number(cmd->add_option("--columns", o.columns, "Tiles across (default: the number that makes the sheet nearest 16:9)"),
-                 1, 10000);
-    whole_number(cmd->add_option("--tile-width", o.tile_width, "Width of each tile in pixels; the height follows the first frame")
+    whole_number(
+        cmd->add_option("--columns", o.columns, "Tiles across (default: the number that makes the sheet nearest 16:9)"),
+        1, 10000);
+    whole_number(cmd->add_option("--tile-width", o.tile_width,
+                                 "Width of each tile in pixels; the height follows the first frame")
                      ->capture_default_str(),
                  1, 8192);
     whole_number(cmd->add_option("--gap", o.gap, "Pixels between tiles and around the sheet")->capture_default_str(), 0,

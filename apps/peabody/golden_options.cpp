@@ -27,7 +27,8 @@ GoldenCommands add_golden_command(CLI::App& app, GoldenOptions& rec, GoldenOptio
     CLI::App* r = cmds.record;
     CLI::Option* frame =
         whole_number(r->add_option("-f,--frame", rec.frame, "One frame"), 0, std::numeric_limits<int>::max());
-    last_wins(r->add_option("--frames", rec.frames, "Frames: 1-120, 1-120:10, 1,5,9 (default: the motions' span, else frame 1)"))
+    last_wins(r->add_option("--frames", rec.frames,
+                            "Frames: 1-120, 1-120:10, 1,5,9 (default: the motions' span, else frame 1)"))
         ->excludes(frame);
     last_wins(r->add_option("--res", rec.resolution, "Resolution WIDTHxHEIGHT")->capture_default_str());
     whole_number(r->add_option("--spp", rec.spp, "Samples per pixel")->capture_default_str(), 1,
@@ -39,8 +40,9 @@ GoldenCommands add_golden_command(CLI::App& app, GoldenOptions& rec, GoldenOptio
     last_wins(r->add_option("--falloff", rec.falloff, "Light falloff: none or inverse-square")
                   ->check(CLI::IsMember({"none", "inverse-square"})));
     r->add_flag("--float", rec.float_exr, "Store 32-bit float frames instead of half");
-    real_number(r->add_option("--value", rec.value, "Threshold: a pixel fails when a channel differs by more (default 0.001)"),
-                0.0, 1e30);
+    real_number(
+        r->add_option("--value", rec.value, "Threshold: a pixel fails when a channel differs by more (default 0.001)"),
+        0.0, 1e30);
     real_number(r->add_option("--failing-fraction", rec.failing_fraction,
                               "Threshold: the fraction of pixels allowed to fail (default 0.001)"),
                 0.0, 1.0);

@@ -19,9 +19,9 @@ CLI::App* add_posture_command(CLI::App& app, PostureOptions& o) {
     CLI::App* cmd = app.add_subcommand("posture", "Write a figure's pose at a time as a posture file (.post)");
     add_scene_options(cmd, o.scene);
     last_wins(cmd->add_option("--figure", o.figure, "The figure whose pose to write"))->required();
-    CLI::Option* frame = whole_number(
-        cmd->add_option("-f,--frame", o.frame, "Pose the motions at this frame's time, FRAME/fps"), 0,
-        std::numeric_limits<int>::max());
+    CLI::Option* frame =
+        whole_number(cmd->add_option("-f,--frame", o.frame, "Pose the motions at this frame's time, FRAME/fps"), 0,
+                     std::numeric_limits<int>::max());
     CLI::Option* time =
         real_number(cmd->add_option("--time", o.time, "Pose the motions at this time in seconds"), -1e9, 1e9)
             ->excludes(frame);

@@ -30,8 +30,9 @@ CLI::App* add_relight_command(CLI::App& app, RelightCliOptions& o) {
     cmd->add_option("--variant", o.variants,
                     "A tile of the study: \"NAME: LIGHT=R,G,B LIGHT=off ambient=K ...\" (repeatable)")
         ->allow_extra_args(false);
-    whole_number(cmd->add_option("--tile-width", o.tile_width, "Width of each study tile in pixels")->capture_default_str(),
-                 1, 8192);
+    whole_number(
+        cmd->add_option("--tile-width", o.tile_width, "Width of each study tile in pixels")->capture_default_str(), 1,
+        8192);
     whole_number(cmd->add_option("--columns", o.columns,
                                  "Study tiles across (default: the number that makes the sheet nearest 16:9)"),
                  1, 10000);

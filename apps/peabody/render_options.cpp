@@ -16,9 +16,10 @@ bool looks_like_image(const std::string& arg) {
     if (arg.empty() || arg[0] == '-') return false;
     if (arg.find('#') != std::string::npos) return true;
     std::string ext = std::filesystem::path(arg).extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-    for (const char* known : {".exr", ".sxr", ".hdr", ".png", ".jpg", ".jpeg", ".tif", ".tiff", ".tga", ".bmp",
-                              ".webp", ".gif", ".dpx", ".jp2", ".ppm", ".pfm"})
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    for (const char* known : {".exr", ".sxr", ".hdr", ".png", ".jpg", ".jpeg", ".tif", ".tiff", ".tga", ".bmp", ".webp",
+                              ".gif", ".dpx", ".jp2", ".ppm", ".pfm"})
         if (ext == known) return true;
     return false;
 }
@@ -68,8 +69,9 @@ CLI::App* add_render_command(CLI::App& app, RenderOptions& o) {
     cmd->add_option("--camera-xform", o.camera_xform,
                     "Camera global transform as a peabody expression, e.g. \"xyz(-20deg,30deg,0deg)*trans(100cm,150cm,400cm)\"")
         ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
-    real_number(cmd->add_option("--fov", o.fov_deg, "Vertical field of view in degrees (default: the camera's, else 40)"),
-                0.001, 179.0);
+    real_number(
+        cmd->add_option("--fov", o.fov_deg, "Vertical field of view in degrees (default: the camera's, else 40)"),
+        0.001, 179.0);
     cmd->add_option("--falloff", o.falloff, "Light falloff: none (Jack) or inverse-square (colour is the irradiance at 1 m)")
         ->capture_default_str()
         ->check(CLI::IsMember({"none", "inverse-square"}))

@@ -127,8 +127,9 @@ bool max_error_is_default(const GoldenManifest& m, const fs::path& dir) {
         brightest = std::max(brightest, brightest_value((dir / expand_frame_pattern(m.files, f)).string(), error));
         if (!error.empty()) return false;
     }
-    // The manifest holds the number as JSON wrote it, which reads back
-    // exactly; the tolerance only forgives a hand-copied last digit.
+    // JSON writes the number so that it reads back exactly; the tolerance
+    // only absorbs the rounding of the sum. A value typed by hand, even the
+    // default's first few digits, is a value set by hand.
     const double computed = default_max_error(m.thresholds.value, brightest, m.render.spp);
     return std::abs(m.thresholds.max_error - computed) <= 1e-12 * computed;
 }
@@ -291,7 +292,8 @@ int run_golden_record(const GoldenOptions& o) {
     // from; one set by hand stays what it was set to.
     const bool kept_by_hand = !o.was_given("--max-error") && !recompute_max_error;
     if (o.was_given("--max-error")) t.max_error = o.max_error;
-    else if (recompute_max_error) t.max_error = default_max_error(t.value, brightest, s.spp);
+    else if (recompute_max_error)
+        t.max_error = default_max_error(t.value, brightest, s.spp);
 
     // The frames first, then frames no longer recorded go, then the manifest:
     // until it is written the old manifest names frames that all still exist.
@@ -311,10 +313,12 @@ int run_golden_record(const GoldenOptions& o) {
         return kExitFailure;
     }
     if (!o.quiet)
-        std::printf("recorded %zu frame%s (%s) of %s at %s, %d spp into %s\nthresholds: value %g, failing fraction %g, max error %g%s\n",
-                    m.frames.size(), m.frames.size() == 1 ? "" : "s", compact_frame_list(m.frames).c_str(), scene.c_str(),
-                    s.resolution.c_str(), s.spp, manifest_path.string().c_str(), t.value, t.failing_fraction, t.max_error,
-                    kept_by_hand ? " (set by hand: kept)" : "");
+        std::printf(
+            "recorded %zu frame%s (%s) of %s at %s, %d spp into %s\nthresholds: value %g, failing fraction %g, max "
+            "error %g%s\n",
+            m.frames.size(), m.frames.size() == 1 ? "" : "s", compact_frame_list(m.frames).c_str(), scene.c_str(),
+            s.resolution.c_str(), s.spp, manifest_path.string().c_str(), t.value, t.failing_fraction, t.max_error,
+            kept_by_hand ? " (set by hand: kept)" : "");
     return kExitOk;
 }
 

@@ -121,17 +121,19 @@ std::string render_fingerprint(const RenderOptions& o, int width, int height, co
     d.add(fmt::format("float {} compression {}", o.float_exr, o.compression));
     // The display transform changes display-referred files only. Its config
     // counts by content, so that nodes mounting it at different paths agree.
-    if (std::any_of(o.outputs.begin(), o.outputs.end(), [](const std::string& p) { return !is_scene_linear_format(p); })) {
+    if (std::any_of(o.outputs.begin(), o.outputs.end(),
+                    [](const std::string& p) { return !is_scene_linear_format(p); })) {
         d.add(fmt::format("display {} view {}", o.display, o.view));
         std::string config = "built-in";
         if (const char* ocio = std::getenv("OCIO")) {
             auto read = read_file(ocio);
-            config = std::holds_alternative<std::string>(read) ? std::get<std::string>(read) : fmt::format("unread {}", ocio);
+            config = std::holds_alternative<std::string>(read) ? std::get<std::string>(read)
+                                                               : fmt::format("unread {}", ocio);
         }
         d.add(config);
     }
-    std::string view = fmt::format("camera {} {} {} fov {}", static_cast<int>(camera.kind), camera.index, camera.name,
-                                   camera.fov);
+    std::string view =
+        fmt::format("camera {} {} {} fov {}", static_cast<int>(camera.kind), camera.index, camera.name, camera.fov);
     if (camera.kind == FrameCamera::Fixed)
         for (int r = 0; r < 4; ++r)
             for (int c = 0; c < 4; ++c) view += fmt::format(" {}", camera.fixed[r][c]);
