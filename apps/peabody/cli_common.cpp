@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <string_view>
 
 namespace peabody::cli {
@@ -84,6 +85,17 @@ CLI::Option* real_number(CLI::Option* option, double lo, double hi) {
 }
 
 CLI::Option* last_wins(CLI::Option* option) { return option->multi_option_policy(CLI::MultiOptionPolicy::TakeLast); }
+
+MomentOptions add_moment_options(CLI::App* cmd, std::optional<int>& frame, std::optional<double>& time, double& fps) {
+    MomentOptions m;
+    m.frame = whole_number(cmd->add_option("-f,--frame", frame, "Pose the motions at this frame's time, FRAME/fps"), 0,
+                           std::numeric_limits<int>::max());
+    m.time = real_number(cmd->add_option("--time", time, "Pose the motions at this time in seconds"), -1e9, 1e9)
+                 ->excludes(m.frame);
+    real_number(cmd->add_option("--fps", fps, "Frames per second for --frame")->capture_default_str(), 1e-3, 1e6)
+        ->needs(m.frame);
+    return m;
+}
 
 std::string format_parse_error(const CLI::App* app, const CLI::Error& error, const std::string& hint) {
     std::string command = "peabody";

@@ -4,6 +4,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -36,6 +37,15 @@ CLI::Option* whole_number(CLI::Option* option, long long lo, long long hi);
 CLI::Option* real_number(CLI::Option* option, double lo, double hi);
 // A string option given again takes its last value, like the numbers.
 CLI::Option* last_wins(CLI::Option* option);
+
+// The moment a command poses the scene at: `-f,--frame` (time FRAME/fps),
+// `--time` (seconds; not with --frame) and `--fps` (only with --frame), as
+// inspect and posture take them.
+struct MomentOptions {
+    CLI::Option* frame = nullptr;
+    CLI::Option* time = nullptr;
+};
+MomentOptions add_moment_options(CLI::App* cmd, std::optional<int>& frame, std::optional<double>& time, double& fps);
 
 // How CLI11's errors are printed: like every other diagnostic of peabody,
 // "peabody render: error: MESSAGE", naming the subcommand parsed; `hint`

@@ -7,7 +7,6 @@
 #include <cstdlib>
 #include <fmt/format.h>
 #include <iostream>
-#include <limits>
 #include <optional>
 
 #include "bash_completion.h"
@@ -132,14 +131,7 @@ int main(int argc, char** argv) {
     CLI::App* inspect = app.add_subcommand("inspect", "Print every figure posed: segments, sites, joints, lights, cameras");
     add_scene_options(inspect, inspect_opts.scene);
     inspect->add_flag("--json", inspect_opts.json, "Print one JSON object (schema: docs/inspect.md)");
-    CLI::Option* inspect_frame = whole_number(
-        inspect->add_option("-f,--frame", inspect_opts.frame, "Pose the motions at this frame's time, FRAME/fps"), 0,
-        std::numeric_limits<int>::max());
-    real_number(inspect->add_option("--time", inspect_opts.time, "Pose the motions at this time in seconds"), -1e9, 1e9)
-        ->excludes(inspect_frame);
-    real_number(inspect->add_option("--fps", inspect_opts.fps, "Frames per second for --frame")->capture_default_str(),
-                1e-3, 1e6)
-        ->needs(inspect_frame);
+    add_moment_options(inspect, inspect_opts.frame, inspect_opts.time, inspect_opts.fps);
 
     BpsOptions bps_opts;
     CLI::App* bps = app.add_subcommand("bps", "Convert a text psurf (.pss) to a binary psurf (.bps)");

@@ -1,7 +1,6 @@
 #include "posture_command.h"
 
 #include <cstdio>
-#include <limits>
 
 #include <fmt/format.h>
 
@@ -19,18 +18,11 @@ CLI::App* add_posture_command(CLI::App& app, PostureOptions& o) {
     CLI::App* cmd = app.add_subcommand("posture", "Write a figure's pose at a time as a posture file (.post)");
     add_scene_options(cmd, o.scene);
     last_wins(cmd->add_option("--figure", o.figure, "The figure whose pose to write"))->required();
-    CLI::Option* frame =
-        whole_number(cmd->add_option("-f,--frame", o.frame, "Pose the motions at this frame's time, FRAME/fps"), 0,
-                     std::numeric_limits<int>::max());
-    CLI::Option* time =
-        real_number(cmd->add_option("--time", o.time, "Pose the motions at this time in seconds"), -1e9, 1e9)
-            ->excludes(frame);
-    real_number(cmd->add_option("--fps", o.fps, "Frames per second for --frame")->capture_default_str(), 1e-3, 1e6)
-        ->needs(frame);
+    const MomentOptions moment = add_moment_options(cmd, o.frame, o.time, o.fps);
     // Exactly one of --time and --frame: a posture is of one moment.
     auto* when = cmd->add_option_group("when", "The moment: --time or --frame");
-    when->add_option(time);
-    when->add_option(frame);
+    when->add_option(moment.time);
+    when->add_option(moment.frame);
     when->require_option(1);
     last_wins(cmd->add_option("-o,--output", o.output,
                               "Write the posture to this file (atomically) instead of standard output"));

@@ -49,9 +49,8 @@ int render_frames(FrameJob& job, const std::vector<int>& frames) {
     Progress progress(job.progress, frames.size());
     // Frames with nothing on disk: not rendered, or no output written.
     std::vector<int> failed;
-    // By output pattern: how many of the traced frames it was written for,
-    // and which it could not be written for.
-    std::vector<size_t> written(job.outputs.size(), 0);
+    // By output pattern: the traced frames it could not be written for (it
+    // was written for the others).
     std::vector<std::vector<int>> not_written(job.outputs.size());
     size_t rendered = 0, skipped = 0, traced = 0;  // rendered: traced and written to some output
     double mrays_sum = 0;
@@ -123,7 +122,6 @@ int render_frames(FrameJob& job, const std::vector<int>& frames) {
             const std::string& path = report.outputs[i];
             std::string error = write_image(path, film, job.meta, job.image_options);
             if (error.empty()) {
-                ++written[i];
                 any_written = true;
                 if (chatty) std::printf("wrote %s\n", path.c_str());
                 continue;
@@ -170,10 +168,12 @@ int render_frames(FrameJob& job, const std::vector<int>& frames) {
     const bool any_unwritten =
         std::any_of(not_written.begin(), not_written.end(), [](const std::vector<int>& f) { return !f.empty(); });
     if (sequence && job.outputs.size() > 1 && any_unwritten) {
-        for (size_t i = 0; i < job.outputs.size(); ++i)
-            if (written[i] > 0 && !job.quiet && job.progress != ProgressMode::Json)
-                std::printf("wrote %s for %zu of %zu frame%s\n", job.outputs[i].c_str(), written[i], traced,
+        for (size_t i = 0; i < job.outputs.size(); ++i) {
+            const size_t written = traced - not_written[i].size();
+            if (written > 0 && !job.quiet && job.progress != ProgressMode::Json)
+                std::printf("wrote %s for %zu of %zu frame%s\n", job.outputs[i].c_str(), written, traced,
                             traced == 1 ? "" : "s");
+        }
         std::fflush(stdout);
         for (size_t i = 0; i < job.outputs.size(); ++i)
             if (!not_written[i].empty())
