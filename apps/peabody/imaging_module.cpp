@@ -48,13 +48,14 @@ const ImagingCommands* load_imaging_commands() {
         using Entry = const ImagingCommands* (*)();
         auto entry = reinterpret_cast<Entry>(dlsym(handle, "peabody_imaging_commands"));
         const ImagingCommands* commands = entry ? entry() : nullptr;
-        if (!commands || std::string(commands->version) != kVersion ||
-            commands->options_layout != imaging_options_layout()) {
-            std::fprintf(stderr,
-                         "peabody: error: the image module %s is not from this build of peabody %s (%s%s); "
-                         "reinstall peabody\n",
-                         path.c_str(), kVersion, commands ? "it is from " : "it has no command table",
-                         commands ? commands->version : "");
+        std::string mismatch;
+        if (!commands) mismatch = "it has no command table";
+        else if (std::string(commands->version) != kVersion) mismatch = std::string("it is from peabody ") + commands->version;
+        else if (commands->options_layout != imaging_options_layout()) mismatch = "it is from another build of this version";
+        if (!mismatch.empty()) {
+            std::fprintf(stderr, "peabody: error: the image module %s is not from this build of peabody %s (%s); "
+                                 "reinstall peabody\n",
+                         path.c_str(), kVersion, mismatch.c_str());
             return nullptr;
         }
         // The module stays loaded until the process ends.

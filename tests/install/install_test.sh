@@ -13,7 +13,8 @@
 #  - the man page (gzipped, section 1) and the bash completion are installed,
 #    and the completion completes a subcommand and a flag's choices;
 #  - an executable copied away from its image module still runs `check`, and
-#    `render` says the module is missing (exit 1) instead of crashing.
+#    `render` says the module is missing (exit 1) instead of crashing; beside
+#    a module of another version, `render` refuses it (exit 1).
 set -uo pipefail
 cmake=${1:?usage: install_test.sh CMAKE BUILD_DIR DATA_DIR}
 build=${2:?}
@@ -76,6 +77,24 @@ rc=$?
 grep -q '^peabody: error: the image module (peabody-imaging.so) is missing; looked for ' lone.out ||
     fail "render without the module said: $(cat lone.out)"
 [[ ! -e out/lone.png ]] || fail "render without the module wrote an image"
+
+# A module from another version beside the executable is refused, not called
+# with options of another layout.
+cat > foreign.cpp <<'CPP'
+struct Table { const char* version; unsigned long layout; void* commands[5]; };
+static const Table table{"0.0.0", 0, {}};
+extern "C" const Table* peabody_imaging_commands() { return &table; }
+CPP
+if c++ -shared -fPIC foreign.cpp -o alone/peabody-imaging.so 2>foreign.err; then
+    alone/peabody render scene.env -o out/foreign.png --res 8x8 >foreign.out 2>&1
+    rc=$?
+    [[ $rc -eq 1 ]] || fail "render with a foreign module exited $rc, not 1"
+    grep -q "^peabody: error: the image module .*alone/peabody-imaging.so is not from this build of peabody .* (it is from peabody 0.0.0); reinstall peabody$" foreign.out ||
+        fail "render with a foreign module said: $(cat foreign.out)"
+    [[ ! -e out/foreign.png ]] || fail "render with a foreign module wrote an image"
+else
+    fail "cannot compile the foreign module: $(cat foreign.err)"
+fi
 
 if ((failures)); then exit 1; fi
 echo PASS
