@@ -139,6 +139,11 @@ file(RELATIVE_PATH PEABODY_MODULE_DIR "${CMAKE_INSTALL_FULL_BINDIR}" "${CMAKE_IN
 target_compile_definitions(peabody PRIVATE PEABODY_MODULE_DIR="${PEABODY_MODULE_DIR}")
 # Building peabody builds the module it loads.
 add_dependencies(peabody peabody_imaging)
+if(PEABODY_SANITIZE)
+  # AddressSanitizer's built-in options for an executable that dlopens a
+  # module (why in the file).
+  target_sources(peabody PRIVATE ${PROJECT_SOURCE_DIR}/apps/peabody/sanitizer/asan_default_options.cpp)
+endif()
 # CLI11 and nlohmann-json are header-only and dominate the command line's
 # compile time: parsed once for the target, not once per file (CI time).
 target_precompile_headers(peabody PRIVATE <CLI/CLI.hpp> <nlohmann/json.hpp> <fmt/format.h> <filesystem> <string> <vector>)

@@ -77,3 +77,12 @@ set_tests_properties(docs.no_private_spec_names PROPERTIES TIMEOUT 60 LABELS doc
 add_test(NAME install.outside_the_source_tree
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${CMAKE_COMMAND} ${PROJECT_BINARY_DIR} ${PEABODY_TEST_DATA}/install)
 set_tests_properties(install.outside_the_source_tree PROPERTIES TIMEOUT 120 LABELS install)
+
+# AddressSanitizer builds only: the executable, which dlopens its image
+# module, must keep the sanitizer runtime from guessing dynamic TLS ranges,
+# which crashed LeakSanitizer's tracer at exit (tests/sanitizer/dynamic_tls_test.sh).
+if(PEABODY_SANITIZE)
+  add_test(NAME sanitizer.dynamic_tls_of_the_module
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sanitizer/dynamic_tls_test.sh $<TARGET_FILE:peabody> ${PROJECT_SOURCE_DIR}/golden/shadow)
+  set_tests_properties(sanitizer.dynamic_tls_of_the_module PROPERTIES TIMEOUT 300 LABELS sanitizer)
+endif()
