@@ -142,6 +142,80 @@ TEST(Shading, SpecularHighlightAtTheMirrorDirection) {
     EXPECT_TRUE(near(pixel(f, kMid, kMid), {0.7, 0.7, 0.7}, 1e-5));
 }
 
+// A light 1 km away in the xy plane, at angle theta from the plane's normal
+// with cos theta = `cos_theta`, seen from straight above: at the middle pixel
+// N.L = cos theta, and R (L mirrored about N) makes the same angle with
+// V = +y, so R.V = cos theta too. So far off, L hardly turns across the
+// pixel's footprint, and the 1 degree view keeps V's turn to a few 1e-4.
+Imath::V3d far_light(double cos_theta) {
+    const double sin_theta = std::sqrt(1 - cos_theta * cos_theta);
+    return Imath::V3d(1e5 * sin_theta, 1e5 * cos_theta, 0);
+}
+
+TEST(Shading, SpecularIsRDotVToTheGlossinessAwayFromTheMirror) {
+    // ks = 1, kd = ka = 0: the middle pixel is (R.V)^glossiness, worked out
+    // by hand: 0.9^10 = 0.3486784401, 0.5^10 = 1/1024, 0.9^80 = 2.18474501e-4,
+    // 0.5^80 = 8.3e-25 (black).
+    struct Case {
+        double r_dot_v, glossiness, want;
+    };
+    for (const Case& c : {Case{0.9, 1, 0.9}, Case{0.5, 1, 0.5}, Case{0.9, 10, 0.3486784401}, Case{0.5, 10, 0.0009765625},
+                          Case{0.9, 80, 2.18474501e-4}, Case{0.5, 80, 0}}) {
+        SceneBuilder b;
+        b.add("plane", square(50), material({0, 0, 0}, {0, 0, 0}, {1, 1, 1}, c.glossiness));
+        b.light("lamp", far_light(c.r_dot_v), {1, 1, 1}, {0, 0, 0});
+        const Film f = render(b.posed, top_camera(1));
+        // 0.2% of the value: 0.9^80 and 0.9^79 differ by 11%, 0.9^10 and
+        // 0.9^11 by 10%.
+        EXPECT_NEAR(pixel(f, kMid, kMid).x, c.want, 2e-3 * c.want + 1e-9)
+            << "R.V " << c.r_dot_v << ", glossiness " << c.glossiness;
+    }
+}
+
+TEST(Shading, DiffuseAndSpecularAddAtOneLight) {
+    // kd 0.25 at N.L = 0.5 plus ks 1 at R.V = 0.5 with glossiness 10:
+    // 0.125 + 1/1024.
+    SceneBuilder b;
+    b.add("plane", square(50), material({0, 0, 0}, {0.25, 0.25, 0.25}, {1, 1, 1}, 10));
+    b.light("lamp", far_light(0.5), {1, 1, 1}, {0, 0, 0});
+    const Film f = render(b.posed, top_camera(1));
+    EXPECT_NEAR(pixel(f, kMid, kMid).x, 0.125 + 0.0009765625, 1e-4);
+}
+
+TEST(Shading, SpecularAndLightColoursMultiplyPerChannel) {
+    // At the mirror direction (R.V = N.L = 1): light (0.5, 1, 0.8) times
+    // ks (1, 0.5, 0.25) is (0.5, 0.5, 0.2); kd 0 and no ambient.
+    SceneBuilder b;
+    b.add("plane", square(50), material({0, 0, 0}, {0, 0, 0}, {1, 0.5, 0.25}, 10));
+    b.light("lamp", {0, 200, 0}, {0.5, 1, 0.8}, {0, 0, 0});
+    const Film f = render(b.posed, top_camera(1));
+    EXPECT_TRUE(near(pixel(f, kMid, kMid), {0.5, 0.5, 0.2}, 1e-5));
+}
+
+TEST(Shading, NoSpecularFromALightBelowTheFace) {
+    // The eye 45 degrees off the normal, V = (1, 1, 0)/sqrt2, and a light
+    // just under the plane on the other side, L = (-0.99, -0.1, 0)/|.|:
+    // N.L < 0, yet R = 2(N.L)N - L = (0.99, -0.1, 0)/|.| has R.V = 0.63 > 0,
+    // so only the N.L gate keeps this highlight off. kd 0, ks 1: black.
+    SceneBuilder b;
+    b.add("plane", square(50), material({0, 0, 0}, {0, 0, 0}, {1, 1, 1}, 1));
+    b.light("lamp", {-0.99e5, -0.1e5, 0}, {1, 1, 1}, {0, 0, 0});
+    RenderCamera cam = top_camera(1);
+    cam.camera_to_world = look_at({100, 100, 0}, {0, 0, 0});
+    const Film f = render(b.posed, cam);
+    EXPECT_FLOAT_EQ(alpha(f, kMid, kMid), 1.0f) << "the plane fills the middle pixel";
+    EXPECT_EQ(pixel(f, kMid, kMid), Imath::V3d(0, 0, 0));
+
+    // The shading function on its own, with the same vectors.
+    const Imath::V3d n(0, 1, 0), l = Imath::V3d(-0.99, -0.1, 0).normalized(), v = Imath::V3d(1, 1, 0).normalized();
+    ASSERT_GT((n * (2 * n.dot(l)) - l).dot(v), 0.6);
+    EXPECT_EQ(phong_direct(material({0, 0, 0}, {1, 1, 1}, {1, 1, 1}, 1), n, l, v, {1, 1, 1}), Imath::V3d(0, 0, 0));
+    // Mirrored to just above the plane, the light gives its highlight:
+    // R = (0.99, 0.1, 0)/|.|, R.V = 1.09 / (0.99504 sqrt2) = 0.7745901497.
+    const Imath::V3d above = Imath::V3d(-0.99, 0.1, 0).normalized();
+    EXPECT_NEAR(phong_direct(material({0, 0, 0}, {0, 0, 0}, {1, 1, 1}, 1), n, above, v, {1, 1, 1}).x, 0.7745901497, 1e-9);
+}
+
 TEST(Shading, InverseSquareFalloffIsRelativeToOneMetre) {
     SceneBuilder b;
     b.add("plane", square(50), material({0, 0, 0}, {1, 1, 1}));
