@@ -264,6 +264,68 @@ motion out { figure = (figure)box; type = "figure"; starttime = 0sec; duration =
             << "frame " << f;
 }
 
+// A frame damaged after it was written, under its final name (a copy that
+// broke off, a disk that flipped a bit, a frame from another render copied
+// over it), is rendered again by --resume: each image records a digest of
+// its pixels as stored, and --resume decodes it whole and compares. The
+// sequence then ends byte-identical to an uninterrupted render.
+TEST(Sequence, ResumeRendersAgainFramesDamagedAfterTheyWereWritten) {
+    TempDir dir, reference, other;
+    auto run = [](const fs::path& out, std::vector<std::string> extra) {
+        // Uncompressed EXRs: a changed byte there decodes without an error.
+        std::vector<std::string> args = {"render", kShot, "-o", (out / "f.####.exr").string(), "-o",
+                                         (out / "f.####.png").string(), "--res", "48x27", "--spp", "2",
+                                         "--compression", "none", "--frames", "0-5"};
+        args.insert(args.end(), extra.begin(), extra.end());
+        return run_peabody(args);
+    };
+    ASSERT_EQ(run(reference.path(), {"-q"}).exit_code, 0);
+    ASSERT_EQ(run(dir.path(), {"-q"}).exit_code, 0);
+    auto cut_to_half = [](const std::string& path) { fs::resize_file(path, fs::file_size(path) / 2); };
+    // Flips the lowest bit of the byte at offset `at`.
+    auto flip_byte = [](const std::string& path, size_t at) {
+        std::string bytes = peabody::test::read_text(path);
+        bytes[at] = static_cast<char>(bytes[at] ^ 0x01);
+        std::ofstream(path, std::ios::binary) << bytes;
+    };
+    cut_to_half(frame_name(dir.path(), 1, "exr"));
+    cut_to_half(frame_name(dir.path(), 2, "png"));
+    // Frame 3's EXR rendered at another resolution, copied over it.
+    ASSERT_EQ(run_peabody({"render", kShot, "-o", (other.path() / "f.####.exr").string(), "--res", "24x14", "--spp",
+                           "2", "--compression", "none", "--frame", "3", "-q"})
+                  .exit_code,
+              0);
+    fs::copy_file(frame_name(other.path(), 3, "exr"), frame_name(dir.path(), 3, "exr"),
+                  fs::copy_options::overwrite_existing);
+    // The last byte of an uncompressed EXR is a pixel's last channel: the
+    // file still decodes, to another value.
+    flip_byte(frame_name(dir.path(), 4, "exr"), fs::file_size(frame_name(dir.path(), 4, "exr")) - 1);
+    {
+        OIIO::ImageBuf changed(frame_name(dir.path(), 4, "exr"));
+        ASSERT_TRUE(changed.read(0, 0, true, OIIO::TypeDesc::FLOAT)) << "the changed EXR must still decode";
+    }
+    // A byte of a PNG's compressed pixels (the tenth after IDAT).
+    const size_t idat = peabody::test::read_text(frame_name(dir.path(), 5, "png")).find("IDAT");
+    ASSERT_NE(idat, std::string::npos);
+    flip_byte(frame_name(dir.path(), 5, "png"), idat + 10);
+
+    const RunResult r = run(dir.path(), {"--resume", "--progress", "json"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    std::vector<std::string> statuses;
+    std::istringstream lines(r.out);
+    for (std::string line; std::getline(lines, line);) {
+        const nlohmann::json j = nlohmann::json::parse(line);
+        statuses.push_back(std::to_string(j["frame"].get<int>()) + " " + j["status"].get<std::string>());
+    }
+    EXPECT_EQ(statuses, (std::vector<std::string>{"0 skipped", "1 rendered", "2 rendered", "3 rendered", "4 rendered",
+                                                  "5 rendered"}));
+    for (int f = 0; f <= 5; ++f)
+        for (const char* ext : {"exr", "png"})
+            EXPECT_TRUE(peabody::test::read_text(frame_name(dir.path(), f, ext)) ==
+                        peabody::test::read_text(frame_name(reference.path(), f, ext)))
+                << "frame " << f << " " << ext << " differs from an uninterrupted render's";
+}
+
 // SIGTERM (and SIGINT) mid-sequence: the render stops, leaves only whole
 // frames under their final names and no temporary file, and exits 128 + 15;
 // --resume then completes the shot.

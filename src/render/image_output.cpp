@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include <OpenColorIO/OpenColorIO.h>
+#include <OpenImageIO/hash.h>
 #include <OpenImageIO/imageio.h>
 #include <fmt/format.h>
 
@@ -117,10 +118,60 @@ void add_metadata(OIIO::ImageSpec& spec, const ImageMetadata& meta, const std::s
 
 using Output = std::unique_ptr<OIIO::ImageOutput>;
 
+// The digest of an image's pixels as its file holds them (native: each
+// channel in its own format, interleaved), which --resume compares with the
+// one the file records, so that a frame whose bytes were cut short or changed
+// is rendered again even where its format decodes it without an error (an
+// EXR has no checksum). Channel by channel in name order: OpenEXR stores
+// channels sorted by name and gives them back in another order than they
+// were written in.
+std::string pixel_digest(const OIIO::ImageSpec& spec, const unsigned char* native) {
+    const size_t nch = static_cast<size_t>(spec.nchannels);
+    const size_t pixels = static_cast<size_t>(spec.width) * spec.height * std::max(spec.depth, 1);
+    const size_t pixel_bytes = spec.pixel_bytes(true);
+    std::vector<size_t> offset(nch, 0), order(nch);
+    for (size_t c = 1; c < nch; ++c) offset[c] = offset[c - 1] + spec.channelformat(static_cast<int>(c - 1)).size();
+    for (size_t c = 0; c < nch; ++c) order[c] = c;
+    std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return spec.channel_name(a) < spec.channel_name(b); });
+    std::vector<unsigned char> bytes;
+    bytes.reserve(pixels * pixel_bytes + nch * 16);
+    for (size_t c : order) {
+        const std::string head = fmt::format("{}:{}:", spec.channel_name(static_cast<int>(c)), spec.channelformat(static_cast<int>(c)).c_str());
+        bytes.insert(bytes.end(), head.begin(), head.end());
+        const size_t size = spec.channelformat(static_cast<int>(c)).size();
+        for (size_t p = 0; p < pixels; ++p) {
+            const unsigned char* v = native + p * pixel_bytes + offset[c];
+            bytes.insert(bytes.end(), v, v + size);
+        }
+    }
+    return fmt::format("{:016x}", OIIO::farmhash::Fingerprint64(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+}
+
+// `pixels` (float, interleaved) in the file's own channel formats, converted
+// by OIIO as write_image would convert them.
+std::vector<unsigned char> to_native(const OIIO::ImageSpec& spec, const std::vector<float>& pixels) {
+    const size_t nch = static_cast<size_t>(spec.nchannels);
+    const size_t pixel_bytes = spec.pixel_bytes(true);
+    std::vector<unsigned char> native(pixel_bytes * spec.width * spec.height);
+    size_t offset = 0;
+    for (size_t c = 0; c < nch; ++c) {
+        const OIIO::TypeDesc format = spec.channelformat(static_cast<int>(c));
+        const OIIO::stride_t float_x = static_cast<OIIO::stride_t>(nch * sizeof(float));
+        const OIIO::stride_t native_x = static_cast<OIIO::stride_t>(pixel_bytes);
+        OIIO::convert_image(1, spec.width, spec.height, 1, pixels.data() + c, OIIO::TypeDesc::FLOAT, float_x,
+                            float_x * spec.width, OIIO::AutoStride, native.data() + offset, format, native_x,
+                            native_x * spec.width, OIIO::AutoStride);
+        offset += format.size();
+    }
+    return native;
+}
+
 std::string write_pixels(const fs::path& target, Output out, OIIO::ImageSpec spec, const std::vector<float>& pixels) {
     const fs::path temp = temporary_path(target);
+    const std::vector<unsigned char> native = to_native(spec, pixels);
+    spec.attribute("peabody:pixel_digest", pixel_digest(spec, native.data()));
     errno = 0;
-    bool ok = out->open(temp.string(), spec) && out->write_image(OIIO::TypeDesc::FLOAT, pixels.data()) && out->close();
+    bool ok = out->open(temp.string(), spec) && out->write_image(OIIO::TypeUnknown, native.data()) && out->close();
     if (!ok) {
         // OIIO's message for a failed write may not say why ("Failed to write
         // pixel data"); the system's reason, when it is one a user can act on,
@@ -249,14 +300,27 @@ std::string write_image(const std::string& path, const Film& film, const ImageMe
 bool image_complete(const std::string& path, int width, int height, const std::string& fingerprint) {
     std::error_code ec;
     if (!fs::is_regular_file(path, ec) || fs::file_size(path, ec) == 0 || ec) return false;
-    auto in = OIIO::ImageInput::open(path);
+    // The pixels as stored: without this hint OIIO premultiplies a PNG's
+    // (unassociated) alpha into its colour on reading.
+    OIIO::ImageSpec config;
+    config.attribute("oiio:UnassociatedAlpha", 1);
+    auto in = OIIO::ImageInput::open(path, &config);
     if (!in) {
         OIIO::geterror();  // clear it
         return false;
     }
-    const OIIO::ImageSpec& spec = in->spec();
-    return spec.width == width && spec.height == height &&
-           spec.get_string_attribute("peabody:fingerprint") == fingerprint;
+    const OIIO::ImageSpec spec = in->spec();
+    if (spec.width != width || spec.height != height || spec.get_string_attribute("peabody:fingerprint") != fingerprint)
+        return false;
+    // The whole image decoded, and its pixels the ones it was written with.
+    const std::string recorded = spec.get_string_attribute("peabody:pixel_digest");
+    if (recorded.empty()) return false;
+    std::vector<unsigned char> native(spec.image_bytes(true));
+    if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeUnknown, native.data())) {
+        in->geterror();  // clear it
+        return false;
+    }
+    return pixel_digest(spec, native.data()) == recorded;
 }
 
 struct ImageHeader {
