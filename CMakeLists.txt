@@ -178,11 +178,12 @@ set(CPACK_GENERATOR DEB)
 set(CPACK_PACKAGE_NAME peabody)
 set(CPACK_PACKAGE_CONTACT "peabody developers <peabody@localhost>")
 set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "renderer for the Peabody articulated-figure language of Jack")
-set(CPACK_DEBIAN_PACKAGE_DESCRIPTION "renderer for the Peabody articulated-figure language of Jack
- peabody reads Peabody environments, figures, psurfs, postures and motion
- groups, reports every problem like a compiler, poses every figure through
- its joints, evaluates the motions at each frame's time and ray-traces the
- frames through Embree into OpenEXR and PNG sequences.")
+# The long description, without the summary (CPack puts that on the
+# Description line) and without leading spaces (CPack indents each line).
+set(CPACK_DEBIAN_PACKAGE_DESCRIPTION "peabody reads Peabody environments, figures, psurfs, postures and motion
+groups, reports every problem like a compiler, poses every figure through
+its joints, evaluates the motions at each frame's time and ray-traces the
+frames through Embree into OpenEXR and PNG sequences.")
 set(CPACK_DEBIAN_PACKAGE_SECTION graphics)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
