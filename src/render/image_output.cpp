@@ -178,7 +178,11 @@ std::string write_pixels(const fs::path& target, Output out, OIIO::ImageSpec spe
         // is added.
         const int why = errno;
         std::string error = out->geterror();
-        if ((why == ENOSPC || why == EFBIG || why == EDQUOT || why == EIO || why == EROFS) &&
+        // OIIO names the hidden temporary; the user knows the target.
+        for (size_t at = error.find(temp.string()); at != std::string::npos; at = error.find(temp.string(), at))
+            error.replace(at, temp.string().size(), target.string());
+        if ((why == ENOSPC || why == EFBIG || why == EDQUOT || why == EIO || why == EROFS || why == EACCES ||
+             why == EPERM) &&
             error.find(std::strerror(why)) == std::string::npos)
             error += fmt::format("{}{}", error.empty() ? "" : ": ", std::strerror(why));
         out.reset();
