@@ -11,6 +11,7 @@
 #include "core/file_io.h"
 #include "core/parser.h"
 #include "core/printer.h"
+#include "core/psurf_file.h"
 
 namespace peabody::cli {
 
@@ -33,6 +34,15 @@ int run_fmt(const FmtOptions& o) {
     const InputLimits limits = resolve_limits(o.limit_overrides).input();
     SourceManager sources;
     DiagnosticSink sink;
+    // A psurf is polygon data in another syntax: read as the language it
+    // gives an error for every comment and face.
+    if (is_psurf_file_name(o.file)) {
+        sink.file_error(o.file, fmt::format("'{}' is a psurf (polygon) file, not peabody language: fmt formats .env, "
+                                            ".fig, .post and .mgp files (peabody check {} checks a psurf)",
+                                            o.file, o.file));
+        print_diagnostics(sink, sources);
+        return kExitBadInput;
+    }
     auto read = read_file(o.file, limits.file_bytes);
     if (auto* err = std::get_if<FileReadError>(&read)) {
         sink.file_error(o.file, fmt::format("cannot read '{}': {}", o.file, err->message));

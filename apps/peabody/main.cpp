@@ -31,7 +31,31 @@ namespace {
 using namespace peabody;
 using namespace peabody::cli;
 
+// `peabody check FILE.pss` (or .bps): the psurf read and checked as a
+// segment's would be, on its own.
+int run_check_psurf(const SceneOptions& opts, bool warnings_are_errors) {
+    SourceManager sources;
+    DiagnosticSink sink;
+    PsurfSource source;
+    std::shared_ptr<const Psurf> psurf =
+        load_checked_psurf_file(opts.scene, sources, sink, SourceLoc{}, load_options(opts).limits, &source);
+    print_diagnostics(sink, sources);
+    std::string read = opts.scene;
+    if (!source.path.empty() && source.path != opts.scene) read += fmt::format(" (read from {}, which is newer)", source.path);
+    const size_t nodes = psurf ? psurf->nodes.size() : 0, faces = psurf ? psurf->face_count() : 0;
+    const std::string what = psurf ? fmt::format("psurf, {} node{}, {} face{}", nodes, nodes == 1 ? "" : "s", faces,
+                                                 faces == 1 ? "" : "s")
+                                   : std::string("psurf not read");
+    const std::string summary = fmt::format("{}: {}; {} error{}, {} warning{}\n", read, what, sink.error_count(),
+                                            sink.error_count() == 1 ? "" : "s", sink.warning_count(),
+                                            sink.warning_count() == 1 ? "" : "s");
+    const bool failed = sink.has_errors() || (warnings_are_errors && sink.warning_count() > 0);
+    std::fputs(summary.c_str(), failed ? stderr : stdout);
+    return failed ? kExitBadInput : kExitOk;
+}
+
 int run_check(const SceneOptions& opts, bool warnings_are_errors) {
+    if (is_psurf_file_name(opts.scene)) return run_check_psurf(opts, warnings_are_errors);
     SourceManager sources;
     DiagnosticSink sink;
     // A figure, posture or motion group file is checked on its own too.

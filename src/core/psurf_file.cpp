@@ -15,6 +15,7 @@
 
 #include "core/file_io.h"
 #include "core/psurf_bps.h"
+#include "core/psurf_checks.h"
 #include "core/psurf_text.h"
 
 namespace peabody {
@@ -61,7 +62,7 @@ public:
     }
 
     std::shared_ptr<const Psurf> bps(const std::string& path, DiagnosticSink& into) {
-        source_ = PsurfSource{path};
+        source_ = PsurfSource{path, SourceLoc::kNone, {}};
         DiagnosticSink decoding;
         std::shared_ptr<const Psurf> p = decode_bps_path(path, decoding);
         forward(decoding, into);
@@ -94,7 +95,7 @@ public:
 
     // Text, or a bps under another extension (found by its magic).
     std::shared_ptr<const Psurf> text(const std::string& path) {
-        source_ = PsurfSource{path};
+        source_ = PsurfSource{path, SourceLoc::kNone, {}};
         auto r = read_file(path, limits_.file_bytes);
         if (auto* e = std::get_if<FileReadError>(&r)) {
             read_error(path, e->message);
@@ -174,6 +175,21 @@ std::shared_ptr<const Psurf> load_psurf_file(const std::string& path, SourceMana
     return p;
 }
 
+std::shared_ptr<const Psurf> load_checked_psurf_file(const std::string& path, SourceManager& sources,
+                                                     DiagnosticSink& sink, SourceLoc named_at, const InputLimits& limits,
+                                                     PsurfSource* source) {
+    PsurfSource read;
+    std::shared_ptr<const Psurf> psurf = load_psurf_file(path, sources, sink, named_at, limits, &read);
+    if (psurf)
+        check_psurf_orientation(
+            *psurf, [&](uint32_t face, std::string message) { return read.face_warning(face, std::move(message), named_at); },
+            sink);
+    if (source) *source = std::move(read);
+    return psurf;
+}
+
+bool is_psurf_file_name(const std::string& path) { return has_extension(path, ".pss") || has_extension(path, ".bps"); }
+
 bool write_bps_file(const std::string& pss_path, const std::string& bps_path, SourceManager& sources,
                     DiagnosticSink& sink, const InputLimits& limits, BpsWritten* written) {
     std::error_code ec;
@@ -193,8 +209,13 @@ bool write_bps_file(const std::string& pss_path, const std::string& bps_path, So
     }
     uint32_t file = sources.add_file(pss_path, std::move(text));
     uint32_t inclusion = sources.add_inclusion(file, InclusionKind::Root, SourceLoc{});
-    std::optional<Psurf> p = parse_psurf_text(sources.file(file).text, inclusion, sink, limits);
+    PsurfSource source;
+    source.path = pss_path;
+    source.inclusion = inclusion;
+    std::optional<Psurf> p = parse_psurf_text(sources.file(file).text, inclusion, sink, limits, &source.face_offsets);
     if (!p) return false;
+    check_psurf_orientation(
+        *p, [&](uint32_t face, std::string message) { return source.face_warning(face, std::move(message), {}); }, sink);
     std::string message = write_file_atomic(bps_path, encode_bps(*p));
     if (!message.empty()) {
         sink.file_error(bps_path, fmt::format("cannot write '{}': {}", bps_path, message));

@@ -40,16 +40,29 @@ std::shared_ptr<const Psurf> load_psurf_file(const std::string& path, SourceMana
                                              SourceLoc named_at, const InputLimits& limits = {},
                                              PsurfSource* source = nullptr);
 
+// load_psurf_file, then the checks of psurf_checks.h on what it read (edge
+// orientation, edges of more than two faces, faces without area), each
+// warning at its face's line in a text psurf, or on the bps file with where
+// it was named. What a scene's segments and `peabody check FILE.pss` read.
+std::shared_ptr<const Psurf> load_checked_psurf_file(const std::string& path, SourceManager& sources,
+                                                     DiagnosticSink& sink, SourceLoc named_at,
+                                                     const InputLimits& limits = {}, PsurfSource* source = nullptr);
+
+// Whether `path` names a psurf file by its extension (.pss or .bps, any case).
+bool is_psurf_file_name(const std::string& path);
+
 // What write_bps_file did, for its message and exit status.
 struct BpsWritten {
     size_t nodes = 0, faces = 0;  // of the psurf written
     bool write_failed = false;    // the text was good, the file could not be written
 };
 
-// Parses the text psurf at `pss_path` (never a .bps beside it) and writes its
-// bps encoding to `bps_path` atomically, creating missing folders. On any
-// error writes nothing and returns false; warnings (e.g. degenerate faces)
-// still go to `sink`. Fills `written` when given.
+// Parses the text psurf at `pss_path` (never a .bps beside it), checks it as
+// load_checked_psurf_file does, and writes its bps encoding to `bps_path`
+// atomically, creating missing folders. On any error writes nothing and
+// returns false; warnings (faces of one or two vertices, inconsistent
+// orientation, faces without area) still go to `sink`, at the face's line.
+// Fills `written` when given.
 bool write_bps_file(const std::string& pss_path, const std::string& bps_path, SourceManager& sources,
                     DiagnosticSink& sink, const InputLimits& limits = {}, BpsWritten* written = nullptr);
 

@@ -11,7 +11,6 @@
 #include "core/evaluate.h"
 #include "core/joint_loops.h"
 #include "core/loader.h"
-#include "core/psurf_checks.h"
 #include "core/psurf_file.h"
 #include "core/suggest.h"
 
@@ -294,14 +293,7 @@ private:
         if (cached == psurf_cache_.end()) {
             PsurfSource source;
             std::shared_ptr<const Psurf> psurf =
-                load_psurf_file(*path, sources_, sink_, s.psurf_loc, options_.limits, &source);
-            if (psurf)
-                check_psurf_orientation(
-                    *psurf,
-                    [&](uint32_t face, std::string message) {
-                        return source.face_warning(face, std::move(message), s.psurf_loc);
-                    },
-                    sink_);
+                load_checked_psurf_file(*path, sources_, sink_, s.psurf_loc, options_.limits, &source);
             cached = psurf_cache_.emplace(id, CachedPsurf{psurf, source.path}).first;
             if (psurf) scene_.psurfs.push_back(PsurfEntry{source.path, psurf});
         }
