@@ -189,6 +189,11 @@ TEST(TypeErrors, HavePositionsAndPlainMessages) {
     EXPECT_EQ(error_of("2 * trans(0,0,0)"), "1:7: cannot multiply a number by a transform");
     EXPECT_EQ(error_of("1 / 0"), "1:7: division by zero");
     EXPECT_EQ(error_of("trans(1,2,3)^0.5"), "1:17: a transform can only be raised to a whole number power, not 0.5");
+    // Whole but out of range: said so, with the number as written.
+    EXPECT_EQ(error_of("trans(1,0,0)^2147483647"),
+              "1:17: a transform's power must be from -1000000000 to 1000000000, not 2147483647");
+    EXPECT_EQ(error_of("trans(1,0,0)^-1000000001"),
+              "1:17: a transform's power must be from -1000000000 to 1000000000, not -1000000001");
     EXPECT_EQ(error_of("xyz(1cm, 0, 0)"), "1:9: expected an angle, found a distance");
     EXPECT_EQ(error_of("trans(1, 2)"), "1:5: trans takes 3 distances, but 2 were given");
     EXPECT_EQ(error_of("R(1,1,0)"), "1:5: R needs a coordinate axis of unit length such as (1,0,0) or (0,-1,0)");

@@ -139,8 +139,12 @@ Value apply(BinaryOp op, const Value& a, const Value& b, SourceLoc loc) {
     if (op == BinaryOp::Mul && a.kind == K::Matrix && b.kind == K::Matrix) return checked_transform(a.matrix * b.matrix, loc);
     if (op == BinaryOp::Pow && a.kind == K::Matrix && b.kind == K::Number) {
         double n = b.number;
-        if (!b.dim.bare() || n != std::round(n) || std::abs(n) > 1e9)
+        if (!b.dim.bare() || n != std::round(n))
             fail(loc, fmt::format("a transform can only be raised to a whole number power, not {}", format_value(b)));
+        // Far past any use, and what a long holds exactly; the power is
+        // still found in at most 30 squarings.
+        if (std::abs(n) > 1e9)
+            fail(loc, fmt::format("a transform's power must be from -1000000000 to 1000000000, not {}", n));
         Transform m;
         if (!transform_power(a.matrix, static_cast<long>(n), &m)) fail(loc, "the transform is singular: it has no inverse");
         return checked_transform(m, loc);
