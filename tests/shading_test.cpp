@@ -291,6 +291,30 @@ TEST(Shading, ADistantSunShadowsAsWellAsANearLamp) {
     }
 }
 
+TEST(Shading, NoAcneNearTheOriginSeenFromFarAway) {
+    // A floor around the world origin seen from 30 m and 300 m above through
+    // a view about 1.2 m wide, under a light 1 km straight above: every
+    // sample is lit (N.L = 1 to 1e-7, kd 1), so every pixel of the light's
+    // layer is 1. Where the hit point is taken as the camera's origin plus t
+    // times the ray's direction, its error grows with t (6e-5 cm at 6 m in
+    // float) past the shadow ray's offset near the origin (1e-5 cm), and
+    // samples shadow themselves: speckles.
+    for (double height : {3000.0, 30000.0}) {
+        SceneBuilder b;
+        b.add("floor", square(500), material({0, 0, 0}, {1, 1, 1}));
+        b.light("sun", {0, 1e5, 0}, {1, 1, 1}, {0, 0, 0});
+        RenderCamera cam = top_camera();
+        cam.camera_to_world = look_at({0, height, 0}, {0, 0, 0});
+        cam.fov = 2 * std::atan(60 / height);
+        const Film f = render(b.posed, cam);
+        ASSERT_EQ(f.light_names.size(), 1u);
+        int dark = 0;
+        for (int p = 0; p < kSize * kSize; ++p)
+            if (std::abs(f.lights[3 * p] - 1.0f) > 1e-6f) ++dark;
+        EXPECT_EQ(dark, 0) << "pixels not fully lit, seen from " << height << " cm";
+    }
+}
+
 TEST(Shading, LightsWhoseLayerNamesClashKeepTheirOwn) {
     // Figure a, light b_c and figure a_b, light c are both "a_b_c": the later
     // one is a_b_c_2, and both light the plane.

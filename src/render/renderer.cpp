@@ -29,6 +29,7 @@ struct Hit {
     const RenderMesh* mesh = nullptr;
     uint32_t triangle = 0;
     Imath::V3d position, geometric_normal, shading_normal, to_eye;
+    Imath::V3d local_position;  // in the instance's (segment's) own frame
     double depth = 0;  // camera-space, along the view axis
     bool front = false;
 };
@@ -201,17 +202,18 @@ private:
                 // The light must be on the front side of the face itself.
                 if (h.geometric_normal.dot(dir) <= 0) continue;
                 // Shadow ray origin: the hit point pushed off the surface along
-                // the geometric normal, on the light's side. Embree works in
-                // float and transforms rays into each instance's frame, so the
-                // hit point is known to a few ulps of its coordinates; an
-                // offset of 1e-5 of their size (about 100 ulps) clears the
-                // surface, so no acne, and skips no wall thicker than that
-                // (0.05 mm at 5 m from the origin), so no leaks through thin
-                // parts. It does not grow with the distance to the light, so a
-                // distant "sun" shadows as well as a near lamp. The ray stops
-                // just short of the light; the light's own segment is not in
-                // its shadow scene.
-                const double eps = 1e-5 * std::max(1.0, max_abs(h.position));
+                // the geometric normal, on the light's side. The hit point is
+                // known to a few ulps of the triangle's coordinates (make_hit),
+                // and Embree works in float and moves the shadow ray into the
+                // instance's frame, which costs a few ulps of the coordinates
+                // in both frames; an offset of 1e-5 of the larger (about 100
+                // ulps) clears the surface, so no acne, and skips no wall
+                // thicker than that (0.05 mm at 5 m from the origin), so no
+                // leaks through thin parts. It grows neither with the distance
+                // to the light, so a distant "sun" shadows as well as a near
+                // lamp, nor with the camera's. The ray stops just short of the
+                // light; the light's own segment is not in its shadow scene.
+                const double eps = 1e-5 * std::max({1.0, max_abs(h.position), max_abs(h.local_position)});
                 const Imath::V3d o = h.position + h.geometric_normal * eps;
                 const Imath::V3d ov = light.position - o;
                 const double od = ov.length();
@@ -251,13 +253,27 @@ private:
         h.triangle = rh.hit.primID[lane];
         const Imath::V3d dir(rh.ray.dir_x[lane], rh.ray.dir_y[lane], rh.ray.dir_z[lane]);
         const double t = rh.ray.tfar[lane];
-        h.position = camera_.origin() + dir * t;
+        const double u = rh.hit.u[lane], v = rh.hit.v[lane];
+        // The hit point from the triangle's corners and the hit's barycentric
+        // coordinates, not as the camera's origin plus t times the ray's
+        // direction: Embree's t is a float, so that point's error grows with
+        // the distance from the camera (6e-5 cm at 6 m) and, seen from far
+        // enough, passes the shadow ray's offset and lets surfaces shadow
+        // themselves (acne). From the corners the error is a few ulps of the
+        // triangle's own coordinates, wherever the camera is.
+        const uint32_t* idx = &h.mesh->indices[3 * static_cast<size_t>(h.triangle)];
+        const float* pos = h.mesh->positions.data();
+        auto corner = [&](int k) {
+            const float* c = pos + 3 * static_cast<size_t>(idx[k]);
+            return Imath::V3d(c[0], c[1], c[2]);
+        };
+        h.local_position = corner(0) * (1 - u - v) + corner(1) * u + corner(2) * v;
+        h.position = h.local_position * h.instance->object_to_world;
         h.depth = t * dir.dot(forward_);
         h.to_eye = -dir.normalized();
         const Imath::M33d& nm = h.instance->normal_to_world;
         h.geometric_normal = (Imath::V3d(h.mesh->triangle_normal[h.triangle]) * nm).normalized();
         h.front = h.geometric_normal.dot(h.to_eye) > 0;
-        const double u = rh.hit.u[lane], v = rh.hit.v[lane];
         const Imath::V3f* cn = &h.mesh->corner_normal[3 * static_cast<size_t>(h.triangle)];
         const Imath::V3d ns = Imath::V3d(cn[0]) * (1 - u - v) + Imath::V3d(cn[1]) * u + Imath::V3d(cn[2]) * v;
         h.shading_normal = ns.length() > 0 ? (ns * nm).normalized() : h.geometric_normal;
