@@ -14,7 +14,10 @@
 #include <fstream>
 #include <regex>
 
+#include <embree3/rtcore.h>
+
 #include "core/version.h"
+#include "render/embree_build.h"
 #include "support/test_support.h"
 
 namespace fs = std::filesystem;
@@ -45,6 +48,15 @@ fs::path copy_shadow_scene(const fs::path& dir, const std::string& from = {}, co
 // The light moved 10 cm to the right: every lit pixel's shading changes.
 const char* kLight = "location = trans(-100cm,180cm,-60cm);";
 const char* kMovedLight = "location = trans(-90cm,180cm,-60cm);";
+// A millimetre: within the default thresholds, not exact.
+const char* kNudgedLight = "location = trans(-100.1cm,180cm,-60cm);";
+
+// The rule line of a check on the machine that recorded the golden: the
+// version from Embree's headers (the library loaded is the same package).
+std::string exact_rule() {
+    return fmt::format("rule: exact, every pixel the same (recorded with peabody {}, Embree {} ({} kernels), as here)\n",
+                       peabody::kVersion, RTC_VERSION_STRING, peabody::embree_build().isa);
+}
 
 struct Fixture {
     TempDir tmp;
@@ -97,6 +109,8 @@ TEST(GoldenRecord, WritesTheManifestAndTheFrames) {
     EXPECT_EQ(read_text(manifest_path(f)), fmt::format(R"({{
   "format": 1,
   "peabody": "{}",
+  "embree": "{}",
+  "embree_isa": "{}",
   "scene": "../../scene/shadow.env",
   "render": {{
     "res": "40x30",
@@ -114,7 +128,7 @@ TEST(GoldenRecord, WritesTheManifestAndTheFrames) {
   }}
 }}
 )",
-                                                       peabody::kVersion));
+                                                       peabody::kVersion, RTC_VERSION_STRING, peabody::embree_build().isa));
     // Only the frame and the manifest: no scratch folder left behind.
     EXPECT_EQ(std::distance(fs::directory_iterator(f.golden), fs::directory_iterator()), 2);
 }
@@ -137,13 +151,13 @@ TEST(GoldenCheck, PassesOnTheSameSceneWithATable) {
     EXPECT_EQ(r.err, "");
     // 0.1% of 40 x 30 = 1.2 pixels: 1 may fail.
     EXPECT_EQ(r.out, fmt::format("golden check {}: 1 frame of {}, 40x30, 4 spp\n"
-                                 "thresholds: value 0.001, failing 0.1% (1 pixel of 1200), max error 0.251\n"
+                                 "{}"
                                  "   frame   max error    failing  verdict\n"
                                  "       3     0.00000     0.000%  pass\n"
                                  "all 1 frame pass\n"
                                  "report: {}\n",
                                  f.golden.string(), (f.golden / "../../scene/shadow.env").lexically_normal().string(),
-                                 (f.report / "index.html").string()));
+                                 exact_rule(), (f.report / "index.html").string()));
     const std::string html = read_text(f.report / "index.html");
     EXPECT_NE(html.find("all 1 frame pass"), std::string::npos);
     EXPECT_EQ(html.find("<img"), std::string::npos) << "a passing frame needs no pictures";
@@ -159,7 +173,9 @@ TEST(GoldenCheck, AChangedSceneFailsWithDifferenceImagesAndAReport) {
     EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
     EXPECT_NE(r.out.find("note: checking " + changed.string() + " against frames recorded from"), std::string::npos)
         << r.out;
-    const std::regex row(R"(\n       3     ([0-9.]+)  +([0-9.]+)%  FAIL: ([0-9]+) pixels past 0\.001 \(1 allowed\); max error ([0-9.]+) > 0\.251 at x=[0-9]+ y=[0-9]+ [RGBA]\n)");
+    // Recorded here: the exact rule, so every differing pixel fails.
+    EXPECT_NE(r.out.find(exact_rule()), std::string::npos) << r.out;
+    const std::regex row(R"(\n       3     ([0-9.]+)  +([0-9.]+)%  FAIL: ([0-9]+) pixels past 0 \(0 allowed\); max error ([0-9.]+) > 0 at x=[0-9]+ y=[0-9]+ [RGBA]\n)");
     std::smatch m;
     ASSERT_TRUE(std::regex_search(r.out, m, row)) << r.out;
     EXPECT_NE(r.out.find("1 of 1 frame failed\n"), std::string::npos) << r.out;
@@ -186,7 +202,7 @@ TEST(GoldenCheck, AChangedSceneFailsWithDifferenceImagesAndAReport) {
             for (int c = 0; c < 4; ++c) {
                 EXPECT_FLOAT_EQ(d[c], std::abs(b[c] - a[c]));
                 largest = std::max(largest, static_cast<double>(d[c]));
-                fails |= d[c] > 0.001f;
+                fails |= d[c] > 0;
             }
             failing += fails;
         }
@@ -225,12 +241,54 @@ TEST(GoldenCheck, ThresholdsComeFromTheManifest) {
     ASSERT_EQ(f.record().exit_code, 0);
     const fs::path changed = copy_shadow_scene(f.tmp.path() / "changed", kLight, kMovedLight);
     ASSERT_EQ(f.check({changed.string()}).exit_code, 1);
+    // As if recorded on a machine with other Embree kernels: the thresholds
+    // apply, and these let everything pass.
+    replace_in_file(manifest_path(f), fmt::format(R"("embree_isa": "{}")", peabody::embree_build().isa),
+                    R"("embree_isa": "OTHER")");
     replace_in_file(manifest_path(f), R"("failing_fraction": 0.001)", R"("failing_fraction": 1.0)");
     replace_in_file(manifest_path(f), R"("max_error": 0.251)", R"("max_error": 10.0)");
     const RunResult r = f.check({changed.string()});
     EXPECT_EQ(r.exit_code, 0) << r.out;
     EXPECT_NE(r.out.find("thresholds: value 0.001, failing 100% (1200 pixels of 1200), max error 10\n"), std::string::npos)
         << r.out;
+}
+
+// Where the golden was recorded with this peabody, this Embree and the same
+// Embree kernels, renders are bit-identical: a change the thresholds would
+// absorb fails. Recorded elsewhere (another ISA, another Embree), or by a
+// manifest that does not say, the thresholds apply, and the table says
+// which rule it used and why.
+TEST(GoldenCheck, ExactWhereRecordedAlikeWithinThresholdsElsewhere) {
+    Fixture f;
+    ASSERT_EQ(f.record().exit_code, 0);
+    const fs::path nudged = copy_shadow_scene(f.tmp.path() / "nudged", kLight, kNudgedLight);
+    const RunResult exact = f.check({nudged.string()});
+    EXPECT_EQ(exact.exit_code, 1) << exact.out;
+    EXPECT_NE(exact.out.find(exact_rule()), std::string::npos) << exact.out;
+    EXPECT_NE(exact.out.find("pixels past 0 (0 allowed); max error "), std::string::npos) << exact.out;
+    EXPECT_EQ(exact.out.find("thresholds: "), std::string::npos) << exact.out;
+
+    const std::string isa = peabody::embree_build().isa;
+    replace_in_file(manifest_path(f), fmt::format(R"("embree_isa": "{}")", isa), R"("embree_isa": "OTHER")");
+    const RunResult elsewhere = f.check({nudged.string()});
+    EXPECT_EQ(elsewhere.exit_code, 0) << elsewhere.out;
+    EXPECT_NE(elsewhere.out.find(fmt::format(
+                  "rule: within thresholds (recorded with peabody {0}, Embree {1} (OTHER kernels); here peabody {0}, "
+                  "Embree {1} ({2} kernels))\nthresholds: value 0.001, failing 0.1% (1 pixel of 1200), max error 0.251\n",
+                  peabody::kVersion, RTC_VERSION_STRING, isa)),
+              std::string::npos)
+        << elsewhere.out;
+
+    // A manifest from before the Embree build was recorded.
+    std::string text = read_text(manifest_path(f));
+    text = std::regex_replace(text, std::regex(R"(  "embree(_isa)?": "[^"]*",\n)"), "");
+    std::ofstream(manifest_path(f)) << text;
+    const RunResult unsaid = f.check({nudged.string()});
+    EXPECT_EQ(unsaid.exit_code, 0) << unsaid.out;
+    EXPECT_NE(unsaid.out.find("rule: within thresholds (the manifest does not say which Embree recorded it; peabody "
+                              "golden record adds it)\n"),
+              std::string::npos)
+        << unsaid.out;
 }
 
 TEST(GoldenCheck, AMissingReferenceFails) {

@@ -31,7 +31,7 @@ Imath::M33d normal_matrix(const Imath::M44d& m) {
 }  // namespace
 
 EmbreeScene::EmbreeScene(const PosedScene& posed) : error_(std::make_unique<std::string>()) {
-    // The default device picks the best ISA this CPU has (AVX2 here) and runs
+    // The default device picks the widest ISA this CPU has (embree_build.h) and runs
     // its builds in the TBB arena of the caller.
     device_ = rtcNewDevice(nullptr);
     if (!device_) throw std::runtime_error(fmt::format("cannot create an Embree device (error {})", static_cast<int>(rtcGetDeviceError(nullptr))));

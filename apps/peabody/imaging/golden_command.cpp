@@ -20,6 +20,7 @@
 #include "motion/frame_list.h"
 #include "render/atomic_file.h"
 #include "render/contact_sheet.h"
+#include "render/embree_build.h"
 #include "render/image_compare.h"
 #include "render/output_names.h"
 #include "render_command.h"
@@ -217,6 +218,9 @@ int run_golden_record(const GoldenOptions& o) {
     GoldenManifest m = previous.value_or(GoldenManifest{});
     m.format = kGoldenFormat;
     m.peabody_version = kVersion;
+    const EmbreeBuild here = embree_build();
+    m.embree_version = here.version;
+    m.embree_isa = here.isa;
     m.files = kGoldenFiles;
     if (!o.scene.empty()) m.scene = relative_to(o.scene, dir);
     const std::string scene = o.scene.empty() ? scene_of(m, dir).string() : o.scene;
@@ -329,9 +333,9 @@ int run_golden_check(const GoldenOptions& o) {
     const std::optional<GoldenManifest> manifest = read_manifest(manifest_path);
     if (!manifest) return kExitBadInput;
     const GoldenManifest& m = *manifest;
-    GoldenRun run{o.dir, o.scene.empty() ? scene_of(m, dir).string() : o.scene, m};
-    if (m.peabody_version != kVersion && !o.quiet)
-        std::printf("note: recorded by peabody %s; this is peabody %s\n", m.peabody_version.c_str(), kVersion);
+    const EmbreeBuild here = embree_build();
+    GoldenRun run{o.dir, o.scene.empty() ? scene_of(m, dir).string() : o.scene, m,
+                  golden_rule(m, kVersion, here.version, here.isa)};
     if (!o.scene.empty() && relative_to(o.scene, dir) != m.scene && !o.quiet)
         std::printf("note: checking %s against frames recorded from %s\n", o.scene.c_str(), scene_of(m, dir).string().c_str());
 
@@ -361,7 +365,7 @@ int run_golden_check(const GoldenOptions& o) {
         const fs::path reference = dir / name, rendered = scratch.path() / name;
         if (!fs::exists(reference, ec)) v.problem = fmt::format("no reference {}", reference.string());
         else {
-            v.comparison = compare_images(reference.string(), rendered.string(), m.thresholds);
+            v.comparison = compare_images(reference.string(), rendered.string(), run.rule.thresholds);
             v.problem = v.comparison.problem;
         }
         if (!v.pass()) {
@@ -381,7 +385,7 @@ int run_golden_check(const GoldenOptions& o) {
             if (problem.empty() && v.problem.empty()) {
                 v.diff_exr = stem + ".diff.exr";
                 v.diff_png = stem + ".diff.png";
-                problem = write_difference_images(reference.string(), (report / v.new_exr).string(), m.thresholds,
+                problem = write_difference_images(reference.string(), (report / v.new_exr).string(), run.rule.thresholds,
                                                   (report / v.diff_exr).string(), (report / v.diff_png).string());
             }
             if (!problem.empty()) {

@@ -203,6 +203,8 @@ std::optional<GoldenManifest> read_golden_manifest(const std::string& path, Sour
                  return true;
              }},
             {"peabody", true, string("peabody", m.peabody_version)},
+            {"embree", false, string("embree", m.embree_version)},
+            {"embree_isa", false, string("embree_isa", m.embree_isa)},
             {"scene", true, string("scene", m.scene)},
             {"render", true,
              [&](const Json& v) {
@@ -303,6 +305,8 @@ std::string golden_manifest_text(const GoldenManifest& m) {
     Json j;
     j["format"] = m.format;
     j["peabody"] = m.peabody_version;
+    if (!m.embree_version.empty()) j["embree"] = m.embree_version;
+    if (!m.embree_isa.empty()) j["embree_isa"] = m.embree_isa;
     j["scene"] = m.scene;
     j["render"] = render;
     j["frames"] = compact_frame_list(m.frames);

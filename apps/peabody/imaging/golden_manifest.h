@@ -6,6 +6,8 @@
 //     {
 //       "format": 1,
 //       "peabody": "0.1.0",
+//       "embree": "3.13.5",
+//       "embree_isa": "AVX512",
 //       "scene": "../../scenes/golden/shadow.env",
 //       "render": { "res": "160x120", "spp": 16, "fps": 24, "falloff": "none", "float": false },
 //       "frames": "1",
@@ -13,6 +15,10 @@
 //       "thresholds": { "value": 0.001, "failing_fraction": 0.001, "max_error": 0.0773 }
 //     }
 //
+// "embree" and "embree_isa" say which Embree and which of its kernels
+// recorded the frames (embree_build.h); with "peabody" they decide whether a
+// check must match exactly. A manifest without them (written before they
+// were recorded) is checked within its thresholds.
 // "render" may also hold "camera", "camera_xform" and "fov" (degrees), as
 // the render flags of those names. Every key is known: an unknown one is an
 // error with a suggestion, as in the language.
@@ -46,6 +52,7 @@ struct GoldenRenderSettings {
 struct GoldenManifest {
     int format = kGoldenFormat;
     std::string peabody_version;
+    std::string embree_version, embree_isa;  // empty: not recorded
     std::string scene;  // as written: relative to the manifest's folder, or absolute
     GoldenRenderSettings render;
     std::vector<int> frames;

@@ -51,6 +51,30 @@ std::string escape_url(const std::string& s) {
 
 }  // namespace
 
+GoldenRule golden_rule(const GoldenManifest& m, const std::string& peabody_version, const std::string& embree_version,
+                       const std::string& embree_isa) {
+    GoldenRule rule;
+    auto embree = [](const std::string& version, const std::string& isa) {
+        return fmt::format("Embree {} ({} kernels)", version, isa);
+    };
+    if (m.embree_version.empty() || m.embree_isa.empty()) {
+        rule.why = "the manifest does not say which Embree recorded it; peabody golden record adds it";
+        rule.thresholds = m.thresholds;
+        return rule;
+    }
+    const std::string recorded = fmt::format("peabody {}, {}", m.peabody_version, embree(m.embree_version, m.embree_isa));
+    if (m.peabody_version == peabody_version && m.embree_version == embree_version && m.embree_isa == embree_isa) {
+        rule.exact = true;
+        rule.why = fmt::format("recorded with {}, as here", recorded);
+        rule.thresholds = CompareThresholds{0, 0, 0};  // any difference fails
+        return rule;
+    }
+    rule.why = fmt::format("recorded with {}; here peabody {}, {}", recorded, peabody_version,
+                           embree(embree_version, embree_isa));
+    rule.thresholds = m.thresholds;
+    return rule;
+}
+
 std::string FrameVerdict::verdict(const CompareThresholds& t) const {
     if (!problem.empty()) return "FAIL: " + problem;
     const ImageComparison& c = comparison;
@@ -68,16 +92,20 @@ std::string golden_table(const GoldenRun& run, const std::vector<FrameVerdict>& 
     const GoldenManifest& m = run.manifest;
     std::string out = fmt::format("golden check {}: {} of {}, {}, {} spp\n", run.dir, plural(static_cast<long long>(frames.size()), "frame"),
                                   run.scene, m.render.resolution, m.render.spp);
-    out += fmt::format("thresholds: {}\n", thresholds_text(m.thresholds, pixels_of(run)));
+    if (run.rule.exact)
+        out += fmt::format("rule: exact, every pixel the same ({})\n", run.rule.why);
+    else
+        out += fmt::format("rule: within thresholds ({})\nthresholds: {}\n", run.rule.why,
+                           thresholds_text(run.rule.thresholds, pixels_of(run)));
     out += fmt::format("{:>8}  {:>10}  {:>9}  {}\n", "frame", "max error", "failing", "verdict");
     size_t passed = 0;
     for (const FrameVerdict& f : frames) {
         passed += f.pass();
         if (f.problem.empty())
             out += fmt::format("{:>8}  {:>10.5f}  {:>8.3f}%  {}\n", f.frame, f.comparison.max_error,
-                               f.comparison.failing_percent(), f.verdict(m.thresholds));
+                               f.comparison.failing_percent(), f.verdict(run.rule.thresholds));
         else
-            out += fmt::format("{:>8}  {:>10}  {:>9}  {}\n", f.frame, "-", "-", f.verdict(m.thresholds));
+            out += fmt::format("{:>8}  {:>10}  {:>9}  {}\n", f.frame, "-", "-", f.verdict(run.rule.thresholds));
     }
     out += passed == frames.size()
                ? fmt::format("all {} pass\n", plural(static_cast<long long>(frames.size()), "frame"))
@@ -106,12 +134,14 @@ std::string golden_html(const GoldenRun& run, const std::vector<FrameVerdict>& f
                      failed ? "fail" : "pass",
                      failed ? fmt::format("{} of {} failed", failed, plural(static_cast<long long>(frames.size()), "frame"))
                             : fmt::format("all {} pass", plural(static_cast<long long>(frames.size()), "frame")));
-    h += fmt::format("<p>Scene <code>{}</code>, {}, {} spp, {} fps, recorded by peabody {}.<br>Thresholds: {}.</p>\n",
-                     escape_html(run.scene), escape_html(m.render.resolution), m.render.spp, m.render.fps,
-                     escape_html(m.peabody_version), escape_html(thresholds_text(m.thresholds, pixels_of(run))));
+    const std::string rule = run.rule.exact ? fmt::format("exact, every pixel the same ({})", run.rule.why)
+                                            : fmt::format("within thresholds ({}): {}", run.rule.why,
+                                                          thresholds_text(run.rule.thresholds, pixels_of(run)));
+    h += fmt::format("<p>Scene <code>{}</code>, {}, {} spp, {} fps.<br>Rule: {}.</p>\n", escape_html(run.scene),
+                     escape_html(m.render.resolution), m.render.spp, m.render.fps, escape_html(rule));
     h += "<table>\n<tr><th>frame</th><th>max error</th><th>failing</th><th class=\"verdict\">verdict</th></tr>\n";
     for (const FrameVerdict& f : frames) {
-        const std::string verdict = escape_html(f.verdict(m.thresholds));
+        const std::string verdict = escape_html(f.verdict(run.rule.thresholds));
         const std::string cls = f.pass() ? "pass" : "fail";
         const std::string cell = f.pass() ? verdict : fmt::format("<a href=\"#frame{}\">{}</a>", f.frame, verdict);
         if (f.problem.empty())
@@ -124,7 +154,7 @@ std::string golden_html(const GoldenRun& run, const std::vector<FrameVerdict>& f
     for (const FrameVerdict& f : frames) {
         if (f.pass()) continue;
         h += fmt::format("<div class=\"frame\" id=\"frame{}\">\n<h2>frame {}: <span class=\"fail\">{}</span></h2>\n",
-                         f.frame, f.frame, escape_html(f.verdict(m.thresholds)));
+                         f.frame, f.frame, escape_html(f.verdict(run.rule.thresholds)));
         h += "<div class=\"images\">\n";
         auto figure = [&](const std::string& file, const char* caption) {
             if (!file.empty())

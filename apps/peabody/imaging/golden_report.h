@@ -28,10 +28,25 @@ struct FrameVerdict {
     std::string verdict(const CompareThresholds& t) const;
 };
 
+// Which rule a check compares by (docs/golden.md "Exact or within
+// thresholds"): where the frames were recorded with this peabody, this
+// Embree and the same Embree kernels, renders are bit-identical and every
+// pixel must match; elsewhere the manifest's thresholds apply.
+struct GoldenRule {
+    bool exact = false;
+    std::string why;                // "recorded with peabody 0.1.0, Embree 3.13.5 (AVX512 kernels), as here"
+    CompareThresholds thresholds;  // what the frames are compared under: all 0 when exact
+};
+
+// The rule for frames recorded as `m` says, checked on `here`.
+GoldenRule golden_rule(const GoldenManifest& m, const std::string& peabody_version, const std::string& embree_version,
+                       const std::string& embree_isa);
+
 struct GoldenRun {
     std::string dir;    // the golden folder, as given
     std::string scene;  // the scene rendered, as given or resolved
     GoldenManifest manifest;
+    GoldenRule rule;
 };
 
 // The table: a heading, one row per frame (frame, max error, % failing,
