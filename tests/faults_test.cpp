@@ -3,6 +3,7 @@
 // --resume, must end byte-identical to a render never interrupted; the thread
 // count must not change a byte; a full disk or a read-only folder gives an
 // error per frame, a non-zero exit and no partial file under an output name.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <sys/mount.h>
@@ -59,24 +60,6 @@ std::set<std::string> names_of(const std::map<std::string, std::string>& files) 
 
 bool is_output_name(const std::string& name) { return std::regex_match(name, std::regex(R"(f\.\d{4}\.(exr|png))")); }
 
-// A process id that is certainly not running: a child that has exited and
-// been reaped.
-long dead_pid() {
-    pid_t pid = fork();
-    if (pid == 0) _exit(0);
-    waitpid(pid, nullptr, 0);
-    return pid;
-}
-
-std::string host_name() {
-    char name[256] = {};
-    gethostname(name, sizeof name - 1);
-    std::string s = name[0] ? name : "localhost";
-    for (char& c : s)
-        if (c == '/' || c == '.') c = '_';
-    return s;
-}
-
 class Faults : public ::testing::Test {
 protected:
     // The uninterrupted render every other run must equal, byte for byte.
@@ -92,15 +75,39 @@ protected:
         delete reference_dir_;
     }
 
-    // Starts the shot into `dir`, waits for frame 2, signals `sig` and waits.
-    static RunResult interrupt_after_two_frames(const fs::path& dir, int sig) {
-        PeabodyProcess p(shot_args(dir, {"-t", "2"}));
-        const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
-        while (!fs::exists(dir / "f.0002.png") && std::chrono::steady_clock::now() < deadline)
-            std::this_thread::sleep_for(std::chrono::milliseconds(2));
-        std::this_thread::sleep_for(std::chrono::milliseconds(30));  // into frame 3
+    // Starts the shot into `dir` with the test hook that stops it at `point`
+    // of frame 3 (src/render/fault_point.h), waits until it has stopped
+    // there, signals `sig`, lets it go on (SIGCONT: a stopped process does
+    // not handle SIGTERM) and waits for its end. The signal lands exactly
+    // at the point, however fast the machine.
+    static RunResult interrupt_at(const fs::path& dir, const std::string& point, int sig) {
+        PeabodyProcess p(shot_args(dir, {"-t", "2"}), {}, {"PEABODY_TEST_STOP_AT=" + point + ":3"});
+        EXPECT_TRUE(p.wait_until_stopped(120)) << "never reached " << point << " of frame 3";
         p.signal(sig);
+        p.signal(SIGCONT);
         return p.wait(120);
+    }
+
+    static std::set<std::string> temporaries_in(const fs::path& dir) {
+        std::set<std::string> out;
+        for (const auto& [name, bytes] : files_in(dir))
+            if (!is_output_name(name)) out.insert(name);
+        return out;
+    }
+
+    static std::set<std::string> outputs_in(const fs::path& dir) {
+        std::set<std::string> out;
+        for (const auto& [name, bytes] : files_in(dir))
+            if (is_output_name(name)) out.insert(name);
+        return out;
+    }
+
+    // Frames 0 to 2, both outputs: what stands when frame 3 was stopped.
+    static std::set<std::string> first_three_frames() {
+        std::set<std::string> out;
+        for (int f = 0; f <= 2; ++f)
+            for (const char* ext : {"exr", "png"}) out.insert(fmt::format("f.{:04d}.{}", f, ext));
+        return out;
     }
 
     // After the interruption: whatever stands under an output name is
@@ -132,47 +139,79 @@ protected:
 TempDir* Faults::reference_dir_ = nullptr;
 std::map<std::string, std::string>* Faults::reference_ = nullptr;
 
-// SIGKILL mid-frame: nothing runs after it, so at worst a hidden temporary
-// is left; --resume removes this host's dead temporaries (never another
-// host's: a farm shares the folder), renders what is missing, and the folder
-// ends byte-identical to the uninterrupted render.
-TEST_F(Faults, KilledMidFrameResumesByteIdentical) {
+// SIGKILL (no chance to clean up) at each point of frame 3: before it, with
+// its first output's temporary file open and holding only its header, and
+// with that file whole but not yet renamed. Frames 0 to 2 stand whole;
+// nothing stands under frame 3's names; a kill during a write leaves its
+// temporary, which --resume removes (this host's, of a dead process; never
+// another host's: a farm shares the folder) before it renders what is
+// missing, and the folder ends byte-identical to the uninterrupted render.
+class KilledAt : public Faults, public ::testing::WithParamInterface<const char*> {};
+
+TEST_P(KilledAt, ResumesByteIdentical) {
+    const std::string point = GetParam();
     TempDir dir;
-    const RunResult killed = interrupt_after_two_frames(dir.path(), SIGKILL);
+    const RunResult killed = interrupt_at(dir.path(), point, SIGKILL);
     EXPECT_EQ(killed.exit_code, 128 + SIGKILL);
     expect_only_whole_frames(dir.path());
-    const std::map<std::string, std::string> left = files_in(dir.path());
-    const auto whole = static_cast<size_t>(
-        std::count_if(left.begin(), left.end(), [](const auto& f) { return is_output_name(f.first); }));
-    EXPECT_GE(whole, 6u);   // frames 0-2, both outputs
-    EXPECT_LT(whole, 20u);  // stopped before the end
-    // What a kill during a write leaves, made certain here.
-    const std::string stale = ".f.0005.exr." + host_name() + "." + std::to_string(dead_pid()) + ".tmp";
+    EXPECT_EQ(outputs_in(dir.path()), first_three_frames());
+    const std::set<std::string> temporaries = temporaries_in(dir.path());
+    if (point == "before-frame") {
+        EXPECT_TRUE(temporaries.empty());
+    } else {
+        // The first output's (the EXR's) temporary: hidden, of this host and
+        // of the killed process.
+        ASSERT_EQ(temporaries.size(), 1u);
+        EXPECT_TRUE(std::regex_match(*temporaries.begin(), std::regex(R"(\.f\.0003\.exr\..+\.\d+\.tmp)")))
+            << *temporaries.begin();
+        const auto size = fs::file_size(dir.path() / *temporaries.begin());
+        if (point == "mid-write") EXPECT_LT(size, reference_->at("f.0003.exr").size()) << "only its header";
+        else EXPECT_EQ(read_text((dir.path() / *temporaries.begin()).string()), reference_->at("f.0003.exr"));
+    }
     const std::string foreign = ".f.0005.exr.another-host.12345.tmp";
-    std::ofstream(dir.path() / stale) << "half a frame";
     std::ofstream(dir.path() / foreign) << "another machine's frame in progress";
 
     const RunResult resumed = run_peabody(shot_args(dir.path(), {"--resume", "-t", "1"}));
     ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
-    EXPECT_FALSE(fs::exists(dir.path() / stale));
+    for (const std::string& t : temporaries) EXPECT_FALSE(fs::exists(dir.path() / t)) << t;
     ASSERT_TRUE(fs::exists(dir.path() / foreign));
     fs::remove(dir.path() / foreign);
     expect_identical_to_reference(dir.path());
 }
 
-// SIGTERM (a scheduler's preemption): the render stops between tiles,
-// writes no partial frame and leaves no temporary, exits 143, and resumes
-// to the same bytes.
-TEST_F(Faults, TerminatedMidFrameResumesByteIdentical) {
+// SIGTERM (a scheduler's preemption) at the same points: the render stops
+// cleanly, exits 143, leaves no temporary and nothing but whole frames, and
+// resumes to the same bytes. Before frame 3 it is not traced; once its
+// outputs are being written they are finished (the frame was already traced).
+class TerminatedAt : public Faults, public ::testing::WithParamInterface<const char*> {};
+
+TEST_P(TerminatedAt, ResumesByteIdentical) {
+    const std::string point = GetParam();
     TempDir dir;
-    const RunResult terminated = interrupt_after_two_frames(dir.path(), SIGTERM);
+    const RunResult terminated = interrupt_at(dir.path(), point, SIGTERM);
     EXPECT_EQ(terminated.exit_code, 128 + SIGTERM) << terminated.err;
-    for (const auto& [name, bytes] : files_in(dir.path())) EXPECT_TRUE(is_output_name(name)) << name << " left behind";
+    EXPECT_TRUE(temporaries_in(dir.path()).empty());
     expect_only_whole_frames(dir.path());
+    std::set<std::string> expected = first_three_frames();
+    if (point != "before-frame") expected.insert({"f.0003.exr", "f.0003.png"});
+    EXPECT_EQ(outputs_in(dir.path()), expected);
     const RunResult resumed = run_peabody(shot_args(dir.path(), {"--resume"}));
     ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
     expect_identical_to_reference(dir.path());
 }
+
+// "mid-write" -> "MidWrite": a test name gtest accepts.
+std::string point_name(const ::testing::TestParamInfo<const char*>& point) {
+    std::string name;
+    bool upper = true;
+    for (const char* c = point.param; *c; ++c) {
+        if (*c == '-') upper = true;
+        else name += upper ? static_cast<char>(std::toupper(static_cast<unsigned char>(*c))) : *c, upper = false;
+    }
+    return name;
+}
+INSTANTIATE_TEST_SUITE_P(Points, KilledAt, ::testing::Values("before-frame", "mid-write", "before-rename"), point_name);
+INSTANTIATE_TEST_SUITE_P(Points, TerminatedAt, ::testing::Values("before-frame", "mid-write", "before-rename"), point_name);
 
 // The thread count changes how tiles are shared out, never a byte: one
 // thread writes what the reference's two did.

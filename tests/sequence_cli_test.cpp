@@ -333,32 +333,21 @@ TEST(Sequence, TerminatedRenderLeavesOnlyWholeFramesAndResumes) {
     for (int sig : {SIGTERM, SIGINT}) {
         TempDir dir;
         const std::string pattern = (dir.path() / "f.####.exr").string();
-        std::vector<std::string> args = {PEABODY_EXE, "render", kShot,    "-o",  pattern, "--res", "160x90",
-                                         "--spp",     "8",      "--frames", "0-40", "-q"};
-        pid_t pid = fork();
-        ASSERT_GE(pid, 0);
-        if (pid == 0) {
-            std::vector<char*> argv;
-            for (std::string& a : args) argv.push_back(a.data());
-            argv.push_back(nullptr);
-            execv(argv[0], argv.data());
-            _exit(127);
-        }
-        // Wait for the first frame, then signal in the middle of a later one.
-        const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-        while (!fs::exists(frame_name(dir.path(), 0)) && std::chrono::steady_clock::now() < deadline)
-            std::this_thread::sleep_for(std::chrono::milliseconds(20));
-        ASSERT_TRUE(fs::exists(frame_name(dir.path(), 0)));
-        std::this_thread::sleep_for(std::chrono::milliseconds(50));
-        kill(pid, sig);
-        int status = 0;
-        waitpid(pid, &status, 0);
-        ASSERT_TRUE(WIFEXITED(status)) << "killed instead of stopping cleanly";
-        EXPECT_EQ(WEXITSTATUS(status), 128 + sig);
+        // Stopped by the test hook before frame 2 (src/render/fault_point.h),
+        // so the signal lands there exactly, however fast the machine.
+        peabody::test::PeabodyProcess p({"render", kShot, "-o", pattern, "--res", "160x90", "--spp", "8", "--frames",
+                                         "0-40", "-q"},
+                                        {}, {"PEABODY_TEST_STOP_AT=before-frame:2"});
+        ASSERT_TRUE(p.wait_until_stopped(120)) << "never reached frame 2";
+        p.signal(sig);
+        p.signal(SIGCONT);
+        const RunResult stopped = p.wait(120);
+        EXPECT_EQ(stopped.exit_code, 128 + sig) << stopped.err;
+        EXPECT_EQ(stopped.err, fmt::format("peabody render: interrupted by signal {} after 2 of 41 frames; no partial "
+                                           "image was written (--resume continues)\n",
+                                           sig));
         const std::set<std::string> left = files_in(dir.path());
-        EXPECT_LT(left.size(), 41u) << "the render should have been stopped early";
-        const std::regex final_name(R"(f\.\d{4}\.exr)");
-        for (const std::string& name : left) EXPECT_TRUE(std::regex_match(name, final_name)) << name << " left behind";
+        EXPECT_EQ(left, (std::set<std::string>{"f.0000.exr", "f.0001.exr"}));
         for (const std::string& name : left) EXPECT_FALSE(pixels((dir.path() / name).string()).empty()) << name;
         if (sig == SIGINT) continue;  // resuming once is enough
         RunResult resumed = run_peabody({"render", kShot, "-o", pattern, "--res", "160x90", "--spp", "8", "--frames",
@@ -368,7 +357,7 @@ TEST(Sequence, TerminatedRenderLeavesOnlyWholeFramesAndResumes) {
         size_t skipped = 0;
         std::istringstream lines(resumed.out);
         for (std::string line; std::getline(lines, line);) skipped += nlohmann::json::parse(line)["status"] == "skipped";
-        EXPECT_EQ(skipped, left.size());
+        EXPECT_EQ(skipped, 2u);
     }
 }
 

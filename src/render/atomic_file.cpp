@@ -49,13 +49,14 @@ std::string create_parent_folder(const fs::path& target) {
     return {};
 }
 
-std::string commit_temporary(const fs::path& temp, const fs::path& target) {
+std::string commit_temporary(const fs::path& temp, const fs::path& target, const std::function<void()>& before_rename) {
     std::error_code ec;
     if (!sync_file(temp)) {
         const std::string error = std::strerror(errno);
         fs::remove(temp, ec);
         return fmt::format("cannot write '{}': {}", target.string(), error);
     }
+    if (before_rename) before_rename();
     fs::rename(temp, target, ec);
     if (ec) {
         std::error_code ignored;

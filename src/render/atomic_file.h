@@ -6,6 +6,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <string>
 
 namespace peabody {
@@ -26,6 +27,9 @@ std::string create_parent_folder(const std::filesystem::path& target);
 
 // Flushes `temp` to disk and renames it to `target`; on failure removes
 // `temp` and returns "cannot write 'TARGET': REASON", empty on success.
-std::string commit_temporary(const std::filesystem::path& temp, const std::filesystem::path& target);
+// `before_rename`, when given, runs between the flush and the rename (a test
+// hook: fault_point.h).
+std::string commit_temporary(const std::filesystem::path& temp, const std::filesystem::path& target,
+                             const std::function<void()>& before_rename = {});
 
 }  // namespace peabody

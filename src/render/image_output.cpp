@@ -22,6 +22,7 @@
 
 #include "render/atomic_file.h"
 #include "render/color_management.h"
+#include "render/fault_point.h"
 
 namespace fs = std::filesystem;
 
@@ -170,8 +171,12 @@ std::string write_pixels(const fs::path& target, Output out, OIIO::ImageSpec spe
     const fs::path temp = temporary_path(target);
     const std::vector<unsigned char> native = to_native(spec, pixels);
     spec.attribute("peabody:pixel_digest", pixel_digest(spec, native.data()));
+    // The test hooks' frame (fault_point.h): the one the metadata names.
+    const int frame = spec.get_int_attribute("peabody:frame", 0);
     errno = 0;
-    bool ok = out->open(temp.string(), spec) && out->write_image(OIIO::TypeUnknown, native.data()) && out->close();
+    bool ok = out->open(temp.string(), spec);
+    if (ok) fault_point("mid-write", frame);
+    ok = ok && out->write_image(OIIO::TypeUnknown, native.data()) && out->close();
     if (!ok) {
         // OIIO's message for a failed write may not say why ("Failed to write
         // pixel data"); the system's reason, when it is one a user can act on,
@@ -191,7 +196,7 @@ std::string write_pixels(const fs::path& target, Output out, OIIO::ImageSpec spe
         return fmt::format("cannot write '{}': {}", target.string(), error.empty() ? "unknown error" : error);
     }
     out.reset();
-    return commit_temporary(temp, target);
+    return commit_temporary(temp, target, [frame] { fault_point("before-rename", frame); });
 }
 
 std::string write_scene_linear(const fs::path& target, Output out, const Film& film, const ImageMetadata& meta,

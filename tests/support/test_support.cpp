@@ -87,22 +87,41 @@ PeabodyProcess::PeabodyProcess(const std::vector<std::string>& args, const std::
 }
 
 PeabodyProcess::~PeabodyProcess() {
-    if (pid_ > 0) {
+    if (pid_ > 0 && !exited_) {
         ::kill(pid_, SIGKILL);
         ::waitpid(pid_, nullptr, 0);
     }
 }
 
 void PeabodyProcess::signal(int sig) const {
-    if (pid_ > 0) ::kill(pid_, sig);
+    if (pid_ > 0 && !exited_) ::kill(pid_, sig);
+}
+
+bool PeabodyProcess::wait_until_stopped(double timeout_seconds) {
+    const double deadline = now_seconds() + timeout_seconds;
+    for (;;) {
+        int status = 0;
+        struct rusage usage {};
+        const pid_t done = ::wait4(pid_, &status, WNOHANG | WUNTRACED, &usage);
+        if (done == pid_) {
+            if (WIFSTOPPED(status)) return true;
+            exited_ = true;
+            status_ = status;
+            usage_ = usage;
+            return false;
+        }
+        if (done < 0 && errno != EINTR) throw std::runtime_error("wait4 failed");
+        if (now_seconds() > deadline) return false;
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
 }
 
 RunResult PeabodyProcess::wait(double timeout_seconds) {
     RunResult r;
-    int status = 0;
-    struct rusage usage {};
+    int status = status_;
+    struct rusage usage = usage_;
     const double deadline = start_ + timeout_seconds;
-    for (;;) {
+    while (!exited_) {
         pid_t done = ::wait4(pid_, &status, WNOHANG, &usage);
         if (done == pid_) break;
         if (done < 0 && errno != EINTR) throw std::runtime_error("wait4 failed");

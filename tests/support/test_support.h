@@ -2,6 +2,8 @@
 // peabody executable as a user would.
 #pragma once
 
+#include <sys/resource.h>
+
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -45,6 +47,10 @@ public:
     PeabodyProcess(const PeabodyProcess&) = delete;
     PeabodyProcess& operator=(const PeabodyProcess&) = delete;
     void signal(int sig) const;
+    // Waits until the process stops (SIGSTOP: a PEABODY_TEST_STOP_AT hook,
+    // src/render/fault_point.h); false when it exits first or past
+    // `timeout_seconds`, and wait() then reports how it ended.
+    bool wait_until_stopped(double timeout_seconds = 300);
     // Waits for the exit; past `timeout_seconds` kills it (SIGKILL) and
     // reports timed_out.
     RunResult wait(double timeout_seconds = 300);
@@ -53,6 +59,9 @@ private:
     TempDir capture_;
     int pid_ = -1;
     double start_ = 0;
+    bool exited_ = false;  // reaped by wait_until_stopped: status_ and usage_ hold how
+    int status_ = 0;
+    struct rusage usage_ {};
 };
 
 // Runs the built peabody executable with `args` in folder `cwd` (empty: the

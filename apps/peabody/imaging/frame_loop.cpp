@@ -12,6 +12,7 @@
 #include "core/posing.h"
 #include "interrupt.h"
 #include "motion/frame_list.h"
+#include "render/fault_point.h"
 #include "render/output_names.h"
 
 namespace peabody::cli {
@@ -78,6 +79,7 @@ int render_frames(FrameJob& job, const std::vector<int>& frames) {
             progress.report(report);
             continue;
         }
+        fault_point("before-frame", frame);
         // The frame is posed directly at its time: never by stepping.
         const PosedScene posed = pose_scene(job.scene, job.animation.state_at(report.time));
         job.embree.update(posed);
