@@ -384,17 +384,24 @@ TEST(Sequence, InspectAtATime) {
     ASSERT_EQ(f.exit_code, 0) << f.err;
     nlohmann::json k = nlohmann::json::parse(f.out);
     EXPECT_EQ(k["frame"], 36);
-    for (const auto& fig : k["figures"])
-        if (fig["name"] == "desk") {
-            EXPECT_NEAR(fig["joints"][0]["displacement"][0].get<double>(), 22.5, 1e-9);
-        }
+    // The desk's drawer joint, which must be there (a renamed figure or joint
+    // fails here rather than skipping the check).
+    auto drawer = [](const nlohmann::json& scene) -> nlohmann::json {
+        for (const auto& fig : scene["figures"])
+            if (fig["name"] == "desk")
+                for (const auto& joint : fig["joints"])
+                    if (joint["name"] == "slide") return joint;
+        return nullptr;
+    };
+    const nlohmann::json at_36 = drawer(k);
+    ASSERT_TRUE(at_36.is_object()) << "no joint desk.slide in " << kShot;
+    EXPECT_NEAR(at_36["displacement"][0].get<double>(), 22.5, 1e-9);
     // Without a time: the description as written.
     nlohmann::json still = nlohmann::json::parse(run_peabody({"inspect", kShot, "--json"}).out);
     EXPECT_FALSE(still.contains("time"));
-    for (const auto& fig : still["figures"])
-        if (fig["name"] == "desk") {
-            EXPECT_NEAR(fig["joints"][0]["displacement"][0].get<double>(), 30, 1e-9);
-        }
+    const nlohmann::json as_written = drawer(still);
+    ASSERT_TRUE(as_written.is_object()) << "no joint desk.slide in " << kShot;
+    EXPECT_NEAR(as_written["displacement"][0].get<double>(), 30, 1e-9);
 }
 
 // "nan" passes a numeric range check (every comparison with it is false), so
