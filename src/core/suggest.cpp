@@ -18,7 +18,7 @@ size_t edit_distance(std::string_view a, std::string_view b) {
     return prev[b.size()];
 }
 
-std::string did_you_mean(std::string_view word, const std::vector<std::string_view>& candidates) {
+std::string_view closest(std::string_view word, const std::vector<std::string_view>& candidates) {
     std::string_view best;
     size_t best_d = 3;
     for (std::string_view c : candidates) {
@@ -30,6 +30,11 @@ std::string did_you_mean(std::string_view word, const std::vector<std::string_vi
             best = c;
         }
     }
+    return best;
+}
+
+std::string did_you_mean(std::string_view word, const std::vector<std::string_view>& candidates) {
+    const std::string_view best = closest(word, candidates);
     return best.empty() ? std::string() : fmt::format(" (did you mean '{}'?)", best);
 }
 

@@ -10,6 +10,10 @@ namespace peabody {
 // Levenshtein distance between two words.
 size_t edit_distance(std::string_view a, std::string_view b);
 
+// The candidate closest to `word` within two edits (and closer than the
+// word's own length), or "" when none is: the one did_you_mean names.
+std::string_view closest(std::string_view word, const std::vector<std::string_view>& candidates);
+
 // " (did you mean 'x'?)" for the candidate closest to `word` within two
 // edits (and closer than the word's own length), or "" when none is.
 std::string did_you_mean(std::string_view word, const std::vector<std::string_view>& candidates);
