@@ -2,7 +2,9 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "support/test_support.h"
 
@@ -493,3 +495,131 @@ TEST(Cli, WritersCreateMissingFolders) {
               "blocker/cube.bps: error: cannot write 'blocker/cube.bps': cannot create the folder 'blocker': Not a "
               "directory\n");
 }
+
+// A command that does not exist is named as such, with the closest command
+// when one is close (two edits at most), else where the commands are listed.
+TEST(Cli, UnknownCommandsAreNamed) {
+    const auto chek = run_peabody({"chek", "scene.env"});
+    EXPECT_EQ(chek.exit_code, 2);
+    EXPECT_EQ(chek.err, "peabody: error: unknown command 'chek'; did you mean 'check'?\n");
+    EXPECT_EQ(chek.out, "");
+    const auto nosuch = run_peabody({"nosuch"});
+    EXPECT_EQ(nosuch.exit_code, 2);
+    EXPECT_EQ(nosuch.err.rfind("peabody: error: unknown command 'nosuch'; the commands are check, inspect, bps, ", 0),
+              0u)
+        << nosuch.err;
+    EXPECT_NE(nosuch.err.find(", completion (peabody --help says what each does)\n"), std::string::npos) << nosuch.err;
+    // The same one level down.
+    const auto recrd = run_peabody({"golden", "recrd", "--dir", "g"});
+    EXPECT_EQ(recrd.exit_code, 2);
+    EXPECT_EQ(recrd.err, "peabody golden: error: unknown command 'recrd'; did you mean 'record'?\n");
+}
+
+// Without a command: the usage, with the commands, and a short error line.
+TEST(Cli, NoCommandPrintsTheUsage) {
+    for (const std::vector<std::string>& args : {std::vector<std::string>{}, std::vector<std::string>{"golden"}}) {
+        const std::string command = args.empty() ? "peabody" : "peabody golden";
+        const auto r = run_peabody(args);
+        EXPECT_EQ(r.exit_code, 2) << command;
+        EXPECT_EQ(r.out, "") << command;
+        EXPECT_NE(r.err.find("Subcommands:\n"), std::string::npos) << r.err;
+        EXPECT_NE(r.err.find(args.empty() ? "\n  render " : "\n  record "), std::string::npos) << r.err;
+        const std::string last = command + ": error: no command given\n";
+        ASSERT_GE(r.err.size(), last.size()) << r.err;
+        EXPECT_EQ(r.err.substr(r.err.size() - last.size()), last) << r.err;
+    }
+}
+
+// Options a command does not have are named as given, with the closest option
+// of that command when one is close; they are told before a required option
+// missing, which they may be the misspelling of. Arguments left over are
+// named in the order given.
+TEST(Cli, UnknownOptionsAndArgumentsAreNamed) {
+    const std::pair<std::vector<std::string>, std::string> cases[] = {
+        {{"render", "x.env", "-o", "x.png", "--sp", "4"},
+         "peabody render: error: unknown option '--sp'; did you mean '--spp'?\n"},
+        {{"render", "x.env", "--sp", "4"}, "peabody render: error: unknown option '--sp'; did you mean '--spp'?\n"},
+        {{"render", "x.env", "--sp=4", "-o", "x.png"},
+         "peabody render: error: unknown option '--sp'; did you mean '--spp'?\n"},
+        {{"render", "x.env", "--outptu", "x.png"},
+         "peabody render: error: unknown option '--outptu'; did you mean '--output'?\n"},
+        {{"check", "x.env", "--wrror"}, "peabody check: error: unknown option '--wrror'; did you mean '--werror'?\n"},
+        {{"check", "x.env", "-x"}, "peabody check: error: unknown option '-x' (peabody check --help lists them)\n"},
+        // An option inside an option group (posture's --time) is an option of the command.
+        {{"posture", "x.env", "--figure", "arm", "--tme", "1"},
+         "peabody posture: error: unknown option '--tme'; did you mean '--time'?\n"},
+        {{"golden", "record", "--dir", "g", "--sp", "4"},
+         "peabody golden record: error: unknown option '--sp'; did you mean '--spp'?\n"},
+        {{"--verison"}, "peabody: error: unknown option '--verison'; did you mean '--version'?\n"},
+        {{"check", "a.env", "b.env", "c.env"}, "peabody check: error: unexpected arguments 'b.env', 'c.env'\n"},
+        {{"fmt", "a.env", "b.env"}, "peabody fmt: error: unexpected argument 'b.env'\n"},
+    };
+    for (const auto& [args, err] : cases) {
+        const auto r = run_peabody(args);
+        EXPECT_EQ(r.exit_code, 2) << err;
+        EXPECT_EQ(r.err, err);
+        EXPECT_EQ(r.out, "");
+    }
+}
+
+// A group of options of which some must be given says so in peabody's words.
+TEST(Cli, MissingMomentIsAskedFor) {
+    const auto r = run_peabody({"posture", "x.env", "--figure", "arm"});
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_EQ(r.err, "peabody posture: error: give the moment to capture: --time or -f,--frame\n");
+}
+
+namespace {
+
+// The names and the choices of every option whose help shows a fixed set of
+// values ("--progress TEXT:{auto,bar,json,none}=auto").
+std::vector<std::pair<std::string, std::string>> choice_options(const std::string& help) {
+    std::vector<std::pair<std::string, std::string>> found;
+    std::istringstream in(help);
+    for (std::string line; std::getline(in, line);) {
+        const size_t dash = line.find_first_not_of(' ');
+        const size_t open = line.find(":{"), close = line.find('}');
+        if (dash == std::string::npos || line[dash] != '-' || open == std::string::npos || close < open) continue;
+        std::string names = line.substr(dash, line.find(' ', dash) - dash);
+        found.emplace_back(names.substr(names.rfind(',') + 1), line.substr(open + 2, close - open - 2));
+    }
+    return found;
+}
+
+}  // namespace
+
+// Every option with a fixed set of values, in every command, refuses another
+// value the same way: the value and the known ones, the closest suggested.
+TEST(Cli, UnknownChoicesAreNamedWithTheKnownOnes) {
+    const auto r = run_peabody({"render", "--progress", "fancy"});
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_EQ(r.err, "peabody render: error: --progress: unknown value 'fancy' (known: auto, bar, json, none)\n");
+    EXPECT_EQ(run_peabody({"render", "x.env", "-o", "x.png", "--progress", "jsn"}).err,
+              "peabody render: error: --progress: unknown value 'jsn' (known: auto, bar, json, none); did you mean "
+              "'json'?\n");
+    EXPECT_EQ(run_peabody({"completion", "zsh"}).err,
+              "peabody completion: error: shell: unknown value 'zsh' (known: bash); did you mean 'bash'?\n");
+    size_t checked = 0;
+    for (const std::vector<std::string>& command : std::vector<std::vector<std::string>>{
+             {"check"}, {"inspect"}, {"bps"}, {"render"}, {"contact-sheet"}, {"golden", "record"},
+             {"golden", "check"}, {"relight"}, {"fmt"}, {"posture"}}) {
+        std::vector<std::string> help_args = command;
+        help_args.push_back("--help");
+        const auto help = run_peabody(help_args);
+        ASSERT_EQ(help.exit_code, 0) << help.err;
+        std::string name = "peabody";
+        for (const std::string& word : command) name += " " + word;
+        for (const auto& [option, choices] : choice_options(help.out)) {
+            std::vector<std::string> args = command;
+            args.insert(args.end(), {option, "zzzz"});
+            std::string known = choices;
+            for (size_t at = 0; (at = known.find(',', at)) != std::string::npos; at += 2) known.replace(at, 1, ", ");
+            const auto bad = run_peabody(args);
+            EXPECT_EQ(bad.exit_code, 2) << name << " " << option;
+            EXPECT_EQ(bad.err, fmt::format("{}: error: {}: unknown value 'zzzz' (known: {})\n", name, option, known));
+            ++checked;
+        }
+    }
+    EXPECT_GE(checked, 3u) << "render --progress, --falloff, golden record --falloff, ...";
+}
+

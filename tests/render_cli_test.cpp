@@ -354,8 +354,7 @@ TEST(RenderCli, AnImageNameWithoutItsFlagIsSuggestedOne) {
     auto two = run_peabody({"render", "wall.env", "-o", "a.exr", "shot.####.png"}, s.dir.path().string());
     EXPECT_EQ(two.exit_code, 2);
     EXPECT_EQ(two.err,
-              "peabody render: error: The following argument was not expected: shot.####.png (did you mean -o "
-              "shot.####.png?)\n");
+              "peabody render: error: unexpected argument 'shot.####.png' (did you mean -o shot.####.png?)\n");
     // Anything else left over is not taken for an image.
     auto other = run_peabody({"render", "wall.env", "notes.txt"}, s.dir.path().string());
     EXPECT_EQ(other.exit_code, 2);

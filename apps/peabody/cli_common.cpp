@@ -10,6 +10,8 @@
 #include <limits>
 #include <string_view>
 
+#include "core/suggest.h"
+
 namespace peabody::cli {
 
 void add_scene_options(CLI::App* cmd, SceneOptions& opts) {
@@ -86,6 +88,45 @@ CLI::Option* real_number(CLI::Option* option, double lo, double hi) {
 
 CLI::Option* last_wins(CLI::Option* option) { return option->multi_option_policy(CLI::MultiOptionPolicy::TakeLast); }
 
+namespace {
+
+std::string joined(const std::vector<std::string>& words, const char* between) {
+    std::string s;
+    for (const std::string& w : words) s += (s.empty() ? "" : between) + w;
+    return s;
+}
+
+// "unknown NOUN 'WORD' (known: a, b, c)", and "; did you mean 'b'?" when one is close.
+std::string unknown_word(const std::string& noun, const std::string& word, const std::vector<std::string>& known) {
+    const std::string_view near = closest(word, std::vector<std::string_view>(known.begin(), known.end()));
+    return fmt::format("unknown {} '{}' (known: {}){}", noun, word, joined(known, ", "),
+                       near.empty() ? std::string() : fmt::format("; did you mean '{}'?", near));
+}
+
+}  // namespace
+
+// CLI11's IsMember would say "fancy not in {auto,bar,json,none}"; the
+// description is the same "{...}" that bash_completion.cpp reads the
+// choices from.
+CLI::Option* one_of(CLI::Option* option, const std::vector<std::string>& choices) {
+    return last_wins(option->check(CLI::Validator(
+        [choices](std::string& text) -> std::string {
+            if (std::find(choices.begin(), choices.end(), text) != choices.end()) return {};
+            return unknown_word("value", text, choices);
+        },
+        "{" + joined(choices, ",") + "}")));
+}
+
+std::vector<const CLI::Option*> options_of(const CLI::App& cmd) {
+    std::vector<const CLI::Option*> all = cmd.get_options();
+    // Option groups are nameless subcommands.
+    for (const CLI::App* group : cmd.get_subcommands([](const CLI::App* sub) { return sub->get_name().empty(); })) {
+        const std::vector<const CLI::Option*> more = options_of(*group);
+        all.insert(all.end(), more.begin(), more.end());
+    }
+    return all;
+}
+
 MomentOptions add_moment_options(CLI::App* cmd, std::optional<int>& frame, std::optional<double>& time, double& fps) {
     MomentOptions m;
     m.frame = whole_number(cmd->add_option("-f,--frame", frame, "Pose the motions at this frame's time, FRAME/fps"), 0,
@@ -95,19 +136,6 @@ MomentOptions add_moment_options(CLI::App* cmd, std::optional<int>& frame, std::
     real_number(cmd->add_option("--fps", fps, "Frames per second for --frame")->capture_default_str(), 1e-3, 1e6)
         ->needs(m.frame);
     return m;
-}
-
-std::string format_parse_error(const CLI::App* app, const CLI::Error& error, const std::string& hint) {
-    std::string command = "peabody";
-    for (const CLI::App* at = app;;) {
-        const std::vector<CLI::App*> parsed = at->get_subcommands();
-        auto named =
-            std::find_if(parsed.begin(), parsed.end(), [](const CLI::App* s) { return !s->get_name().empty(); });
-        if (named == parsed.end()) break;
-        at = *named;
-        command += " " + at->get_name();
-    }
-    return fmt::format("{}: error: {}{}\n", command, error.what(), hint);
 }
 
 void print_diagnostics(const DiagnosticSink& sink, const SourceManager& sources) {

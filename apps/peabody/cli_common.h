@@ -38,6 +38,15 @@ CLI::Option* real_number(CLI::Option* option, double lo, double hi);
 // A string option given again takes its last value, like the numbers.
 CLI::Option* last_wins(CLI::Option* option);
 
+// An option (or positional) whose value is one of `choices`, shown in --help
+// and offered by completion as "{a,b,c}"; another value is refused with
+// "--progress: unknown value 'fancy' (known: auto, bar, json, none)", and
+// the closest choice when one is close. The last value given counts.
+CLI::Option* one_of(CLI::Option* option, const std::vector<std::string>& choices);
+// Every option of `cmd`, those of its option groups too (CLI11 lists only
+// its own).
+std::vector<const CLI::Option*> options_of(const CLI::App& cmd);
+
 // The moment a command poses the scene at: `-f,--frame` (time FRAME/fps),
 // `--time` (seconds; not with --frame) and `--fps` (only with --frame), as
 // inspect and posture take them.
@@ -47,10 +56,6 @@ struct MomentOptions {
 };
 MomentOptions add_moment_options(CLI::App* cmd, std::optional<int>& frame, std::optional<double>& time, double& fps);
 
-// How CLI11's errors are printed: like every other diagnostic of peabody,
-// "peabody render: error: MESSAGE", naming the subcommand parsed; `hint`
-// follows the message on its line.
-std::string format_parse_error(const CLI::App* app, const CLI::Error& error, const std::string& hint = {});
 LoadOptions load_options(const SceneOptions& opts);
 Limits limits_of(const SceneOptions& opts);
 void print_diagnostics(const DiagnosticSink& sink, const SourceManager& sources);

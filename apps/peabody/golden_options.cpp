@@ -37,8 +37,7 @@ GoldenCommands add_golden_command(CLI::App& app, GoldenOptions& rec, GoldenOptio
     last_wins(r->add_option("--camera", rec.camera, "A camera of the scene"));
     last_wins(r->add_option("--camera-xform", rec.camera_xform, "Camera global transform as a peabody expression"));
     real_number(r->add_option("--fov", rec.fov_deg, "Vertical field of view in degrees"), 0.001, 179.0);
-    last_wins(r->add_option("--falloff", rec.falloff, "Light falloff: none or inverse-square")
-                  ->check(CLI::IsMember({"none", "inverse-square"})));
+    one_of(r->add_option("--falloff", rec.falloff, "Light falloff: none or inverse-square"), {"none", "inverse-square"});
     r->add_flag("--float", rec.float_exr, "Store 32-bit float frames instead of half");
     real_number(
         r->add_option("--value", rec.value, "Threshold: a pixel fails when a channel differs by more (default 0.001)"),

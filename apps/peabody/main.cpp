@@ -22,6 +22,7 @@
 #include "imaging_module.h"
 #include "motion/animation.h"
 #include "motion/frame_list.h"
+#include "parse_errors.h"
 #include "posture_command.h"
 #include "relight_command.h"
 #include "render_command.h"
@@ -163,12 +164,12 @@ int main(int argc, char** argv) {
     std::string shell;
     CLI::App* completion = app.add_subcommand(
         "completion", "Print a shell completion script: `source <(peabody completion bash)` (packages install it)");
-    completion->add_option("shell", shell, "The shell: bash")->required()->check(CLI::IsMember({"bash"}));
+    one_of(completion->add_option("shell", shell, "The shell: bash")->required(), {"bash"});
 
     app.failure_message([render](const CLI::App* top, const CLI::Error& e) {
         // `render scene.env out.png`: the image name wants its -o.
         const bool left_over = dynamic_cast<const CLI::RequiredError*>(&e) || dynamic_cast<const CLI::ExtrasError*>(&e);
-        return format_parse_error(top, e, *render && left_over ? output_hint(*render) : std::string());
+        return parse_error_message(*top, e, *render && left_over ? output_hint(*render) : std::string());
     });
     try {
         app.parse(argc, argv);

@@ -20,7 +20,9 @@ CLI::App* add_posture_command(CLI::App& app, PostureOptions& o) {
     last_wins(cmd->add_option("--figure", o.figure, "The figure whose pose to write"))->required();
     const MomentOptions moment = add_moment_options(cmd, o.frame, o.time, o.fps);
     // Exactly one of --time and --frame: a posture is of one moment.
-    auto* when = cmd->add_option_group("when", "The moment: --time or --frame");
+    // Its description words the error when neither is given ("give the
+    // moment to capture: --time or -f,--frame", parse_errors.h).
+    auto* when = cmd->add_option_group("when", "The moment to capture");
     when->add_option(moment.time);
     when->add_option(moment.frame);
     when->require_option(1);

@@ -57,10 +57,10 @@ CLI::App* add_render_command(CLI::App& app, RenderOptions& o) {
                               "the motions span, or frame 1 for a still scene)"));
     real_number(cmd->add_option("--fps", o.fps, "Frames per second: frame f is at time f/fps")->capture_default_str(),
                 1e-3, 1e6);
-    cmd->add_option("--progress", o.progress, "Progress: auto (a bar on a terminal), bar, json (a line per frame), none")
-        ->capture_default_str()
-        ->check(CLI::IsMember({"auto", "bar", "json", "none"}))
-        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    one_of(cmd->add_option("--progress", o.progress,
+                           "Progress: auto (a bar on a terminal), bar, json (a line per frame), none")
+               ->capture_default_str(),
+           {"auto", "bar", "json", "none"});
     cmd->add_flag("--resume", o.resume,
                   "Skip frames whose every output already exists whole, rendered with the same settings from the same "
                   "scene files");
@@ -72,10 +72,10 @@ CLI::App* add_render_command(CLI::App& app, RenderOptions& o) {
     real_number(
         cmd->add_option("--fov", o.fov_deg, "Vertical field of view in degrees (default: the camera's, else 40)"),
         0.001, 179.0);
-    cmd->add_option("--falloff", o.falloff, "Light falloff: none (Jack) or inverse-square (colour is the irradiance at 1 m)")
-        ->capture_default_str()
-        ->check(CLI::IsMember({"none", "inverse-square"}))
-        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    one_of(cmd->add_option("--falloff", o.falloff,
+                           "Light falloff: none (Jack) or inverse-square (colour is the irradiance at 1 m)")
+               ->capture_default_str(),
+           {"none", "inverse-square"});
     cmd->add_flag("--float", o.float_exr, "Write EXR channels as 32-bit float instead of half");
     cmd->add_option("--compression", o.compression, "EXR compression: none rle zips zip piz pxr24 b44 b44a dwaa dwab")
         ->capture_default_str()
