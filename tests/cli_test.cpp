@@ -580,6 +580,7 @@ std::vector<std::pair<std::string, std::string>> choice_options(const std::strin
         const size_t dash = line.find_first_not_of(' ');
         const size_t open = line.find(":{"), close = line.find('}');
         if (dash == std::string::npos || line[dash] != '-' || open == std::string::npos || close < open) continue;
+        if (line.compare(close + 1, 6, "[,...]") == 0) continue;  // a list of them (--aov), tested with render
         std::string names = line.substr(dash, line.find(' ', dash) - dash);
         found.emplace_back(names.substr(names.rfind(',') + 1), line.substr(open + 2, close - open - 2));
     }
@@ -620,6 +621,10 @@ TEST(Cli, UnknownChoicesAreNamedWithTheKnownOnes) {
             ++checked;
         }
     }
-    EXPECT_GE(checked, 3u) << "render --progress, --falloff, golden record --falloff, ...";
+    EXPECT_GE(checked, 4u) << "render --progress, --falloff, --compression, golden record --falloff, ...";
+    // A comma-separated list of them names the item refused.
+    EXPECT_EQ(run_peabody({"render", "--aov", "Z,albdo"}).err,
+              "peabody render: error: --aov: unknown layer 'albdo' (known: all, none, Z, N, albedo, ids, ambient, "
+              "unlit, lights); did you mean 'albedo'?\n");
 }
 

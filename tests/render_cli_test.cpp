@@ -245,7 +245,7 @@ TEST(RenderCli, BadInputIsFoundBeforeRenderingAndWritesNothing) {
         {{"-o", "x.exr", "--res", "100000x100000"}, "each side must be 1 to"},
         {{"-o", "x.exr", "--spp", "0"}, "--spp"},
         {{"-o", "x.exr", "--aov", "Z,normals"}, "--aov: unknown layer 'normals'"},
-        {{"-o", "x.exr", "--compression", "lzma"}, "unknown EXR compression 'lzma'"},
+        {{"-o", "x.exr", "--compression", "lzma"}, "--compression: unknown value 'lzma' (known: none, rle, zips, zip"},
         {{"-o", "x.png", "--view", "Filmic"}, "view 'Filmic' is not a view of display 'sRGB'"},
         {{"-o", "x.exr", "--falloff", "linear"}, "--falloff"},
     };

@@ -117,6 +117,24 @@ CLI::Option* one_of(CLI::Option* option, const std::vector<std::string>& choices
         "{" + joined(choices, ",") + "}")));
 }
 
+CLI::Option* list_of(CLI::Option* option, const std::string& noun, const std::vector<std::string>& names,
+                     const std::vector<std::string>& also) {
+    return last_wins(option->check(CLI::Validator(
+        [noun, names, also](std::string& text) -> std::string {
+            // Split as std::getline does: "" holds no item, "Z," one.
+            for (size_t start = 0; start < text.size();) {
+                const size_t comma = std::min(text.find(',', start), text.size());
+                const std::string item = text.substr(start, comma - start);
+                if (std::find(names.begin(), names.end(), item) == names.end() &&
+                    std::find(also.begin(), also.end(), item) == also.end())
+                    return unknown_word(noun, item, names);
+                start = comma + 1;
+            }
+            return {};
+        },
+        "{" + joined(names, ",") + "}[,...]")));
+}
+
 std::vector<const CLI::Option*> options_of(const CLI::App& cmd) {
     std::vector<const CLI::Option*> all = cmd.get_options();
     // Option groups are nameless subcommands.

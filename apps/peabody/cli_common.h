@@ -43,6 +43,13 @@ CLI::Option* last_wins(CLI::Option* option);
 // "--progress: unknown value 'fancy' (known: auto, bar, json, none)", and
 // the closest choice when one is close. The last value given counts.
 CLI::Option* one_of(CLI::Option* option, const std::vector<std::string>& choices);
+// An option whose value is a comma-separated list of `names` ("Z,N,albedo"),
+// shown as "{a,b,c}[,...]"; an item not among them, nor among `also` (other
+// spellings taken but not shown), is refused with "--aov: unknown NOUN
+// 'normals' (known: ...)". The last value given counts.
+CLI::Option* list_of(CLI::Option* option, const std::string& noun, const std::vector<std::string>& names,
+                     const std::vector<std::string>& also = {});
+
 // Every option of `cmd`, those of its option groups too (CLI11 lists only
 // its own).
 std::vector<const CLI::Option*> options_of(const CLI::App& cmd);

@@ -110,4 +110,10 @@ std::string limits_table() {
     return out;
 }
 
+std::vector<std::string> limit_names() {
+    std::vector<std::string> names;
+    for (const LimitSpec& s : kSpecs) names.push_back(s.name);
+    return names;
+}
+
 }  // namespace peabody::cli

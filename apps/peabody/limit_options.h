@@ -48,4 +48,8 @@ Limits resolve_limits(const std::vector<std::string>& overrides);
 // One line per limit: name, default, ceiling and what it bounds.
 std::string limits_table();
 
+// The limits' names, in the order peabody limits lists them (what
+// completion offers for --limit).
+std::vector<std::string> limit_names();
+
 }  // namespace peabody::cli

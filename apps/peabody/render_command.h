@@ -36,6 +36,14 @@ struct RenderOptions {
     bool frame_given = false, frames_given = false;
 };
 
+// The words of --aov, as --help shows them and completion offers them; the
+// render command (imaging/render_command.cpp) says which layers each selects.
+inline const std::vector<std::string> kAovNames{"all",     "none", "Z",     "N",     "albedo",
+                                                "ids",     "ambient", "unlit", "lights"};
+// Other spellings --aov takes without showing them: the ids' channel names,
+// and a light for the lights.
+inline const std::vector<std::string> kAovOtherSpellings{"segment_id", "figure_id", "light"};
+
 CLI::App* add_render_command(CLI::App& app, RenderOptions& opts);
 
 // For a parse error of `render`: " (did you mean -o out.png?)" when an

@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <limits>
 
+#include "render/exr_compression.h"
+
 namespace peabody::cli {
 
 namespace {
@@ -77,12 +79,12 @@ CLI::App* add_render_command(CLI::App& app, RenderOptions& o) {
                ->capture_default_str(),
            {"none", "inverse-square"});
     cmd->add_flag("--float", o.float_exr, "Write EXR channels as 32-bit float instead of half");
-    cmd->add_option("--compression", o.compression, "EXR compression: none rle zips zip piz pxr24 b44 b44a dwaa dwab")
-        ->capture_default_str()
-        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
-    cmd->add_option("--aov", o.aovs, "EXR layers besides RGBA, comma-separated: all none Z N albedo ids ambient unlit lights")
-        ->capture_default_str()
-        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    one_of(cmd->add_option("--compression", o.compression, "EXR compression")->capture_default_str(),
+           std::vector<std::string>(kExrCompressions.begin(), kExrCompressions.end()));
+    list_of(cmd->add_option("--aov", o.aovs,
+                            "EXR layers besides RGBA, comma-separated: all, none, or any of the others")
+                ->capture_default_str(),
+            "layer", kAovNames, kAovOtherSpellings);
     cmd->add_option("--display", o.display, "OpenColorIO display for display-referred formats (default: the config's)")
         ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
     cmd->add_option("--view", o.view, "OpenColorIO view (default: the display's default)")

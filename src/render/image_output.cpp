@@ -22,6 +22,7 @@
 
 #include "render/atomic_file.h"
 #include "render/color_management.h"
+#include "render/exr_compression.h"
 
 namespace fs = std::filesystem;
 
@@ -36,8 +37,6 @@ std::string lower_extension(const std::string& path) {
 }
 
 bool is_exr(const std::string& path) { return lower_extension(path) == ".exr" || lower_extension(path) == ".sxr"; }
-
-const std::vector<std::string> kCompressions{"none", "rle", "zips", "zip", "piz", "pxr24", "b44", "b44a", "dwaa", "dwab"};
 
 struct Channels {
     std::vector<std::string> names;
@@ -271,9 +270,12 @@ std::string check_image_output(const std::string& path, const ImageOptions& opti
         OIIO::geterror();  // clear it
         return fmt::format("'{}': no image format is known for the extension '{}'", path, lower_extension(path));
     }
-    if (is_exr(path) && std::find(kCompressions.begin(), kCompressions.end(), options.compression) == kCompressions.end())
-        return fmt::format("unknown EXR compression '{}' (known: none rle zips zip piz pxr24 b44 b44a dwaa dwab)",
-                           options.compression);
+    if (is_exr(path) &&
+        std::find(kExrCompressions.begin(), kExrCompressions.end(), options.compression) == kExrCompressions.end()) {
+        std::string known;
+        for (std::string_view c : kExrCompressions) known += fmt::format("{}{}", known.empty() ? "" : " ", c);
+        return fmt::format("unknown EXR compression '{}' (known: {})", options.compression, known);
+    }
     // A display or view asked for is checked even when no output uses it:
     // a typo should not pass silently.
     if (!is_scene_linear_format(path) || !options.display.empty() || !options.view.empty()) {

@@ -69,10 +69,8 @@ AovSelection parse_aovs(const std::string& text) {
         else if (item == "ambient") sel.ambient = true;
         else if (item == "unlit") sel.unlit = true;
         else if (item == "lights" || item == "light") sel.lights = true;
-        else
-            throw UsageError{fmt::format(
-                "--aov: unknown layer '{}' (known: all none Z N albedo ids ambient unlit lights){}", item,
-                did_you_mean(item, {"all", "none", "Z", "N", "albedo", "ids", "ambient", "unlit", "lights"}))};
+        else  // refused as the option was parsed (list_of); kept for callers that skip it
+            throw UsageError{fmt::format("--aov: unknown layer '{}'", item)};
     }
     return sel;
 }
