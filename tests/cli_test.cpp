@@ -628,3 +628,16 @@ TEST(Cli, UnknownChoicesAreNamedWithTheKnownOnes) {
               "unlit, lights); did you mean 'albedo'?\n");
 }
 
+// check reads more than environments, and its help says so; the others read
+// environments only.
+TEST(Cli, CheckHelpNamesEveryFileItTakes) {
+    const auto scene_line = [](const std::string& command) {
+        const std::string help = run_peabody({command, "--help"}).out;
+        const size_t at = help.find("\n  scene ");
+        return at == std::string::npos ? std::string() : help.substr(at + 1, help.find('\n', at + 1) - at - 1);
+    };
+    const std::string check = scene_line("check");
+    for (const char* kind : {".env", ".fig", ".post", ".mgp"}) EXPECT_NE(check.find(kind), std::string::npos) << check;
+    EXPECT_NE(scene_line("inspect").find("The environment file (.env)"), std::string::npos);
+}
+

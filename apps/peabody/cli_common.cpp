@@ -14,8 +14,8 @@
 
 namespace peabody::cli {
 
-void add_scene_options(CLI::App* cmd, SceneOptions& opts) {
-    cmd->add_option("scene", opts.scene, "The environment file (.env)")->required();
+void add_scene_options(CLI::App* cmd, SceneOptions& opts, const std::string& scene) {
+    cmd->add_option("scene", opts.scene, scene)->required();
     // One folder per -I, so that `-I lib scene.env` leaves the scene alone.
     cmd->add_option("-I,--include-dir", opts.include_dirs,
                     "A folder to search for named files after the naming file's own folder (repeatable)")

@@ -25,7 +25,9 @@ struct SceneOptions {
     std::vector<std::string> limit_overrides;  // --limit NAME=VALUE, validated when parsed
 };
 
-void add_scene_options(CLI::App* cmd, SceneOptions& opts);
+// `scene`, what it says in --help, is the environment unless the command
+// reads more (check).
+void add_scene_options(CLI::App* cmd, SceneOptions& opts, const std::string& scene = "The environment file (.env)");
 
 // Number options, checked as they are parsed: anything but a whole number
 // from `lo` to `hi` (or a number, for real_number) is refused with
