@@ -641,3 +641,17 @@ TEST(Cli, CheckHelpNamesEveryFileItTakes) {
     EXPECT_NE(scene_line("inspect").find("The environment file (.env)"), std::string::npos);
 }
 
+// --spp is bounded by the limit spp, which --limit spp= may raise: its help
+// says so rather than show the ceiling as if it were the bound.
+TEST(Cli, SppHelpGivesTheLimit) {
+    for (const std::vector<std::string>& args :
+         {std::vector<std::string>{"render", "--help"}, std::vector<std::string>{"golden", "record", "--help"}}) {
+        const std::string help = run_peabody(args).out;
+        const size_t at = help.find("\n  --spp ");
+        ASSERT_NE(at, std::string::npos) << help;
+        // The option's line and, when the names are long, its description's.
+        const std::string line = help.substr(at + 1, help.find("\n  -", at + 1) - at - 1);
+        EXPECT_NE(line.find("1 to the spp limit (65536 by default)"), std::string::npos) << line;
+        EXPECT_EQ(line.find("16777216"), std::string::npos) << line;
+    }
+}

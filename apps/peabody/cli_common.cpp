@@ -50,8 +50,8 @@ std::string_view unsigned_part(const std::string& text) {
 
 }  // namespace
 
-CLI::Option* whole_number(CLI::Option* option, long long lo, long long hi) {
-    const std::string range = fmt::format("[{} - {}]", lo, hi);
+CLI::Option* whole_number(CLI::Option* option, long long lo, long long hi, const std::string& range_shown) {
+    const std::string range = range_shown.empty() ? fmt::format("[{} - {}]", lo, hi) : range_shown;
     return option
         ->check(CLI::Validator(
             [lo, hi](std::string& text) -> std::string {

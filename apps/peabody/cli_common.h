@@ -34,8 +34,10 @@ void add_scene_options(CLI::App* cmd, SceneOptions& opts, const std::string& sce
 // "--spp: expected a whole number from 1 to 16777216, not '2.5'" (printed as
 // "peabody render: error: ..."); "nan" and "inf" are never numbers in range.
 // An option given again takes its last value, each value checked. Returns
-// `option`, so that more settings can follow.
-CLI::Option* whole_number(CLI::Option* option, long long lo, long long hi);
+// `option`, so that more settings can follow. `range`, when given, is what
+// --help shows instead of "[lo - hi]": for a bound that is checked later
+// (--spp against the limit spp).
+CLI::Option* whole_number(CLI::Option* option, long long lo, long long hi, const std::string& range = {});
 CLI::Option* real_number(CLI::Option* option, double lo, double hi);
 // A string option given again takes its last value, like the numbers.
 CLI::Option* last_wins(CLI::Option* option);

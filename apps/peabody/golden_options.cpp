@@ -31,8 +31,7 @@ GoldenCommands add_golden_command(CLI::App& app, GoldenOptions& rec, GoldenOptio
                             "Frames: 1-120, 1-120:10, 1,5,9 (default: the motions' span, else frame 1)"))
         ->excludes(frame);
     last_wins(r->add_option("--res", rec.resolution, "Resolution WIDTHxHEIGHT")->capture_default_str());
-    whole_number(r->add_option("--spp", rec.spp, "Samples per pixel")->capture_default_str(), 1,
-                 static_cast<long long>(kSppCeiling));
+    add_spp_option(r, rec.spp);
     real_number(r->add_option("--fps", rec.fps, "Frames per second")->capture_default_str(), 1e-3, 1e6);
     last_wins(r->add_option("--camera", rec.camera, "A camera of the scene"));
     last_wins(r->add_option("--camera-xform", rec.camera_xform, "Camera global transform as a peabody expression"));

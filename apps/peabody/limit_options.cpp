@@ -5,6 +5,7 @@
 #include <charconv>
 #include <stdexcept>
 
+#include "cli_common.h"
 #include "core/suggest.h"
 
 namespace peabody::cli {
@@ -114,6 +115,13 @@ std::vector<std::string> limit_names() {
     std::vector<std::string> names;
     for (const LimitSpec& s : kSpecs) names.push_back(s.name);
     return names;
+}
+
+CLI::Option* add_spp_option(CLI::App* cmd, int& spp) {
+    const std::string help =
+        fmt::format("Samples per pixel, 1 to the spp limit ({} by default), which --limit spp=N changes", Limits{}.spp);
+    return whole_number(cmd->add_option("--spp", spp, help)->capture_default_str(), 1,
+                        static_cast<long long>(kSppCeiling), "[1 - spp limit]");
 }
 
 }  // namespace peabody::cli

@@ -52,4 +52,10 @@ std::string limits_table();
 // completion offers for --limit).
 std::vector<std::string> limit_names();
 
+// Adds `--spp`: samples per pixel, from 1 to the limit spp. --limit spp= may
+// come after --spp on the line, so the option checks only the ceiling as it
+// is parsed and the command checks the limit when it runs; --help gives the
+// bound that counts, the limit.
+CLI::Option* add_spp_option(CLI::App* cmd, int& spp);
+
 }  // namespace peabody::cli

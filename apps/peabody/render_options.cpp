@@ -44,8 +44,7 @@ CLI::App* add_render_command(CLI::App& app, RenderOptions& o) {
         ->required()
         ->allow_extra_args(false);
     last_wins(cmd->add_option("--res", o.resolution, "Resolution WIDTHxHEIGHT")->capture_default_str());
-    whole_number(cmd->add_option("--spp", o.spp, "Samples per pixel")->capture_default_str(), 1,
-                 static_cast<long long>(kSppCeiling));
+    add_spp_option(cmd, o.spp);
     whole_number(cmd->add_option("-t,--threads", o.threads, "Threads; 0 = all cores")->capture_default_str(), 0, 4096);
     // No default shown: without -f or --frames a scene with motions renders
     // its whole span, a still scene frame 1.
