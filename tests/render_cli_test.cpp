@@ -245,7 +245,7 @@ TEST(RenderCli, BadInputIsFoundBeforeRenderingAndWritesNothing) {
         {{"-o", "x.exr", "--res", "100000x100000"}, "each side must be 1 to"},
         {{"-o", "x.exr", "--spp", "0"}, "--spp"},
         {{"-o", "x.exr", "--aov", "Z,normals"}, "--aov: unknown layer 'normals'"},
-        {{"-o", "x.exr", "--compression", "lzma"}, "unknown EXR compression 'lzma'"},
+        {{"-o", "x.exr", "--compression", "lzma"}, "--compression: unknown value 'lzma' (known: none, rle, zips, zip"},
         {{"-o", "x.png", "--view", "Filmic"}, "view 'Filmic' is not a view of display 'sRGB'"},
         {{"-o", "x.exr", "--falloff", "linear"}, "--falloff"},
     };
@@ -354,8 +354,7 @@ TEST(RenderCli, AnImageNameWithoutItsFlagIsSuggestedOne) {
     auto two = run_peabody({"render", "wall.env", "-o", "a.exr", "shot.####.png"}, s.dir.path().string());
     EXPECT_EQ(two.exit_code, 2);
     EXPECT_EQ(two.err,
-              "peabody render: error: The following argument was not expected: shot.####.png (did you mean -o "
-              "shot.####.png?)\n");
+              "peabody render: error: unexpected argument 'shot.####.png' (did you mean -o shot.####.png?)\n");
     // Anything else left over is not taken for an image.
     auto other = run_peabody({"render", "wall.env", "notes.txt"}, s.dir.path().string());
     EXPECT_EQ(other.exit_code, 2);

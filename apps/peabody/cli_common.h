@@ -25,18 +25,38 @@ struct SceneOptions {
     std::vector<std::string> limit_overrides;  // --limit NAME=VALUE, validated when parsed
 };
 
-void add_scene_options(CLI::App* cmd, SceneOptions& opts);
+// `scene`, what it says in --help, is the environment unless the command
+// reads more (check).
+void add_scene_options(CLI::App* cmd, SceneOptions& opts, const std::string& scene = "The environment file (.env)");
 
 // Number options, checked as they are parsed: anything but a whole number
 // from `lo` to `hi` (or a number, for real_number) is refused with
 // "--spp: expected a whole number from 1 to 16777216, not '2.5'" (printed as
 // "peabody render: error: ..."); "nan" and "inf" are never numbers in range.
 // An option given again takes its last value, each value checked. Returns
-// `option`, so that more settings can follow.
-CLI::Option* whole_number(CLI::Option* option, long long lo, long long hi);
+// `option`, so that more settings can follow. `range`, when given, is what
+// --help shows instead of "[lo - hi]": for a bound that is checked later
+// (--spp against the limit spp).
+CLI::Option* whole_number(CLI::Option* option, long long lo, long long hi, const std::string& range = {});
 CLI::Option* real_number(CLI::Option* option, double lo, double hi);
 // A string option given again takes its last value, like the numbers.
 CLI::Option* last_wins(CLI::Option* option);
+
+// An option (or positional) whose value is one of `choices`, shown in --help
+// and offered by completion as "{a,b,c}"; another value is refused with
+// "--progress: unknown value 'fancy' (known: auto, bar, json, none)", and
+// the closest choice when one is close. The last value given counts.
+CLI::Option* one_of(CLI::Option* option, const std::vector<std::string>& choices);
+// An option whose value is a comma-separated list of `names` ("Z,N,albedo"),
+// shown as "{a,b,c}[,...]"; an item not among them, nor among `also` (other
+// spellings taken but not shown), is refused with "--aov: unknown NOUN
+// 'normals' (known: ...)". The last value given counts.
+CLI::Option* list_of(CLI::Option* option, const std::string& noun, const std::vector<std::string>& names,
+                     const std::vector<std::string>& also = {});
+
+// Every option of `cmd`, those of its option groups too (CLI11 lists only
+// its own).
+std::vector<const CLI::Option*> options_of(const CLI::App& cmd);
 
 // The moment a command poses the scene at: `-f,--frame` (time FRAME/fps),
 // `--time` (seconds; not with --frame) and `--fps` (only with --frame), as
@@ -47,10 +67,6 @@ struct MomentOptions {
 };
 MomentOptions add_moment_options(CLI::App* cmd, std::optional<int>& frame, std::optional<double>& time, double& fps);
 
-// How CLI11's errors are printed: like every other diagnostic of peabody,
-// "peabody render: error: MESSAGE", naming the subcommand parsed; `hint`
-// follows the message on its line.
-std::string format_parse_error(const CLI::App* app, const CLI::Error& error, const std::string& hint = {});
 LoadOptions load_options(const SceneOptions& opts);
 Limits limits_of(const SceneOptions& opts);
 void print_diagnostics(const DiagnosticSink& sink, const SourceManager& sources);

@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <limits>
 
+#include "render/exr_compression.h"
+
 namespace peabody::cli {
 
 namespace {
@@ -42,8 +44,7 @@ CLI::App* add_render_command(CLI::App& app, RenderOptions& o) {
         ->required()
         ->allow_extra_args(false);
     last_wins(cmd->add_option("--res", o.resolution, "Resolution WIDTHxHEIGHT")->capture_default_str());
-    whole_number(cmd->add_option("--spp", o.spp, "Samples per pixel")->capture_default_str(), 1,
-                 static_cast<long long>(kSppCeiling));
+    add_spp_option(cmd, o.spp);
     whole_number(cmd->add_option("-t,--threads", o.threads, "Threads; 0 = all cores")->capture_default_str(), 0, 4096);
     // No default shown: without -f or --frames a scene with motions renders
     // its whole span, a still scene frame 1.
@@ -57,10 +58,10 @@ CLI::App* add_render_command(CLI::App& app, RenderOptions& o) {
                               "the motions span, or frame 1 for a still scene)"));
     real_number(cmd->add_option("--fps", o.fps, "Frames per second: frame f is at time f/fps")->capture_default_str(),
                 1e-3, 1e6);
-    cmd->add_option("--progress", o.progress, "Progress: auto (a bar on a terminal), bar, json (a line per frame), none")
-        ->capture_default_str()
-        ->check(CLI::IsMember({"auto", "bar", "json", "none"}))
-        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    one_of(cmd->add_option("--progress", o.progress,
+                           "Progress: auto (a bar on a terminal), bar, json (a line per frame), none")
+               ->capture_default_str(),
+           {"auto", "bar", "json", "none"});
     cmd->add_flag("--resume", o.resume,
                   "Skip frames whose every output already exists whole, rendered with the same settings from the same "
                   "scene files");
@@ -72,17 +73,17 @@ CLI::App* add_render_command(CLI::App& app, RenderOptions& o) {
     real_number(
         cmd->add_option("--fov", o.fov_deg, "Vertical field of view in degrees (default: the camera's, else 40)"),
         0.001, 179.0);
-    cmd->add_option("--falloff", o.falloff, "Light falloff: none (Jack) or inverse-square (colour is the irradiance at 1 m)")
-        ->capture_default_str()
-        ->check(CLI::IsMember({"none", "inverse-square"}))
-        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    one_of(cmd->add_option("--falloff", o.falloff,
+                           "Light falloff: none (Jack) or inverse-square (colour is the irradiance at 1 m)")
+               ->capture_default_str(),
+           {"none", "inverse-square"});
     cmd->add_flag("--float", o.float_exr, "Write EXR channels as 32-bit float instead of half");
-    cmd->add_option("--compression", o.compression, "EXR compression: none rle zips zip piz pxr24 b44 b44a dwaa dwab")
-        ->capture_default_str()
-        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
-    cmd->add_option("--aov", o.aovs, "EXR layers besides RGBA, comma-separated: all none Z N albedo ids ambient unlit lights")
-        ->capture_default_str()
-        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    one_of(cmd->add_option("--compression", o.compression, "EXR compression")->capture_default_str(),
+           std::vector<std::string>(kExrCompressions.begin(), kExrCompressions.end()));
+    list_of(cmd->add_option("--aov", o.aovs,
+                            "EXR layers besides RGBA, comma-separated: all, none, or any of the others")
+                ->capture_default_str(),
+            "layer", kAovNames, kAovOtherSpellings);
     cmd->add_option("--display", o.display, "OpenColorIO display for display-referred formats (default: the config's)")
         ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
     cmd->add_option("--view", o.view, "OpenColorIO view (default: the display's default)")
