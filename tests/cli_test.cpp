@@ -637,7 +637,7 @@ TEST(Cli, CheckHelpNamesEveryFileItTakes) {
         return at == std::string::npos ? std::string() : help.substr(at + 1, help.find('\n', at + 1) - at - 1);
     };
     const std::string check = scene_line("check");
-    for (const char* kind : {".env", ".fig", ".post", ".mgp"}) EXPECT_NE(check.find(kind), std::string::npos) << check;
+    for (const char* kind : {".env", ".fig", ".post", ".mgp", ".pss", ".bps"}) EXPECT_NE(check.find(kind), std::string::npos) << check;
     EXPECT_NE(scene_line("inspect").find("The environment file (.env)"), std::string::npos);
 }
 

@@ -147,10 +147,11 @@ int main(int argc, char** argv) {
 
     SceneOptions check_opts;
     CLI::App* check = app.add_subcommand(
-        "check", "Read an environment (or a figure, posture or motion group file on its own) and report every problem");
+        "check",
+        "Read an environment (or a figure, posture, motion group or psurf file on its own) and report every problem");
     add_scene_options(check, check_opts,
-                      "The file to check: an environment (.env), or a figure (.fig), posture (.post) or motion group "
-                      "(.mgp) file on its own");
+                      "The file to check: an environment (.env), or a figure (.fig), posture (.post), motion group "
+                      "(.mgp) or psurf (.pss, .bps) file on its own");
     bool werror = false;
     check->add_flag("--werror", werror, "Treat warnings as errors (exit status 2), e.g. for CI");
 
