@@ -35,7 +35,9 @@ std::vector<std::string> complete(const std::vector<std::string>& words) {
     std::string out;
     char buf[4096];
     for (size_t n; pipe && (n = std::fread(buf, 1, sizeof buf, pipe)) > 0;) out.append(buf, n);
-    if (pipe) EXPECT_EQ(pclose(pipe), 0) << out;
+    if (pipe) {
+        EXPECT_EQ(pclose(pipe), 0) << out;
+    }
     std::vector<std::string> offers;
     std::istringstream in(out);
     for (std::string line; std::getline(in, line);)
