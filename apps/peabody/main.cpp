@@ -32,6 +32,20 @@ namespace {
 using namespace peabody;
 using namespace peabody::cli;
 
+// "1 face", "2 faces".
+std::string counted(size_t n, const char* word) { return fmt::format("{} {}{}", n, word, n == 1 ? "" : "s"); }
+
+// The line check ends with, "WHAT: CONTENTS; N errors, M warnings", on
+// standard output, or on standard error when the check fails; its status.
+int check_summary(const std::string& what, const std::string& contents, const DiagnosticSink& sink,
+                  bool warnings_are_errors) {
+    const std::string summary = fmt::format("{}: {}; {}, {}\n", what, contents, counted(sink.error_count(), "error"),
+                                            counted(sink.warning_count(), "warning"));
+    const bool failed = sink.has_errors() || (warnings_are_errors && sink.warning_count() > 0);
+    std::fputs(summary.c_str(), failed ? stderr : stdout);
+    return failed ? kExitBadInput : kExitOk;
+}
+
 // `peabody check FILE.pss` (or .bps): the psurf read and checked as a
 // segment's would be, on its own.
 int run_check_psurf(const SceneOptions& opts, bool warnings_are_errors) {
@@ -43,16 +57,10 @@ int run_check_psurf(const SceneOptions& opts, bool warnings_are_errors) {
     print_diagnostics(sink, sources);
     std::string read = opts.scene;
     if (!source.path.empty() && source.path != opts.scene) read += fmt::format(" (read from {}, which is newer)", source.path);
-    const size_t nodes = psurf ? psurf->nodes.size() : 0, faces = psurf ? psurf->face_count() : 0;
-    const std::string what = psurf ? fmt::format("psurf, {} node{}, {} face{}", nodes, nodes == 1 ? "" : "s", faces,
-                                                 faces == 1 ? "" : "s")
-                                   : std::string("psurf not read");
-    const std::string summary = fmt::format("{}: {}; {} error{}, {} warning{}\n", read, what, sink.error_count(),
-                                            sink.error_count() == 1 ? "" : "s", sink.warning_count(),
-                                            sink.warning_count() == 1 ? "" : "s");
-    const bool failed = sink.has_errors() || (warnings_are_errors && sink.warning_count() > 0);
-    std::fputs(summary.c_str(), failed ? stderr : stdout);
-    return failed ? kExitBadInput : kExitOk;
+    const std::string contents =
+        psurf ? fmt::format("psurf, {}, {}", counted(psurf->nodes.size(), "node"), counted(psurf->face_count(), "face"))
+              : std::string("psurf not read");
+    return check_summary(read, contents, sink, warnings_are_errors);
 }
 
 int run_check(const SceneOptions& opts, bool warnings_are_errors) {
@@ -69,16 +77,10 @@ int run_check(const SceneOptions& opts, bool warnings_are_errors) {
         segments += f.segments.size();
         joints += f.joints.size();
     }
-    std::string summary = fmt::format("{}: {} figure{}, {} segment{}, {} joint{}, {} psurf{}, {} motion{}; {} error{}, {} warning{}\n",
-                                      opts.scene, scene.figures.size(), scene.figures.size() == 1 ? "" : "s", segments,
-                                      segments == 1 ? "" : "s", joints, joints == 1 ? "" : "s", scene.psurfs.size(),
-                                      scene.psurfs.size() == 1 ? "" : "s", scene.motions.size(),
-                                      scene.motions.size() == 1 ? "" : "s", sink.error_count(),
-                                      sink.error_count() == 1 ? "" : "s", sink.warning_count(),
-                                      sink.warning_count() == 1 ? "" : "s");
-    bool failed = sink.has_errors() || (warnings_are_errors && sink.warning_count() > 0);
-    std::fputs(summary.c_str(), failed ? stderr : stdout);
-    return failed ? kExitBadInput : kExitOk;
+    const std::string contents =
+        fmt::format("{}, {}, {}, {}, {}", counted(scene.figures.size(), "figure"), counted(segments, "segment"),
+                    counted(joints, "joint"), counted(scene.psurfs.size(), "psurf"), counted(scene.motions.size(), "motion"));
+    return check_summary(opts.scene, contents, sink, warnings_are_errors);
 }
 
 struct InspectOptions {
@@ -133,8 +135,8 @@ int run_bps(const BpsOptions& o) {
     if (!ok || sink.has_errors()) return kExitBadInput;
     // As the other commands say what they wrote.
     if (!o.quiet)
-        std::printf("wrote %s (%zu node%s, %zu face%s)\n", out.c_str(), written.nodes, written.nodes == 1 ? "" : "s",
-                    written.faces, written.faces == 1 ? "" : "s");
+        std::printf("wrote %s (%s, %s)\n", out.c_str(), counted(written.nodes, "node").c_str(),
+                    counted(written.faces, "face").c_str());
     return kExitOk;
 }
 

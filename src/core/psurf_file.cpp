@@ -161,6 +161,11 @@ Diagnostic PsurfSource::face_warning(uint32_t face, std::string message, SourceL
     return d;
 }
 
+void PsurfSource::check(const Psurf& psurf, SourceLoc named_at, DiagnosticSink& sink) const {
+    check_psurf_orientation(
+        psurf, [&](uint32_t face, std::string message) { return face_warning(face, std::move(message), named_at); }, sink);
+}
+
 std::string default_bps_path(const std::string& pss_path) {
     return fs::path(pss_path).replace_extension(".bps").string();
 }
@@ -180,10 +185,7 @@ std::shared_ptr<const Psurf> load_checked_psurf_file(const std::string& path, So
                                                      PsurfSource* source) {
     PsurfSource read;
     std::shared_ptr<const Psurf> psurf = load_psurf_file(path, sources, sink, named_at, limits, &read);
-    if (psurf)
-        check_psurf_orientation(
-            *psurf, [&](uint32_t face, std::string message) { return read.face_warning(face, std::move(message), named_at); },
-            sink);
+    if (psurf) read.check(*psurf, named_at, sink);
     if (source) *source = std::move(read);
     return psurf;
 }
@@ -214,8 +216,7 @@ bool write_bps_file(const std::string& pss_path, const std::string& bps_path, So
     source.inclusion = inclusion;
     std::optional<Psurf> p = parse_psurf_text(sources.file(file).text, inclusion, sink, limits, &source.face_offsets);
     if (!p) return false;
-    check_psurf_orientation(
-        *p, [&](uint32_t face, std::string message) { return source.face_warning(face, std::move(message), {}); }, sink);
+    source.check(*p, {}, sink);
     std::string message = write_file_atomic(bps_path, encode_bps(*p));
     if (!message.empty()) {
         sink.file_error(bps_path, fmt::format("cannot write '{}': {}", bps_path, message));

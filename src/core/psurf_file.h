@@ -35,6 +35,10 @@ struct PsurfSource {
     // A warning about face `face` (0-based): at the face's line in a text
     // psurf; on the file, with where it was named, for a bps (no lines).
     Diagnostic face_warning(uint32_t face, std::string message, SourceLoc named_at) const;
+
+    // The checks of psurf_checks.h on `psurf`, read from this source, each
+    // warning made by face_warning.
+    void check(const Psurf& psurf, SourceLoc named_at, DiagnosticSink& sink) const;
 };
 std::shared_ptr<const Psurf> load_psurf_file(const std::string& path, SourceManager& sources, DiagnosticSink& sink,
                                              SourceLoc named_at, const InputLimits& limits = {},
