@@ -49,6 +49,12 @@ std::string escape_url(const std::string& s) {
     return out;
 }
 
+// "exact, every pixel the same (why)" or "within thresholds (why)": what
+// the table and the report say of the rule.
+std::string rule_text(const GoldenRule& rule) {
+    return fmt::format("{} ({})", rule.exact ? "exact, every pixel the same" : "within thresholds", rule.why);
+}
+
 }  // namespace
 
 GoldenRule golden_rule(const GoldenManifest& m, const std::string& peabody_version, const std::string& embree_version,
@@ -92,11 +98,8 @@ std::string golden_table(const GoldenRun& run, const std::vector<FrameVerdict>& 
     const GoldenManifest& m = run.manifest;
     std::string out = fmt::format("golden check {}: {} of {}, {}, {} spp\n", run.dir, plural(static_cast<long long>(frames.size()), "frame"),
                                   run.scene, m.render.resolution, m.render.spp);
-    if (run.rule.exact)
-        out += fmt::format("rule: exact, every pixel the same ({})\n", run.rule.why);
-    else
-        out += fmt::format("rule: within thresholds ({})\nthresholds: {}\n", run.rule.why,
-                           thresholds_text(run.rule.thresholds, pixels_of(run)));
+    out += fmt::format("rule: {}\n", rule_text(run.rule));
+    if (!run.rule.exact) out += fmt::format("thresholds: {}\n", thresholds_text(run.rule.thresholds, pixels_of(run)));
     out += fmt::format("{:>8}  {:>10}  {:>9}  {}\n", "frame", "max error", "failing", "verdict");
     size_t passed = 0;
     for (const FrameVerdict& f : frames) {
@@ -134,9 +137,8 @@ std::string golden_html(const GoldenRun& run, const std::vector<FrameVerdict>& f
                      failed ? "fail" : "pass",
                      failed ? fmt::format("{} of {} failed", failed, plural(static_cast<long long>(frames.size()), "frame"))
                             : fmt::format("all {} pass", plural(static_cast<long long>(frames.size()), "frame")));
-    const std::string rule = run.rule.exact ? fmt::format("exact, every pixel the same ({})", run.rule.why)
-                                            : fmt::format("within thresholds ({}): {}", run.rule.why,
-                                                          thresholds_text(run.rule.thresholds, pixels_of(run)));
+    std::string rule = rule_text(run.rule);
+    if (!run.rule.exact) rule += ": " + thresholds_text(run.rule.thresholds, pixels_of(run));
     h += fmt::format("<p>Scene <code>{}</code>, {}, {} spp, {} fps.<br>Rule: {}.</p>\n", escape_html(run.scene),
                      escape_html(m.render.resolution), m.render.spp, m.render.fps, escape_html(rule));
     h += "<table>\n<tr><th>frame</th><th>max error</th><th>failing</th><th class=\"verdict\">verdict</th></tr>\n";
