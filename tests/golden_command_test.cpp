@@ -289,6 +289,14 @@ TEST(GoldenCheck, ExactWhereRecordedAlikeWithinThresholdsElsewhere) {
                               "golden record adds it)\n"),
               std::string::npos)
         << unsaid.out;
+    // ... by another peabody: said too.
+    replace_in_file(manifest_path(f), fmt::format(R"("peabody": "{}")", peabody::kVersion), R"("peabody": "0.0.1")");
+    const RunResult older = f.check({nudged.string()});
+    EXPECT_NE(older.out.find(fmt::format("rule: within thresholds (the manifest does not say which Embree recorded it; "
+                                         "peabody golden record adds it; recorded by peabody 0.0.1, this is peabody {})\n",
+                                         peabody::kVersion)),
+              std::string::npos)
+        << older.out;
 }
 
 TEST(GoldenCheck, AMissingReferenceFails) {

@@ -65,6 +65,9 @@ GoldenRule golden_rule(const GoldenManifest& m, const std::string& peabody_versi
     };
     if (m.embree_version.empty() || m.embree_isa.empty()) {
         rule.why = "the manifest does not say which Embree recorded it; peabody golden record adds it";
+        // What the check said before the rule existed: another peabody.
+        if (m.peabody_version != peabody_version)
+            rule.why += fmt::format("; recorded by peabody {}, this is peabody {}", m.peabody_version, peabody_version);
         rule.thresholds = m.thresholds;
         return rule;
     }
