@@ -69,14 +69,20 @@ fi
 [[ -d $tmp/prefix/share/peabody/scenes && -s $tmp/prefix/share/peabody/scenes/default.env ]] ||
     fail "the shipped scenes are not installed"
 
+# expect_refused NAME WHAT PATTERN: render with alone/peabody exits 1, says
+# a line matching PATTERN (grep -E) and writes no out/NAME.png.
+expect_refused() {
+    alone/peabody render scene.env -o "out/$1.png" --res 8x8 >"$1.out" 2>&1
+    local rc=$?
+    [[ $rc -eq 1 ]] || fail "render $2 exited $rc, not 1"
+    grep -qE "$3" "$1.out" || fail "render $2 said: $(cat "$1.out")"
+    [[ ! -e out/$1.png ]] || fail "render $2 wrote an image"
+}
+
 mkdir alone && cp "$peabody" alone/
 alone/peabody check scene.env >/dev/null 2>&1 || fail "a lone executable cannot check"
-alone/peabody render scene.env -o out/lone.png --res 8x8 >lone.out 2>&1
-rc=$?
-[[ $rc -eq 1 ]] || fail "render without the module exited $rc, not 1"
-grep -q '^peabody: error: the image module (peabody-imaging.so) is missing; looked for ' lone.out ||
-    fail "render without the module said: $(cat lone.out)"
-[[ ! -e out/lone.png ]] || fail "render without the module wrote an image"
+expect_refused lone "without the module" \
+    '^peabody: error: the image module \(peabody-imaging\.so\) is missing; looked for '
 
 # A module from another version beside the executable is refused, not called
 # with options of another layout.
@@ -86,12 +92,8 @@ static const Table table{"0.0.0", 0, {}};
 extern "C" const Table* peabody_imaging_commands() { return &table; }
 CPP
 if c++ -shared -fPIC foreign.cpp -o alone/peabody-imaging.so 2>foreign.err; then
-    alone/peabody render scene.env -o out/foreign.png --res 8x8 >foreign.out 2>&1
-    rc=$?
-    [[ $rc -eq 1 ]] || fail "render with a foreign module exited $rc, not 1"
-    grep -q "^peabody: error: the image module .*alone/peabody-imaging.so is not from this build of peabody .* (it is from peabody 0.0.0); reinstall peabody$" foreign.out ||
-        fail "render with a foreign module said: $(cat foreign.out)"
-    [[ ! -e out/foreign.png ]] || fail "render with a foreign module wrote an image"
+    expect_refused foreign "with a foreign module" \
+        '^peabody: error: the image module .*alone/peabody-imaging\.so is not from this build of peabody .* \(it is from peabody 0\.0\.0\); reinstall peabody$'
 else
     fail "cannot compile the foreign module: $(cat foreign.err)"
 fi
