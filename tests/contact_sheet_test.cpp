@@ -479,6 +479,34 @@ TEST(Movie, RealFfmpegWritesAnMp4) {
     const std::string bytes = read_text(movie.string());
     ASSERT_GT(bytes.size(), 8u);
     EXPECT_EQ(bytes.substr(4, 4), "ftyp") << "an ISO media file";
+
+    // Read back through ffmpeg itself: its stream, then each frame's middle
+    // pixel, decoded to RGB.
+    auto run = [](const std::string& command) {
+        std::string out;
+        FILE* pipe = popen(command.c_str(), "r");
+        if (!pipe) return out;
+        char buf[4096];
+        for (size_t n; (n = std::fread(buf, 1, sizeof buf, pipe)) > 0;) out.append(buf, n);
+        pclose(pipe);
+        return out;
+    };
+    const std::string ffprobe = (fs::path(ffmpeg).parent_path() / "ffprobe").string();
+    ASSERT_TRUE(fs::exists(ffprobe)) << "ffprobe comes with ffmpeg";
+    // The first frame's 33x19 rounded up to even; four frames.
+    EXPECT_EQ(run("'" + ffprobe + "' -v error -select_streams v:0 -count_frames -show_entries "
+                  "stream=codec_name,width,height,nb_read_frames -of csv=p=0 '" + movie.string() + "'"),
+              "h264,34,20,4\n");
+    const std::string rgb = run("'" + ffmpeg + "' -v error -i '" + movie.string() + "' -f rawvideo -pix_fmt rgb24 -");
+    ASSERT_EQ(rgb.size(), 4u * 34 * 20 * 3);
+    // Red, green, blue, then the EXR's 0.21586 (sRGB 128) grey, each within
+    // H.264's loss at the frame's middle, far from the padding.
+    const std::vector<Rgb8> want{kColors[0], kColors[1], kColors[2], {128, 128, 128}};
+    for (size_t f = 0; f < 4; ++f) {
+        const size_t at = ((f * 20 + 10) * 34 + 16) * 3;
+        for (int c = 0; c < 3; ++c)
+            EXPECT_NEAR(static_cast<unsigned char>(rgb[at + c]), want[f][c], 12) << "frame " << f << " channel " << c;
+    }
 }
 
 // ---- The command line -----------------------------------------------------
