@@ -3,6 +3,8 @@
 // and errors found before any rendering.
 #include <gtest/gtest.h>
 
+#include <array>
+
 #include <OpenImageIO/imageio.h>
 
 #include <cmath>
@@ -210,6 +212,26 @@ TEST(RenderCli, CamerasByNameAndFromTheCommandLine) {
     // The side camera looks along -x at the wall's edge: the wall is seen edge-on.
     ASSERT_EQ(s.render({"-o", "side.exr", "--camera", "side", "--aov", "none"}).exit_code, 0);
     EXPECT_EQ(read_image(s / "side.exr").spec.get_string_attribute("peabody:camera"), "side");
+    // With a 40 cm marker across the wall, facing +x: the side camera sees
+    // it face-on in the middle of its view, by ambient light only (the lamp
+    // at z = -100 cm is square to its normal, N.L = 0), so (0.5, 0.25, 0).
+    // A camera looking away would see black, one looking along -z the wall.
+    s.dir.write("marker.pss", "{ a square facing +x }\n0 -20 -20  0 -20 20  0 20 20  0 20 -20\n;;\n1 2 3 4;\n;;\n");
+    s.dir.write("side.env", std::string(kWallEnv) + R"(
+figure marker {
+    attribute orange { ambient = (0.5, 0.25, 0); diffuse = (1, 1, 1); }
+    segment s { psurf = "marker.pss"; attribute = orange; site base->location = trans(0,0,0); }
+    root = s.base;
+}
+)");
+    const auto marked = run_peabody({"render", "side.env", "--res", "32x24", "--spp", "4", "-o", "marked.exr", "--camera",
+                                     "side", "--aov", "none", "--float"},
+                                    s.dir.path().string());
+    ASSERT_EQ(marked.exit_code, 0) << marked.err;
+    const Image side = read_image(s / "marked.exr");
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(side.at(16, 12, c), (std::array<double, 3>{0.5, 0.25, 0})[c], 1e-6) << c;
+    EXPECT_FLOAT_EQ(side.at(16, 12, 3), 1.0f);
+    EXPECT_FLOAT_EQ(side.at(0, 0, 3), 0.0f) << "the corner sees past the marker";
     // The same as the front camera, given as an expression.
     ASSERT_EQ(s.render({"-o", "cli.exr", "--camera-xform", "trans(0cm, 0cm, 100cm)", "--fov", "10", "--float"}).exit_code, 0);
     const Image img = read_image(s / "cli.exr");
