@@ -293,3 +293,91 @@ TEST(OutputNames, FrameFields) {
     EXPECT_TRUE(has_frame_field("a.####.exr"));
     EXPECT_FALSE(has_frame_field("a.exr"));
 }
+
+// ---- Faces with no simple outline: the ear clipper's fallback ------------
+//
+// A psurf face should be a simple planar polygon (A.4). Where one is not,
+// triangulation must not crash and must keep to what the face encloses:
+// every triangle lies where the outline's winding number is not zero (the
+// nonzero rule), tested at its centroid and at points near its corners.
+
+namespace {
+
+// The winding number of the closed outline `poly` (its x and y) about `q`.
+int winding_number(const std::vector<Imath::V3d>& poly, const Imath::V2d& q) {
+    int w = 0;
+    for (size_t i = 0; i < poly.size(); ++i) {
+        const Imath::V3d& a = poly[i];
+        const Imath::V3d& b = poly[(i + 1) % poly.size()];
+        const double side = (b.x - a.x) * (q.y - a.y) - (b.y - a.y) * (q.x - a.x);
+        if (a.y <= q.y && b.y > q.y && side > 0) ++w;
+        if (a.y > q.y && b.y <= q.y && side < 0) --w;
+    }
+    return w;
+}
+
+// Points well inside triangle `t`: its centroid and, for each corner, the
+// point nine tenths of the way from the corner to the centroid, so that they
+// stay off the outline's edges.
+std::vector<Imath::V2d> inner_points(const std::vector<Imath::V3d>& p, const Triangle& t) {
+    const Imath::V3d c = (p[t[0]] + p[t[1]] + p[t[2]]) / 3;
+    std::vector<Imath::V2d> out{{c.x, c.y}};
+    for (uint32_t k : t) {
+        const Imath::V3d q = p[k] + (c - p[k]) * 0.9;
+        out.emplace_back(q.x, q.y);
+    }
+    return out;
+}
+
+void expect_inside_the_outline(const std::vector<Imath::V3d>& poly, const std::vector<Triangle>& tris,
+                               const char* what) {
+    for (const Triangle& t : tris) {
+        for (uint32_t k : t) ASSERT_LT(k, poly.size()) << what;
+        for (const Imath::V2d& q : inner_points(poly, t))
+            EXPECT_NE(winding_number(poly, q), 0)
+                << what << ": triangle " << t[0] << " " << t[1] << " " << t[2] << " reaches outside at (" << q.x
+                << ", " << q.y << ")";
+    }
+}
+
+std::vector<Imath::V3d> star_polygon(int points, int step, double radius) {
+    std::vector<Imath::V3d> out;
+    for (int i = 0; i < points; ++i) {
+        const double a = M_PI / 2 + 2 * M_PI * i * step / points;
+        out.emplace_back(radius * std::cos(a), radius * std::sin(a), 0);
+    }
+    return out;
+}
+
+}  // namespace
+
+TEST(Triangulate, ASymmetricBowTieIsNotRendered) {
+    // Edges 0-1 and 2-3 cross at the middle: two lobes of equal area turning
+    // opposite ways, so the Newell normal is zero and the face is dropped as
+    // a degenerate one is.
+    const std::vector<Imath::V3d> even{{0, 0, 0}, {2, 2, 0}, {2, 0, 0}, {0, 2, 0}};
+    std::vector<Triangle> none;
+    EXPECT_EQ(triangulate_polygon(even, none), 0u);
+}
+
+TEST(Triangulate, APentagramKeepsToItsOutline) {
+    // {5/2}: each vertex joined to the second next; the middle pentagon has
+    // winding number 2, the points 1.
+    const std::vector<Imath::V3d> star = star_polygon(5, 2, 2);
+    std::vector<Triangle> tris;
+    triangulate_polygon(star, tris);
+    EXPECT_LE(tris.size(), 3u);
+    EXPECT_FALSE(tris.empty()) << "a pentagram has area: something is drawn";
+    expect_inside_the_outline(star, tris, "pentagram");
+}
+
+TEST(Triangulate, ANonPlanarFaceIsSplitIntoItsOwnCorners) {
+    // An L-shaped hexagon (concave, so ear-clipped) with one corner lifted
+    // out of the plane: split in its best-fit plane into n - 2 triangles of
+    // its own corners, none outside the L seen from above, all facing +z.
+    std::vector<Imath::V3d> l{{0, 0, 0}, {2, 0, 0}, {2, 1, 0.3}, {1, 1, 0}, {1, 2, 0}, {0, 2, 0}};
+    std::vector<Triangle> tris;
+    ASSERT_EQ(triangulate_polygon(l, tris), 4u);
+    expect_inside_the_outline(l, tris, "lifted L");
+    for (const Triangle& t : tris) EXPECT_GT(triangle_normal(l, t).z, 0);
+}
