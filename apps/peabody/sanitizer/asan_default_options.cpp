@@ -17,3 +17,13 @@
 // Turning the interception off drops only the dynamic blocks from the leak
 // scan's roots: that could add a false leak report, never hide a real one.
 extern "C" const char* __asan_default_options() { return "intercept_tls_get_addr=0"; }
+
+// LeakSanitizer's built-in suppressions. When decoding a damaged PNG fails
+// ("libpng error: IDAT: Read error: hit end of file"), OpenImageIO 2.4
+// leaves one error string unfreed: 31 bytes allocated in
+// ImageInput::geterror, reported with intercept_tls_get_addr on or off, so
+// not an effect of the option above. `peabody render --resume` decodes every
+// kept frame to check it, so a truncated PNG frame hits it
+// (Sequence.ResumeRendersAgainFramesDamagedAfterTheyWereWritten). Only
+// allocations made inside that OpenImageIO function are suppressed.
+extern "C" const char* __lsan_default_suppressions() { return "leak:OpenImageIO_v2_4::ImageInput::geterror\n"; }
