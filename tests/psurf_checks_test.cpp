@@ -94,9 +94,13 @@ TEST(PsurfChecks, AFaceWalkingAnEdgeTwiceIsNamedOnce) {
     EXPECT_EQ(w[0], "edge 1-2 is walked 3 times, by faces 1 and 2; an edge should be in at most two faces and walked "
                     "at most twice (A.4.5)");
     w = warnings_of(make_psurf(nodes, {{1, 2, 3}, {1, 2, 4, 1, 2, 5}, {1, 2, 6, 1, 2, 7, 1, 2, 8}}));
-    ASSERT_EQ(w.size(), 1u);
+    ASSERT_EQ(w.size(), 2u);
     EXPECT_EQ(w[0], "edge 1-2 is used by more than two faces (faces 1, 2 and 3); an edge should be in at most two "
                     "faces (A.4.5)");
+    // Face 3 also crosses itself: 2-6 runs from (1,0,0) to (0,1,1), 7-1 from
+    // (1,1,1) to (0,0,0), and both pass through (1/2, 1/2, 1/2).
+    EXPECT_EQ(w[1], "the outline of face 3 crosses itself (edges 2-6 and 7-1 cross); a face should be a simple "
+                    "polygon: it is drawn filled where its outline winds around, as with the nonzero rule");
     // Only face 1 (1 2 3 1 2 4) walks 1>2, twice: one face, not "faces 1 and 1".
     w = warnings_of(make_psurf(nodes, {{1, 2, 3, 1, 2, 4}}));
     ASSERT_EQ(w.size(), 1u);
@@ -314,6 +318,51 @@ TEST(PsurfChecks, LargeTorus) {
     EXPECT_EQ(w[0], std::string("edge 2001-2042 is used in the same direction by faces 4001 and 4002, edge 2041-2001 "
                                 "by faces 4001 and 4080, edge 2042-2041 by faces 4001 and 4082") +
                         kSameDirectionTail);
+}
+
+// A face whose outline crosses itself is named with the first two edges
+// that cross; one that crosses itself too often to be filled apart.
+TEST(PsurfChecks, FacesCrossingThemselvesAreNamed) {
+    // Face 1, (0,0) (4,2) (4,0) (0,1): edges 1-2 and 3-4 cross at (4/3, 2/3).
+    // Face 2 is a plain triangle, face 3 the same bow tie shifted along z.
+    const std::vector<V3d> nodes = {{0, 0, 0}, {4, 2, 0}, {4, 0, 0}, {0, 1, 0}, {0, 0, 1}, {4, 2, 1}, {4, 0, 1},
+                                    {0, 1, 1}};
+    std::vector<std::string> w = warnings_of(make_psurf(nodes, {{1, 2, 3, 4}}));
+    ASSERT_EQ(w.size(), 1u);
+    EXPECT_EQ(w[0], "the outline of face 1 crosses itself (edges 1-2 and 3-4 cross); a face should be a simple "
+                    "polygon: it is drawn filled where its outline winds around, as with the nonzero rule");
+    w = warnings_of(make_psurf(nodes, {{1, 2, 3, 4}, {1, 3, 2}, {5, 6, 7, 8}}));
+    ASSERT_EQ(w.size(), 1u);
+    EXPECT_EQ(w[0], "2 faces have outlines that cross themselves: faces 1 and 3 (in face 1, edges 1-2 and 3-4 "
+                    "cross); a face should be a simple polygon: they are drawn filled where their outlines wind "
+                    "around, as with the nonzero rule");
+    // A square with a slit to a square hole touches itself along the slit
+    // but does not cross: no warning.
+    const std::vector<V3d> keyhole = {{0, 0, 0}, {4, 0, 0}, {4, 4, 0}, {0, 4, 0},
+                                      {1, 1, 0}, {1, 3, 0}, {3, 3, 0}, {3, 1, 0}};
+    EXPECT_TRUE(warnings_of(make_psurf(keyhole, {{1, 2, 3, 4, 1, 5, 6, 7, 8, 5}})).empty());
+}
+
+TEST(PsurfChecks, AFaceCrossingItselfTooOftenIsNotDrawn) {
+    // {21/10}: 21 corners on a circle, each joined to the tenth next, crosses
+    // itself 21 * 9 = 189 times; {41/20} 41 * 19 = 779 times, over 256.
+    auto star = [](int n, int m) {
+        std::vector<V3d> out;
+        std::vector<uint32_t> face;
+        for (int i = 0; i < n; ++i) {
+            const double a = 2 * M_PI * i * m / n;
+            out.emplace_back(std::cos(a), std::sin(a), 0);
+            face.push_back(static_cast<uint32_t>(i + 1));
+        }
+        return make_psurf(out, {face});
+    };
+    std::vector<std::string> w = warnings_of(star(21, 10));
+    ASSERT_EQ(w.size(), 1u);
+    EXPECT_EQ(w[0].rfind("the outline of face 1 crosses itself (edges 1-2 and ", 0), 0u) << w[0];
+    w = warnings_of(star(41, 20));
+    ASSERT_EQ(w.size(), 1u);
+    EXPECT_EQ(w[0], "the outline of face 1 crosses itself more than 256 times; a face should be a simple polygon, "
+                    "and such a face is not drawn");
 }
 
 }  // namespace

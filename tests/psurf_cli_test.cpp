@@ -48,6 +48,26 @@ TEST(PsurfCommands, CheckReadsAPsurfOnItsOwnWithWarningsAtTheFaceLine) {
     EXPECT_EQ(strict.err, degenerate_warnings(pss) + pss + ": psurf, 4 nodes, 2 faces; 0 errors, 2 warnings\n");
 }
 
+TEST(PsurfCommands, CheckNamesAFaceThatCrossesItselfAtItsLine) {
+    // Face 1 is a square; face 2, on line 5, an uneven bow tie whose edges
+    // 5-6 and 7-8 cross at (4/3, 2/3).
+    TempDir dir;
+    const std::string pss = dir.write("tie.pss",
+                                      "0 0 0  1 0 0  1 1 0  0 1 0\n"
+                                      "0 0 1  4 2 1  4 0 1  0 1 1\n"
+                                      ";;\n"
+                                      "1 2 3 4;\n"
+                                      "5 6 7 8;\n"
+                                      ";;\n");
+    const RunResult r = run_peabody({"check", pss});
+    EXPECT_EQ(r.exit_code, 0);
+    EXPECT_EQ(r.err, pss +
+                         ":5:1: warning: the outline of face 2 crosses itself (edges 5-6 and 7-8 cross); a face should "
+                         "be a simple polygon: it is drawn filled where its outline winds around, as with the "
+                         "nonzero rule\n5 6 7 8;\n^\n");
+    EXPECT_EQ(r.out, pss + ": psurf, 8 nodes, 2 faces; 0 errors, 1 warning\n");
+}
+
 TEST(PsurfCommands, CheckOfABrokenPsurfIsOneError) {
     TempDir dir;
     // Face 1 names node 5 of 4.

@@ -5,6 +5,8 @@
 
 #include <cmath>
 #include <set>
+#include <span>
+#include <string>
 
 #include "render/camera.h"
 #include "render/output_names.h"
@@ -22,6 +24,14 @@ double triangle_area(const std::vector<Imath::V3d>& p, const Triangle& t) {
 
 Imath::V3d triangle_normal(const std::vector<Imath::V3d>& p, const Triangle& t) {
     return (p[t[1]] - p[t[0]]).cross(p[t[2]] - p[t[0]]);
+}
+
+// The triangles of a face that does not cross itself: no edge points.
+size_t triangulate_polygon(std::span<const Imath::V3d> polygon, std::vector<Triangle>& out) {
+    std::vector<EdgePoint> edge_points;
+    const size_t added = peabody::triangulate_polygon(polygon, out, edge_points);
+    EXPECT_TRUE(edge_points.empty()) << "a simple face is cut into triangles of its own corners";
+    return added;
 }
 
 bool point_in_triangle_xy(const Imath::V2d& q, const std::vector<Imath::V3d>& p, const Triangle& t) {
@@ -294,17 +304,19 @@ TEST(OutputNames, FrameFields) {
     EXPECT_FALSE(has_frame_field("a.exr"));
 }
 
-// ---- Faces with no simple outline: the ear clipper's fallback ------------
+// ---- Faces whose outline crosses itself -----------------------------------
 //
-// A psurf face should be a simple planar polygon (A.4). Where one is not,
-// triangulation must not crash and must keep to what the face encloses:
-// every triangle lies where the outline's winding number is not zero (the
-// nonzero rule), tested at its centroid and at points near its corners.
+// A psurf face should be a simple planar polygon (A.4). One whose outline
+// crosses itself is filled where the outline winds around (the nonzero
+// rule): its triangles, with corners on its corners and on points of its
+// edges, cover exactly that region, each once, facing the face's normal.
+// Checked against areas worked out by hand and the winding number computed
+// here, at points well inside each triangle.
 
 namespace {
 
 // The winding number of the closed outline `poly` (its x and y) about `q`.
-int winding_number(const std::vector<Imath::V3d>& poly, const Imath::V2d& q) {
+int winding_about(const std::vector<Imath::V3d>& poly, const Imath::V2d& q) {
     int w = 0;
     for (size_t i = 0; i < poly.size(); ++i) {
         const Imath::V3d& a = poly[i];
@@ -316,28 +328,64 @@ int winding_number(const std::vector<Imath::V3d>& poly, const Imath::V2d& q) {
     return w;
 }
 
-// Points well inside triangle `t`: its centroid and, for each corner, the
-// point nine tenths of the way from the corner to the centroid, so that they
-// stay off the outline's edges.
-std::vector<Imath::V2d> inner_points(const std::vector<Imath::V3d>& p, const Triangle& t) {
-    const Imath::V3d c = (p[t[0]] + p[t[1]] + p[t[2]]) / 3;
-    std::vector<Imath::V2d> out{{c.x, c.y}};
-    for (uint32_t k : t) {
-        const Imath::V3d q = p[k] + (c - p[k]) * 0.9;
-        out.emplace_back(q.x, q.y);
+// A face's triangles with their corners as points.
+struct Filled {
+    std::vector<std::array<Imath::V3d, 3>> triangles;
+    size_t edge_points = 0;
+};
+
+Filled fill(const std::vector<Imath::V3d>& poly) {
+    std::vector<Triangle> tris;
+    std::vector<EdgePoint> points;
+    peabody::triangulate_polygon(poly, tris, points);
+    Filled out;
+    out.edge_points = points.size();
+    for (const EdgePoint& e : points) {
+        EXPECT_LT(e.from, poly.size());
+        EXPECT_EQ(e.to, (e.from + 1) % poly.size()) << "an edge point lies on an edge: between neighbours";
+        EXPECT_GT(e.s, 0);
+        EXPECT_LT(e.s, 1);
+    }
+    for (const Triangle& t : tris) {
+        std::array<Imath::V3d, 3> corners;
+        for (int k = 0; k < 3; ++k) {
+            const uint32_t i = t[k];
+            EXPECT_LT(i, poly.size() + points.size());
+            if (i < poly.size()) {
+                corners[k] = poly[i];
+            } else {
+                const EdgePoint& e = points.at(i - poly.size());
+                corners[k] = poly[e.from] + (poly[e.to] - poly[e.from]) * e.s;
+            }
+        }
+        out.triangles.push_back(corners);
     }
     return out;
 }
 
-void expect_inside_the_outline(const std::vector<Imath::V3d>& poly, const std::vector<Triangle>& tris,
-                               const char* what) {
-    for (const Triangle& t : tris) {
-        for (uint32_t k : t) ASSERT_LT(k, poly.size()) << what;
-        for (const Imath::V2d& q : inner_points(poly, t))
-            EXPECT_NE(winding_number(poly, q), 0)
-                << what << ": triangle " << t[0] << " " << t[1] << " " << t[2] << " reaches outside at (" << q.x
-                << ", " << q.y << ")";
+double area_xy(const std::array<Imath::V3d, 3>& t) {
+    return 0.5 * ((t[1].x - t[0].x) * (t[2].y - t[0].y) - (t[1].y - t[0].y) * (t[2].x - t[0].x));
+}
+
+// Every triangle lies where the outline winds (tested at its centroid and at
+// points nine tenths of the way from each corner towards it) and faces the
+// way `facing` (+1: +z, -1: -z) says; returns their total area.
+double expect_filled_inside(const std::vector<Imath::V3d>& poly, const Filled& f, int facing, const char* what) {
+    double area = 0;
+    for (const auto& t : f.triangles) {
+        const Imath::V3d c = (t[0] + t[1] + t[2]) / 3;
+        std::vector<Imath::V2d> inner{{c.x, c.y}};
+        for (const Imath::V3d& p : t) {
+            const Imath::V3d q = p + (c - p) * 0.9;
+            inner.emplace_back(q.x, q.y);
+        }
+        for (const Imath::V2d& q : inner)
+            EXPECT_NE(winding_about(poly, q), 0) << what << ": a triangle reaches outside at (" << q.x << ", " << q.y
+                                                 << ")";
+        EXPECT_GT(facing * area_xy(t), 0) << what << ": a triangle faces away from the face's normal";
+        area += std::abs(area_xy(t));
     }
+    return area;
 }
 
 std::vector<Imath::V3d> star_polygon(int points, int step, double radius) {
@@ -349,26 +397,121 @@ std::vector<Imath::V3d> star_polygon(int points, int step, double radius) {
     return out;
 }
 
+// The area a star {n/m} of circumradius R encloses (all of it, points and
+// middle): the concave 2n-gon of its tips and of the crossings next to them,
+// which lie at r = R cos(m pi / n) / cos((m - 1) pi / n) from the centre, is
+// n triangles (centre, tip, crossing) on each side of each tip:
+// n R r sin(pi / n).
+double star_area(int n, int m, double radius) {
+    const double inner = radius * std::cos(m * M_PI / n) / std::cos((m - 1) * M_PI / n);
+    return n * radius * inner * std::sin(M_PI / n);
+}
+
 }  // namespace
 
-TEST(Triangulate, ASymmetricBowTieIsNotRendered) {
+TEST(Triangulate, AnEvenBowTieIsNotRendered) {
     // Edges 0-1 and 2-3 cross at the middle: two lobes of equal area turning
     // opposite ways, so the Newell normal is zero and the face is dropped as
     // a degenerate one is.
     const std::vector<Imath::V3d> even{{0, 0, 0}, {2, 2, 0}, {2, 0, 0}, {0, 2, 0}};
-    std::vector<Triangle> none;
-    EXPECT_EQ(triangulate_polygon(even, none), 0u);
+    EXPECT_TRUE(fill(even).triangles.empty());
 }
 
-TEST(Triangulate, APentagramKeepsToItsOutline) {
-    // {5/2}: each vertex joined to the second next; the middle pentagon has
-    // winding number 2, the points 1.
-    const std::vector<Imath::V3d> star = star_polygon(5, 2, 2);
+TEST(Triangulate, AnUnevenBowTieFillsBothLobes) {
+    // (0,0) (4,2) (4,0) (0,1): edges 0-1 (y = x/2) and 2-3 (y = 1 - x/4)
+    // cross at X = (4/3, 2/3). The lobes (0,0) X (0,1) and X (4,2) (4,0)
+    // enclose 2/3 and 8/3. The larger turns clockwise seen from +z, so the
+    // face's normal is -z, and every triangle of both lobes faces -z. No
+    // triangle of three of the four corners lies inside: the fill must cut at X.
+    const std::vector<Imath::V3d> tie{{0, 0, 0}, {4, 2, 0}, {4, 0, 0}, {0, 1, 0}};
+    EXPECT_FALSE(polygon_is_convex(tie, newell_normal(tie)));
+    const Filled f = fill(tie);
+    EXPECT_GE(f.edge_points, 1u);
+    EXPECT_NEAR(expect_filled_inside(tie, f, -1, "uneven bow tie"), 2.0 / 3 + 8.0 / 3, 1e-12);
+}
+
+TEST(Triangulate, StarPolygonsAreNotConvex) {
+    // A regular star turns the same way at every corner, but its outline
+    // crosses itself: a fan from its first corner would cover the outside.
+    for (auto [points, step] : {std::pair{5, 2}, std::pair{7, 2}, std::pair{7, 3}}) {
+        const std::vector<Imath::V3d> star = star_polygon(points, step, 1);
+        EXPECT_FALSE(polygon_is_convex(star, newell_normal(star))) << points << "/" << step;
+    }
+}
+
+TEST(Triangulate, StarsDrawnInOneStrokeAreFilledWhole) {
+    // A pentagram and the two heptagrams, counter-clockwise seen from +z:
+    // the middle winds more than once, and is covered once like the points.
+    for (auto [n, m] : {std::pair{5, 2}, std::pair{7, 2}, std::pair{7, 3}}) {
+        const std::vector<Imath::V3d> star = star_polygon(n, m, 2);
+        const std::string what = "{" + std::to_string(n) + "/" + std::to_string(m) + "}";
+        const Filled f = fill(star);
+        EXPECT_NEAR(expect_filled_inside(star, f, +1, what.c_str()), star_area(n, m, 2), 1e-9) << what;
+    }
+    // The formula against the concave ten-corner star of
+    // ConcaveStarKeepsAreaAndOrientation: outer radius 2, inner 0.8 is not a
+    // pentagram's, but with r from the formula it must match 5 R r sin 36.
+    const double r = 2 * std::cos(2 * M_PI / 5) / std::cos(M_PI / 5);
+    EXPECT_NEAR(star_area(5, 2, 2), 5 * 2 * r * std::sin(M_PI / 5), 1e-12);
+}
+
+TEST(Triangulate, AQuadWithASlitIsNotCrossing) {
+    // A square with a slit to a square hole, the slit walked there and back
+    // (nodes repeated): edges touch along the slit but do not cross, so the
+    // face is ear-clipped into triangles of its own corners, hole left open.
+    const std::vector<Imath::V3d> keyhole{{0, 0, 0}, {4, 0, 0}, {4, 4, 0}, {0, 4, 0}, {0, 0, 0},
+                                          {1, 1, 0}, {1, 3, 0}, {3, 3, 0}, {3, 1, 0}, {1, 1, 0}};
     std::vector<Triangle> tris;
-    triangulate_polygon(star, tris);
-    EXPECT_LE(tris.size(), 3u);
-    EXPECT_FALSE(tris.empty()) << "a pentagram has area: something is drawn";
-    expect_inside_the_outline(star, tris, "pentagram");
+    triangulate_polygon(keyhole, tris);
+    double area = 0;
+    for (const Triangle& t : tris) {
+        area += triangle_area(keyhole, t);
+        EXPECT_FALSE(point_in_triangle_xy({2, 2}, keyhole, t)) << "the hole stays open";
+    }
+    EXPECT_NEAR(area, 16.0 - 4.0, 1e-12);
+}
+
+TEST(Triangulate, AFaceCrossingItselfTooOftenIsNotDrawn) {
+    // {255/127} crosses itself 255 * 126 times, far over kMaxOutlineCrossings;
+    // {17/8} 17 * 7 = 119 times, under it, and is filled.
+    EXPECT_TRUE(fill(star_polygon(255, 127, 1)).triangles.empty());
+    const std::vector<Imath::V3d> star = star_polygon(17, 8, 1);
+    EXPECT_NEAR(expect_filled_inside(star, fill(star), +1, "{17/8}"), star_area(17, 8, 1), 1e-9);
+}
+
+TEST(RenderMesh, AFaceCrossingItselfGetsVerticesOnItsEdges) {
+    // The uneven bow tie, node-coloured: the cut at X = (4/3, 2/3) on edge
+    // 1-2 (a third of the way) and edge 3-4 (two thirds of the way) becomes
+    // vertices after the four nodes, with the colours mixed likewise.
+    Psurf p;
+    p.nodes = {{0, 0, 0}, {4, 2, 0}, {4, 0, 0}, {0, 1, 0}};
+    p.node_colors = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 1, 1}};
+    p.face_vertices = {0, 1, 2, 3};
+    p.face_start = {0, 4};
+    p.face_attribute = {0};
+    p.face_smooth = {0};
+    p.component_first_face = {0};
+    const RenderMesh m = build_render_mesh(p);
+    ASSERT_GT(m.triangle_count(), 0u);
+    const size_t vertices = (m.positions.size() - 1) / 3;
+    ASSERT_GT(vertices, 4u);
+    ASSERT_EQ(m.node_color.size(), vertices);
+    bool found_x = false;
+    for (size_t v = 4; v < vertices; ++v) {
+        const Imath::V3d at(m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]);
+        if ((at - Imath::V3d(4.0 / 3, 2.0 / 3, 0)).length() > 1e-6) continue;
+        found_x = true;
+        const Imath::V3f c = m.node_color[v];
+        // On edge 1-2 at s = 1/3: red 2/3, green 1/3; on edge 3-4 at s = 2/3:
+        // blue 1/3, white 2/3, so (2/3, 2/3, 1).
+        const bool on_first = std::abs(c.x - 2.0f / 3) < 1e-6 && std::abs(c.y - 1.0f / 3) < 1e-6 && c.z == 0;
+        const bool on_second = std::abs(c.x - 2.0f / 3) < 1e-6 && std::abs(c.y - 2.0f / 3) < 1e-6 &&
+                               std::abs(c.z - 1.0f) < 1e-6;
+        EXPECT_TRUE(on_first || on_second) << c.x << " " << c.y << " " << c.z;
+    }
+    EXPECT_TRUE(found_x) << "the crossing is a vertex of the mesh";
+    for (uint32_t i : m.indices) EXPECT_LT(i, vertices);
+    for (const Imath::V3f& n : m.triangle_normal) EXPECT_NEAR(n.z, -1, 1e-6);
 }
 
 TEST(Triangulate, ANonPlanarFaceIsSplitIntoItsOwnCorners) {
@@ -376,8 +519,8 @@ TEST(Triangulate, ANonPlanarFaceIsSplitIntoItsOwnCorners) {
     // out of the plane: split in its best-fit plane into n - 2 triangles of
     // its own corners, none outside the L seen from above, all facing +z.
     std::vector<Imath::V3d> l{{0, 0, 0}, {2, 0, 0}, {2, 1, 0.3}, {1, 1, 0}, {1, 2, 0}, {0, 2, 0}};
-    std::vector<Triangle> tris;
-    ASSERT_EQ(triangulate_polygon(l, tris), 4u);
-    expect_inside_the_outline(l, tris, "lifted L");
-    for (const Triangle& t : tris) EXPECT_GT(triangle_normal(l, t).z, 0);
+    const Filled f = fill(l);
+    ASSERT_EQ(f.triangles.size(), 4u);
+    EXPECT_EQ(f.edge_points, 0u);
+    EXPECT_NEAR(expect_filled_inside(l, f, +1, "lifted L"), 3.0, 1e-12) << "the L's area seen from above";
 }

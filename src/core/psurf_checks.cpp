@@ -1,5 +1,7 @@
 #include "core/psurf_checks.h"
 
+#include "core/face_outline.h"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -226,6 +228,60 @@ void check_psurf_orientation(const Psurf& psurf, const FaceWarning& warning, Dia
         if (flat.size() < kFacesShown) flat.push_back(static_cast<uint32_t>(f));
         ++flat_count;
     }
+    // Outlines that cross themselves (faces with area only: a face without
+    // area is named above). The first crossing of the first face is named
+    // so that the user can find it; faces beyond the crossings the renderer
+    // fills are named apart, since they are not drawn at all.
+    std::vector<uint32_t> crossed, tangled;
+    size_t crossed_count = 0, tangled_count = 0;
+    std::string first_crossing;
+    std::vector<Imath::V3d> polygon;
+    for (size_t f = 0; f < face_count; ++f) {
+        uint32_t begin = psurf.face_start[f], end = psurf.face_start[f + 1];
+        if (end - begin < 4) continue;
+        bool in_range = true;
+        for (uint32_t i = begin; i < end; ++i) in_range &= verts[i] < node_count;
+        if (!in_range || zero_area(psurf, begin, end)) continue;
+        polygon.clear();
+        for (uint32_t i = begin; i < end; ++i) polygon.push_back(psurf.nodes[verts[i]]);
+        const std::vector<OutlineCrossing> crossings =
+            outline_crossings(project_to_plane(polygon, newell_normal(polygon)));
+        if (crossings.empty()) continue;
+        if (crossings.size() > kMaxOutlineCrossings) {
+            if (tangled.size() < kFacesShown) tangled.push_back(static_cast<uint32_t>(f));
+            ++tangled_count;
+            continue;
+        }
+        if (crossed.empty()) {
+            const uint32_t k = end - begin;
+            auto node = [&](size_t corner) { return verts[begin + corner % k] + 1; };
+            const OutlineCrossing& c = crossings[0];
+            first_crossing = fmt::format("edges {}-{} and {}-{} cross", node(c.first_edge), node(c.first_edge + 1),
+                                         node(c.second_edge), node(c.second_edge + 1));
+        }
+        if (crossed.size() < kFacesShown) crossed.push_back(static_cast<uint32_t>(f));
+        ++crossed_count;
+    }
+    if (crossed_count == 1) {
+        sink.add(warning(crossed[0], fmt::format("the outline of face {} crosses itself ({}); a face should be a "
+                                                 "simple polygon: it is drawn filled where its outline winds "
+                                                 "around, as with the nonzero rule",
+                                                 crossed[0] + 1, first_crossing)));
+    } else if (crossed_count > 1) {
+        sink.add(warning(crossed[0], fmt::format("{} faces have outlines that cross themselves: {} (in face {}, {}); "
+                                                 "a face should be a simple polygon: they are drawn filled where "
+                                                 "their outlines wind around, as with the nonzero rule",
+                                                 crossed_count, face_list(crossed, crossed_count), crossed[0] + 1,
+                                                 first_crossing)));
+    }
+    if (tangled_count > 0) {
+        sink.add(warning(tangled[0], fmt::format("the outline{} of {} cross{} {} more than {} times; a face should "
+                                                 "be a simple polygon, and such a face is not drawn",
+                                                 tangled_count == 1 ? "" : "s", face_list(tangled, tangled_count),
+                                                 tangled_count == 1 ? "es" : "", tangled_count == 1 ? "itself" : "themselves",
+                                                 kMaxOutlineCrossings)));
+    }
+
     if (flat_count == 1) {
         sink.add(warning(flat[0], fmt::format("face {} has zero area (collinear or repeated vertices); its normal is "
                                               "undefined",

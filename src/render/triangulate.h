@@ -6,6 +6,16 @@
 // handles every simple polygon, concave ones included. Triangles keep the
 // face's vertex order, so they face the way the face does (right-hand rule,
 // A.4.5). Zero-area triangles (collinear vertices) are dropped.
+//
+// A face whose outline crosses itself (a quad with two corners swapped, a
+// star drawn in one stroke) is not a valid psurf face, and its own corners
+// may not make any triangle inside it. It is filled where its outline winds
+// around (the nonzero rule, as PostScript and SVG fill such a path): cut into
+// horizontal slabs at its corners and crossings, in its own plane, each slab
+// into trapezoids between the edges that span it, so the triangles also have
+// corners on its edges (EdgePoint). All of them face the way the face's
+// normal does. A face that crosses itself more than kMaxOutlineCrossings
+// times is not drawn. `peabody check` warns about both (core/psurf_checks.h).
 #pragma once
 
 #include <Imath/ImathVec.h>
@@ -15,18 +25,32 @@
 #include <span>
 #include <vector>
 
+#include "core/face_outline.h"
+
 namespace peabody {
 
-using Triangle = std::array<uint32_t, 3>;  // indices into the polygon's vertices
+// Indices into the polygon's vertices, then (from polygon.size() on) into the
+// edge points of the same triangulation.
+using Triangle = std::array<uint32_t, 3>;
 
-// The polygon's normal by Newell's method, not normalised: its length is twice
-// the polygon's area, zero for a degenerate polygon. Robust for concave and
-// slightly non-planar polygons, unlike the cross product of two edges.
-Imath::V3d newell_normal(std::span<const Imath::V3d> polygon);
+// A point on the polygon's edge from vertex `from` to the next vertex `to`,
+// the fraction `s` of the way along it (0 < s < 1): where a face that
+// crosses itself is cut. Its position, colour and normal are those of the
+// two vertices mixed in that proportion.
+struct EdgePoint {
+    uint32_t from, to;
+    double s;
+};
 
+// Every turn of the outline goes the normal's way and the outline does not
+// cross itself (a star polygon turns one way throughout but is not convex).
 bool polygon_is_convex(std::span<const Imath::V3d> polygon, const Imath::V3d& normal);
 
-// Appends the triangles of `polygon` to `out`; returns how many were added.
-size_t triangulate_polygon(std::span<const Imath::V3d> polygon, std::vector<Triangle>& out);
+// Appends the triangles of `polygon` to `out` and returns how many were
+// added; the points they use on its edges are appended to `edge_points`
+// (only a face that crosses itself uses any). Index polygon.size() + k in a
+// triangle is edge_points[k] of those appended by this call.
+size_t triangulate_polygon(std::span<const Imath::V3d> polygon, std::vector<Triangle>& out,
+                           std::vector<EdgePoint>& edge_points);
 
 }  // namespace peabody
