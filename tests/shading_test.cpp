@@ -117,6 +117,35 @@ TEST(Shading, DiffusePlusAmbientUnderALightStraightAbove) {
     EXPECT_FLOAT_EQ(alpha(f, kMid, kMid), 1.0f);
 }
 
+TEST(Shading, ABowTiesSmallLobeIsLitAsItsFront) {
+    // The uneven bow tie (0,1) (4,0) (4,2) (0,0) in the plane y = 0 (point
+    // (a, b) at x = a, z = -b, in units of 10 cm): its larger lobe turns
+    // counter-clockwise seen from above, so the face faces +y, and no
+    // triangle of its corners lies inside the smaller lobe (0,0) X (0,1),
+    // X = (4/3, 2/3). That lobe, moved so that its centroid (4/9, 5/9) is
+    // under the camera, must be drawn and lit as the face's front, exactly
+    // as the square of DiffusePlusAmbientUnderALightStraightAbove is.
+    std::vector<Imath::V3d> tie;
+    for (auto [a, b] : {std::pair{0.0, 1.0}, std::pair{4.0, 0.0}, std::pair{4.0, 2.0}, std::pair{0.0, 0.0}})
+        tie.emplace_back(10 * (a - 4.0 / 9), 0, -10 * (b - 5.0 / 9));
+    SceneBuilder b;
+    b.add("tie", polygon_psurf(tie, {{0, 1, 2, 3}}), material({0.1, 0.2, 0.3}, {0.6, 0.4, 0.2}));
+    b.light("lamp", {0, 200, 0}, {1, 0.5, 0.25}, {0.5, 0.5, 0.5});
+    const Film f = render(b.posed, top_camera());
+    EXPECT_TRUE(near(pixel(f, kMid, kMid), {0.65, 0.3, 0.2}, 1e-5));
+    EXPECT_FLOAT_EQ(alpha(f, kMid, kMid), 1.0f);
+    // Seen whole (a 40 degree view: 72.8 cm across 33 pixels), the face
+    // covers what its outline winds around and nothing else: the two lobes,
+    // 2/3 + 8/3 of 100 cm^2. Alpha summed over the image measures that area
+    // (each sample is in or out; the filter's weights sum to one).
+    const Film whole = render(b.posed, top_camera(40), 64);
+    double covered = 0;
+    for (int y = 0; y < kSize; ++y)
+        for (int x = 0; x < kSize; ++x) covered += alpha(whole, x, y);
+    const double pixel_side = 2 * 100 * std::tan(20 * M_PI / 180) / kSize;
+    EXPECT_NEAR(covered * pixel_side * pixel_side, 1000.0 / 3, 1000.0 / 3 * 0.02);
+}
+
 TEST(Shading, LambertCosineAwayFromTheCentre) {
     SceneBuilder b;
     b.add("plane", square(50), material({0, 0, 0}, {1, 1, 1}));
