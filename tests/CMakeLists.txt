@@ -38,9 +38,9 @@ endforeach()
 
 # A single-node Slurm cluster on localhost renders the demo shot through
 # scripts/slurm/render-array.sbatch and must match a local render
-# (tests/slurm/slurm_cluster_test.sh). Exit 77 = skipped (not root, Slurm or
-# munge missing, or the daemons cannot start), the reason on its output line
-# "SKIPPED: ..." (ctest -V, Testing/Temporary/LastTest.log).
+# (tests/slurm/slurm_cluster_test.sh). Exit 77 = skipped: Slurm is not
+# installed, or this machine cannot run the cluster (not root, a daemon exits
+# at start); the reason on its output line "SKIPPED: ..." (scripts/list-skips).
 # Serial: it starts daemons and its tasks use every core.
 add_test(NAME slurm.render_array
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_cluster_test.sh $<TARGET_FILE:peabody> ${PROJECT_SOURCE_DIR})

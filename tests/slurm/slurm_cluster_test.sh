@@ -17,9 +17,12 @@
 #     task beyond the last frame exits 0 doing nothing,
 #   - bad input fails the task with ExitCode 2:0 and is not requeued.
 #
-# Exit status: 0 pass, 1 failure, 77 skipped (not root, Slurm or munge not
-# installed, or the daemons cannot start here: the reason is printed after
-# "SKIPPED:"). Every daemon started is stopped on exit. PEABODY_SLURM_KEEP=1
+# Exit status: 0 pass, 1 failure, 77 skipped, with the reason printed after
+# "SKIPPED:", which says which of the two it is: "Slurm is not installed"
+# (a tool missing) or "this machine cannot run the cluster" (not root, or a
+# daemon exits as it starts, as slurmd does in a chroot). A daemon that keeps
+# running but does not serve (no munge socket, slurmctld not answering, the
+# node never idle) is this test's set-up failing, so it fails. Every daemon started is stopped on exit. PEABODY_SLURM_KEEP=1
 # keeps the temporary folder.
 
 set -uo pipefail
@@ -142,9 +145,9 @@ trap 'exit 143' TERM
 trap 'exit 130' INT
 
 # --- Can Slurm run here? ---------------------------------------------------
-((EUID == 0)) || skip "not root (the test runs slurmctld, slurmd and munged as root with SlurmUser=root)"
+((EUID == 0)) || skip "this machine cannot run the cluster: not root (the test runs slurmctld, slurmd and munged as root with SlurmUser=root)"
 for tool in munged mungekey slurmctld slurmd sbatch scontrol squeue sinfo scancel; do
-    command -v "$tool" >/dev/null || skip "$tool not found (install slurm-wlm and munge: scripts/install-deps)"
+    command -v "$tool" >/dev/null || skip "Slurm is not installed: $tool not found (install slurm-wlm and munge: scripts/install-deps)"
 done
 [[ -x $peabody ]] || fail "peabody binary '$peabody' is not executable"
 [[ -f $scene ]] || fail "no demo shot at $scene"
@@ -167,11 +170,11 @@ munged -F --socket="$socket" --key-file="$key" --pid-file="$T/munge/munged.pid" 
     --log-file="$T/log/munged.log" --seed-file="$T/munge/munged.seed" >"$T/log/munged.out" 2>&1 &
 munged_pid=$!
 for ((i = 0; i < 100; ++i)); do
-    alive "$munged_pid" || skip "munged exited at start: $(tail_logs "$T/log/munged.out" "$T/log/munged.log")"
+    alive "$munged_pid" || skip "this machine cannot run the cluster: munged exited at start: $(tail_logs "$T/log/munged.out" "$T/log/munged.log")"
     [[ -S $socket ]] && break
     sleep 0.1
 done
-[[ -S $socket ]] || skip "munged has no socket after 10 s: $(tail_logs "$T/log/munged.out" "$T/log/munged.log")"
+[[ -S $socket ]] || fail "munged runs but has no socket after 10 s: $(tail_logs "$T/log/munged.out" "$T/log/munged.log")"
 log "munged up (pid $munged_pid)"
 
 # --- slurm.conf --------------------------------------------------------------
@@ -252,25 +255,25 @@ EOF
 slurmctld -D -f "$SLURM_CONF" >"$T/log/slurmctld.out" 2>&1 &
 ctld_pid=$!
 for ((i = 0; i < 150; ++i)); do
-    alive "$ctld_pid" || skip "slurmctld exited at start: $(tail_logs "$T/log/slurmctld.out" "$T/log/slurmctld.log")"
+    alive "$ctld_pid" || skip "this machine cannot run the cluster: slurmctld exited at start: $(tail_logs "$T/log/slurmctld.out" "$T/log/slurmctld.log")"
     scontrol ping 2>/dev/null | grep -q 'is UP' && break
     sleep 0.2
 done
 scontrol ping 2>/dev/null | grep -q 'is UP' ||
-    skip "slurmctld does not answer after 30 s: $(tail_logs "$T/log/slurmctld.out" "$T/log/slurmctld.log")"
+    fail "slurmctld runs but does not answer after 30 s: $(tail_logs "$T/log/slurmctld.out" "$T/log/slurmctld.log")"
 log "slurmctld up (pid $ctld_pid, port $ctld_port)"
 
 slurmd -D -N "$node" -f "$SLURM_CONF" >"$T/log/slurmd.out" 2>&1 &
 slurmd_pid=$!
 state=
 for ((i = 0; i < 300; ++i)); do
-    alive "$slurmd_pid" || skip "slurmd exited at start: $(tail_logs "$T/log/slurmd.out" "$T/log/slurmd.log")"
+    alive "$slurmd_pid" || skip "this machine cannot run the cluster: slurmd exited at start: $(tail_logs "$T/log/slurmd.out" "$T/log/slurmd.log")"
     state=$(sinfo -h -N -n "$node" -o %T 2>/dev/null | head -n 1)
     [[ $state == idle ]] && break
     sleep 0.2
 done
 [[ $state == idle ]] ||
-    skip "node $node is '$state', not idle, after 60 s: $(scontrol show node "$node" 2>&1 | grep -E 'State|Reason') $(tail_logs "$T/log/slurmd.log" "$T/log/slurmctld.log")"
+    fail "slurmd runs but node $node is '$state', not idle, after 60 s: $(scontrol show node "$node" 2>&1 | grep -E 'State|Reason') $(tail_logs "$T/log/slurmd.log" "$T/log/slurmctld.log")"
 log "slurmd up (pid $slurmd_pid), node $node idle: $topology"
 
 # --- helpers on jobs ---------------------------------------------------------
