@@ -480,9 +480,11 @@ TEST(Triangulate, AFaceCrossingItselfTooOftenIsNotDrawn) {
 }
 
 TEST(RenderMesh, AFaceCrossingItselfGetsVerticesOnItsEdges) {
-    // The uneven bow tie, node-coloured: the cut at X = (4/3, 2/3) on edge
-    // 1-2 (a third of the way) and edge 3-4 (two thirds of the way) becomes
-    // vertices after the four nodes, with the colours mixed likewise.
+    // The uneven bow tie, node-coloured: it is cut at X = (4/3, 2/3), a third
+    // of the way along edge 1-2 (red to green: (2/3, 1/3, 0)) and two thirds
+    // along edge 3-4 (blue to white: (2/3, 2/3, 1)). X is one vertex after
+    // the four nodes, whose colour is the mean of the two, (2/3, 1/2, 1/2),
+    // so the lobes meet there alike; other cuts lie on one edge each.
     Psurf p;
     p.nodes = {{0, 0, 0}, {4, 2, 0}, {4, 0, 0}, {0, 1, 0}};
     p.node_colors = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 1, 1}};
@@ -496,20 +498,17 @@ TEST(RenderMesh, AFaceCrossingItselfGetsVerticesOnItsEdges) {
     const size_t vertices = (m.positions.size() - 1) / 3;
     ASSERT_GT(vertices, 4u);
     ASSERT_EQ(m.node_color.size(), vertices);
-    bool found_x = false;
+    size_t at_x = 0;
     for (size_t v = 4; v < vertices; ++v) {
         const Imath::V3d at(m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]);
         if ((at - Imath::V3d(4.0 / 3, 2.0 / 3, 0)).length() > 1e-6) continue;
-        found_x = true;
+        ++at_x;
         const Imath::V3f c = m.node_color[v];
-        // On edge 1-2 at s = 1/3: red 2/3, green 1/3; on edge 3-4 at s = 2/3:
-        // blue 1/3, white 2/3, so (2/3, 2/3, 1).
-        const bool on_first = std::abs(c.x - 2.0f / 3) < 1e-6 && std::abs(c.y - 1.0f / 3) < 1e-6 && c.z == 0;
-        const bool on_second = std::abs(c.x - 2.0f / 3) < 1e-6 && std::abs(c.y - 2.0f / 3) < 1e-6 &&
-                               std::abs(c.z - 1.0f) < 1e-6;
-        EXPECT_TRUE(on_first || on_second) << c.x << " " << c.y << " " << c.z;
+        EXPECT_NEAR(c.x, 2.0 / 3, 1e-6);
+        EXPECT_NEAR(c.y, 0.5, 1e-6);
+        EXPECT_NEAR(c.z, 0.5, 1e-6);
     }
-    EXPECT_TRUE(found_x) << "the crossing is a vertex of the mesh";
+    EXPECT_EQ(at_x, 1u) << "the crossing is one vertex of the mesh";
     for (uint32_t i : m.indices) EXPECT_LT(i, vertices);
     for (const Imath::V3f& n : m.triangle_normal) EXPECT_NEAR(n.z, -1, 1e-6);
 }

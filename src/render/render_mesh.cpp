@@ -33,17 +33,11 @@ RenderMesh build_render_mesh(const Psurf& psurf) {
 
     // Faces that cross themselves are cut at points on their edges
     // (render/triangulate.h): vertices after the nodes, each mixed from the
-    // two nodes of its edge.
-    struct ExtraVertex {
-        uint32_t from, to;  // nodes
-        double s;
-    };
-    std::vector<ExtraVertex> extra;
+    // nodes of its edge (of both edges, where two cross).
+    std::vector<EdgePoint> extra;  // with node numbers for the face's corners
     std::vector<EdgePoint> edge_points;
     const uint32_t node_count = static_cast<uint32_t>(psurf.nodes.size());
-    auto extra_position = [&](const ExtraVertex& e) {
-        return psurf.nodes[e.from] + (psurf.nodes[e.to] - psurf.nodes[e.from]) * e.s;
-    };
+    auto extra_position = [&](const EdgePoint& e) { return e.mix([&](uint32_t node) { return psurf.nodes[node]; }); };
     for (size_t f = 0; f < faces; ++f) {
         if (face_normal[f].length() == 0) continue;
         const uint32_t first = psurf.face_start[f];
@@ -54,16 +48,17 @@ RenderMesh build_render_mesh(const Psurf& psurf) {
         edge_points.clear();
         triangulate_polygon(polygon, triangles, edge_points);
         const uint32_t first_extra = node_count + static_cast<uint32_t>(extra.size());
-        for (const EdgePoint& e : edge_points)
-            extra.push_back({psurf.face_vertices[first + e.from], psurf.face_vertices[first + e.to], e.s});
+        for (EdgePoint e : edge_points) {
+            for (uint32_t* corner : {&e.from, &e.to, &e.other_from, &e.other_to})
+                *corner = psurf.face_vertices[first + *corner];
+            extra.push_back(e);
+        }
         const bool smooth = psurf.face_smooth[f];
         const Imath::V3f fn(face_normal[f]);
         auto shading_normal = [&](uint32_t node) {
             if (!smooth) return fn;
-            Imath::V3d nn = node < node_count ? node_normal[node] : [&] {
-                const ExtraVertex& e = extra[node - node_count];
-                return node_normal[e.from] * (1 - e.s) + node_normal[e.to] * e.s;
-            }();
+            const Imath::V3d nn = node < node_count ? node_normal[node]
+                                                    : extra[node - node_count].mix([&](uint32_t n) { return node_normal[n]; });
             return nn.length() > 0 ? Imath::V3f(nn.normalized()) : fn;
         };
         for (const Triangle& t : triangles) {
@@ -85,13 +80,12 @@ RenderMesh build_render_mesh(const Psurf& psurf) {
         mesh.positions.push_back(static_cast<float>(p.z));
     };
     for (const Imath::V3d& p : psurf.nodes) push_position(p);
-    for (const ExtraVertex& e : extra) push_position(extra_position(e));
+    for (const EdgePoint& e : extra) push_position(extra_position(e));
     mesh.positions.push_back(0);
     mesh.node_color = psurf.node_colors;
     if (!mesh.node_color.empty())
-        for (const ExtraVertex& e : extra)
-            mesh.node_color.push_back(mesh.node_color[e.from] * static_cast<float>(1 - e.s) +
-                                      mesh.node_color[e.to] * static_cast<float>(e.s));
+        for (const EdgePoint& e : extra)
+            mesh.node_color.push_back(Imath::V3f(e.mix([&](uint32_t n) { return Imath::V3d(psurf.node_colors[n]); })));
     return mesh;
 }
 

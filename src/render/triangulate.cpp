@@ -99,8 +99,34 @@ void fill_by_winding(std::span<const Imath::V2d> pts, std::span<const OutlineCro
 
     // The triangle index of the point on `edge` at height `y`: a corner when
     // it is at one end, else an edge point, made once and shared by the
-    // slabs on either side of that height.
+    // slabs on either side of that height, and by both edges of a crossing.
     std::map<std::pair<uint32_t, double>, uint32_t> made;
+    auto fraction_along = [&](size_t edge, const Imath::V2d& at) {
+        const Imath::V2d a = pts[edge], d = pts[(edge + 1) % n] - a;
+        return std::clamp((at - a).dot(d) / d.dot(d), 0.0, 1.0);
+    };
+    for (const OutlineCrossing& c : crossings) {
+        const uint32_t first = static_cast<uint32_t>(c.first_edge), second = static_cast<uint32_t>(c.second_edge);
+        // Keyed by edge and height, which name one point of an edge that
+        // is not horizontal; a horizontal one spans no slab, so no vertex is
+        // looked up on it.
+        auto horizontal = [&](uint32_t e) { return pts[e].y == pts[(e + 1) % n].y; };
+        std::vector<std::pair<uint32_t, double>> keys;
+        for (uint32_t e : {first, second})
+            if (!horizontal(e)) keys.emplace_back(e, c.at.y);
+        uint32_t index = static_cast<uint32_t>(n + edge_points.size() - first_point);
+        bool shared = false;
+        for (const auto& key : keys)
+            if (auto known = made.find(key); known != made.end()) {
+                // A third edge through a crossing already made: one vertex.
+                index = known->second;
+                shared = true;
+            }
+        for (const auto& key : keys) made.try_emplace(key, index);
+        if (shared) continue;
+        edge_points.push_back({first, static_cast<uint32_t>((first + 1) % n), fraction_along(first, c.at), true,
+                               second, static_cast<uint32_t>((second + 1) % n), fraction_along(second, c.at)});
+    }
     auto point_on = [&](uint32_t edge, double y) -> uint32_t {
         const uint32_t to = static_cast<uint32_t>((edge + 1) % n);
         const Imath::V2d &a = pts[edge], &b = pts[to];
@@ -166,8 +192,7 @@ size_t triangulate_polygon(std::span<const Imath::V3d> polygon, std::vector<Tria
     const size_t first_point = edge_points.size();
     auto position = [&](uint32_t i) {
         if (i < count) return polygon[i];
-        const EdgePoint& e = edge_points[first_point + (i - count)];
-        return polygon[e.from] + (polygon[e.to] - polygon[e.from]) * e.s;
+        return edge_points[first_point + (i - count)].mix([&](uint32_t v) { return polygon[v]; });
     };
     auto emit = [&](uint32_t a, uint32_t b, uint32_t c) {
         if (area3(position(a), position(b), position(c)) > min_area) out.push_back({a, b, c});

@@ -34,12 +34,27 @@ namespace peabody {
 using Triangle = std::array<uint32_t, 3>;
 
 // A point on the polygon's edge from vertex `from` to the next vertex `to`,
-// the fraction `s` of the way along it (0 < s < 1): where a face that
+// the fraction `s` of the way along it (0 <= s <= 1): where a face that
 // crosses itself is cut. Its position, colour and normal are those of the
-// two vertices mixed in that proportion.
+// two vertices mixed in that proportion. A point where two edges cross lies
+// on both: `other_*` is the second, and the point, its colour and its normal
+// are the mean of the two edges' mixes, so that both edges meet it alike.
 struct EdgePoint {
     uint32_t from, to;
     double s;
+    bool crossing = false;
+    uint32_t other_from = 0, other_to = 0;
+    double other_s = 0;
+
+    // The point's value of what `at(vertex)` gives for each vertex (a
+    // position, a colour, a normal: anything that mixes linearly).
+    template <class At>
+    auto mix(At&& at) const {
+        auto on = [&](uint32_t a, uint32_t b, double t) { return at(a) * (1 - t) + at(b) * t; };
+        auto here = on(from, to, s);
+        if (!crossing) return here;
+        return (here + on(other_from, other_to, other_s)) * 0.5;
+    }
 };
 
 // Every turn of the outline goes the normal's way and the outline does not
