@@ -275,7 +275,7 @@ TEST(Sequence, ResumeRendersAgainFramesDamagedAfterTheyWereWritten) {
         // Uncompressed EXRs: a changed byte there decodes without an error.
         std::vector<std::string> args = {"render", kShot, "-o", (out / "f.####.exr").string(), "-o",
                                          (out / "f.####.png").string(), "--res", "48x27", "--spp", "2",
-                                         "--compression", "none", "--frames", "0-5"};
+                                         "--compression", "none", "--frames", "0-7"};
         args.insert(args.end(), extra.begin(), extra.end());
         return run_peabody(args);
     };
@@ -308,6 +308,21 @@ TEST(Sequence, ResumeRendersAgainFramesDamagedAfterTheyWereWritten) {
     const size_t idat = peabody::test::read_text(frame_name(dir.path(), 5, "png")).find("IDAT");
     ASSERT_NE(idat, std::string::npos);
     flip_byte(frame_name(dir.path(), 5, "png"), idat + 10);
+    // Frame 6: frame 0's files copied under its names, whole and of the
+    // same settings, but another frame's picture.
+    for (const char* ext : {"exr", "png"})
+        fs::copy_file(frame_name(dir.path(), 0, ext), frame_name(dir.path(), 6, ext),
+                      fs::copy_options::overwrite_existing);
+    // Frame 7: a light's colour in the metadata changed, "color":[1 -> [3,
+    // what relight would scale the layers by; the pixels are untouched.
+    for (const char* ext : {"exr", "png"}) {
+        const std::string path = frame_name(dir.path(), 7, ext);
+        std::string bytes = peabody::test::read_text(path);
+        const size_t color = bytes.find("\"color\":[");
+        ASSERT_NE(color, std::string::npos) << ext;
+        bytes[color + 9] = static_cast<char>(bytes[color + 9] ^ 0x02);
+        std::ofstream(path, std::ios::binary) << bytes;
+    }
 
     const RunResult r = run(dir.path(), {"--resume", "--progress", "json"});
     ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -318,12 +333,25 @@ TEST(Sequence, ResumeRendersAgainFramesDamagedAfterTheyWereWritten) {
         statuses.push_back(std::to_string(j["frame"].get<int>()) + " " + j["status"].get<std::string>());
     }
     EXPECT_EQ(statuses, (std::vector<std::string>{"0 skipped", "1 rendered", "2 rendered", "3 rendered", "4 rendered",
-                                                  "5 rendered"}));
-    for (int f = 0; f <= 5; ++f)
+                                                  "5 rendered", "6 rendered", "7 rendered"}));
+    for (int f = 0; f <= 7; ++f)
         for (const char* ext : {"exr", "png"})
             EXPECT_TRUE(peabody::test::read_text(frame_name(dir.path(), f, ext)) ==
                         peabody::test::read_text(frame_name(reference.path(), f, ext)))
                 << "frame " << f << " " << ext << " differs from an uninterrupted render's";
+}
+
+TEST(Sequence, ResumingOneFrameSaysItWasSkipped) {
+    TempDir dir;
+    const std::string exr = (dir.path() / "f.0002.exr").string(), png = (dir.path() / "f.0002.png").string();
+    const std::vector<std::string> args = {"render", kShot, "-o", (dir.path() / "f.####.exr").string(), "-o",
+                                           (dir.path() / "f.####.png").string(), "--res", "32x18", "--spp", "1",
+                                           "--frame", "2", "--resume"};
+    ASSERT_EQ(run_peabody(args).exit_code, 0);
+    const RunResult again = run_peabody(args);
+    EXPECT_EQ(again.exit_code, 0);
+    EXPECT_EQ(again.out, "skipped " + exr + ": already written (--resume)\nskipped " + png +
+                             ": already written (--resume)\n");
 }
 
 // SIGTERM (and SIGINT) mid-sequence: the render stops, leaves only whole

@@ -118,14 +118,43 @@ void add_metadata(OIIO::ImageSpec& spec, const ImageMetadata& meta, const std::s
 
 using Output = std::unique_ptr<OIIO::ImageOutput>;
 
-// The digest of an image's pixels as its file holds them (native: each
-// channel in its own format, interleaved), which --resume compares with the
-// one the file records, so that a frame whose bytes were cut short or changed
-// is rendered again even where its format decodes it without an error (an
-// EXR has no checksum). Channel by channel in name order: OpenEXR stores
-// channels sorted by name and gives them back in another order than they
-// were written in.
-std::string pixel_digest(const OIIO::ImageSpec& spec, const unsigned char* native) {
+// The attributes the digest covers besides the pixels: every text
+// attribute peabody writes, which both formats keep as they were written,
+// and in an OpenEXR, which keeps each attribute's type, the numbers too (a
+// PNG holds text only).
+constexpr const char* kDigestedText[] = {"Software",           "peabody:scene",      "peabody:camera",
+                                         "peabody:segment_ids", "peabody:figure_ids", "peabody:lights",
+                                         "peabody:fingerprint"};
+constexpr const char* kDigestedExrNumbers[] = {"peabody:frame", "peabody:spp",   "peabody:time",
+                                               "peabody:fps",   "worldToCamera", "worldToNDC"};
+
+// The digest of a frame as its file holds it (peabody:digest), which --resume
+// compares with the one the file records: the frame's number (which a PNG
+// does not otherwise hold), the attributes above and the pixels as stored
+// (native: each channel in its own format, interleaved). So a frame whose
+// bytes were cut short or changed, or the file of another frame copied under
+// this one's name, is rendered again, even where its format decodes it
+// without an error (an EXR has no checksum). Channel by channel in name
+// order: OpenEXR stores channels sorted by name and gives them back in
+// another order than they were written in.
+std::string frame_digest(const OIIO::ImageSpec& spec, const unsigned char* native, int frame, bool exr) {
+    std::string head = fmt::format("frame={}\n", frame);
+    for (const char* key : kDigestedText) {
+        const OIIO::ParamValue* p = spec.find_attribute(key, OIIO::TypeDesc::STRING);
+        head += p ? fmt::format("{}={}\n", key, p->get_string()) : fmt::format("{} missing\n", key);
+    }
+    if (exr)
+        for (const char* key : kDigestedExrNumbers) {
+            const OIIO::ParamValue* p = spec.find_attribute(key);
+            if (!p) {
+                head += fmt::format("{} missing\n", key);
+                continue;
+            }
+            const auto* bytes = static_cast<const unsigned char*>(p->data());
+            head += fmt::format("{}:{}:", key, p->type().c_str());
+            head.append(reinterpret_cast<const char*>(bytes), p->type().size() * static_cast<size_t>(p->nvalues()));
+            head += "\n";
+        }
     const size_t nch = static_cast<size_t>(spec.nchannels);
     const size_t pixels = static_cast<size_t>(spec.width) * spec.height * std::max(spec.depth, 1);
     const size_t pixel_bytes = spec.pixel_bytes(true);
@@ -133,11 +162,11 @@ std::string pixel_digest(const OIIO::ImageSpec& spec, const unsigned char* nativ
     for (size_t c = 1; c < nch; ++c) offset[c] = offset[c - 1] + spec.channelformat(static_cast<int>(c - 1)).size();
     for (size_t c = 0; c < nch; ++c) order[c] = c;
     std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return spec.channel_name(a) < spec.channel_name(b); });
-    std::vector<unsigned char> bytes;
-    bytes.reserve(pixels * pixel_bytes + nch * 16);
+    std::vector<unsigned char> bytes(head.begin(), head.end());
+    bytes.reserve(head.size() + pixels * pixel_bytes + nch * 16);
     for (size_t c : order) {
-        const std::string head = fmt::format("{}:{}:", spec.channel_name(static_cast<int>(c)), spec.channelformat(static_cast<int>(c)).c_str());
-        bytes.insert(bytes.end(), head.begin(), head.end());
+        const std::string channel = fmt::format("{}:{}:", spec.channel_name(static_cast<int>(c)), spec.channelformat(static_cast<int>(c)).c_str());
+        bytes.insert(bytes.end(), channel.begin(), channel.end());
         const size_t size = spec.channelformat(static_cast<int>(c)).size();
         for (size_t p = 0; p < pixels; ++p) {
             const unsigned char* v = native + p * pixel_bytes + offset[c];
@@ -169,9 +198,10 @@ std::vector<unsigned char> to_native(const OIIO::ImageSpec& spec, const std::vec
 std::string write_pixels(const fs::path& target, Output out, OIIO::ImageSpec spec, const std::vector<float>& pixels) {
     const fs::path temp = temporary_path(target);
     const std::vector<unsigned char> native = to_native(spec, pixels);
-    spec.attribute("peabody:pixel_digest", pixel_digest(spec, native.data()));
-    // The test hooks' frame (fault_point.h): the one the metadata names.
+    // The frame the metadata names: the digest's, and the test hooks'
+    // (fault_point.h).
     const int frame = spec.get_int_attribute("peabody:frame", 0);
+    spec.attribute("peabody:digest", frame_digest(spec, native.data(), frame, std::string(out->format_name()) == "openexr"));
     errno = 0;
     bool ok = out->open(temp.string(), spec);
     if (ok) fault_point("mid-write", frame);
@@ -308,7 +338,7 @@ std::string write_image(const std::string& path, const Film& film, const ImageMe
         options);
 }
 
-bool image_complete(const std::string& path, int width, int height, const std::string& fingerprint) {
+bool image_complete(const std::string& path, int frame, int width, int height, const std::string& fingerprint) {
     std::error_code ec;
     if (!fs::is_regular_file(path, ec) || fs::file_size(path, ec) == 0 || ec) return false;
     // The pixels as stored: without this hint OIIO premultiplies a PNG's
@@ -323,15 +353,16 @@ bool image_complete(const std::string& path, int width, int height, const std::s
     const OIIO::ImageSpec spec = in->spec();
     if (spec.width != width || spec.height != height || spec.get_string_attribute("peabody:fingerprint") != fingerprint)
         return false;
-    // The whole image decoded, and its pixels the ones it was written with.
-    const std::string recorded = spec.get_string_attribute("peabody:pixel_digest");
+    // The whole image decoded, and its frame, metadata and pixels the ones
+    // it was written with.
+    const std::string recorded = spec.get_string_attribute("peabody:digest");
     if (recorded.empty()) return false;
     std::vector<unsigned char> native(spec.image_bytes(true));
     if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeUnknown, native.data())) {
         in->geterror();  // clear it
         return false;
     }
-    return pixel_digest(spec, native.data()) == recorded;
+    return frame_digest(spec, native.data(), frame, std::string(in->format_name()) == "openexr") == recorded;
 }
 
 struct ImageHeader {

@@ -66,15 +66,17 @@ std::string check_image_output(const std::string& path, const ImageOptions& opti
 std::string write_image(const std::string& path, const Film& film, const ImageMetadata& meta,
                         const ImageOptions& options);
 
-// Whether `path` holds an image of that size whose peabody:fingerprint is
-// `fingerprint` and whose pixels decode whole to the digest it records
-// (peabody:pixel_digest): what --resume takes as a finished frame. Writes
-// are atomic, but a file can still be cut short or changed after (a full
-// disk on another writer, a copy that broke off); an image of another
-// resolution, rendered with other settings or from another scene, by
-// another version, of a format that holds no such attributes, or whose
-// pixels differ from those it was written with is not.
-bool image_complete(const std::string& path, int width, int height, const std::string& fingerprint);
+// Whether `path` holds frame `frame` at that size, whose peabody:fingerprint
+// is `fingerprint` and which decodes whole to the digest it records
+// (peabody:digest: of the frame's number, the metadata peabody writes and
+// the pixels): what --resume takes as a finished frame. Writes are atomic,
+// but a file can still be cut short or changed after (a full disk on another
+// writer, a copy that broke off, another frame's file copied in its place);
+// an image of another resolution or frame, rendered with other settings or
+// from another scene, by another version, of a format that holds no such
+// attributes, or whose pixels or metadata differ from those it was written
+// with is not.
+bool image_complete(const std::string& path, int frame, int width, int height, const std::string& fingerprint);
 
 // Removes the temporary files killed writers of `paths` left on this host
 // (".NAME.HOST.PID.tmp" whose process is gone), listing each folder once;

@@ -57,6 +57,10 @@ int render_frames(FrameJob& job, const std::vector<int>& frames) {
     double mrays_sum = 0;
     int exit_status = kExitOk;
     const auto run_start = std::chrono::steady_clock::now();
+    if (std::string problem = fault_point_problem(frames); !problem.empty()) {
+        std::fprintf(stderr, "peabody render: error: %s\n", problem.c_str());
+        return kExitBadInput;
+    }
     if (job.resume) {
         // What a killed run on this host left half-written goes first.
         std::vector<std::string> outputs;
@@ -72,11 +76,15 @@ int render_frames(FrameJob& job, const std::vector<int>& frames) {
         report.time = frame_time(frame, job.fps);
         for (const std::string& pattern : job.outputs) report.outputs.push_back(expand_frame_pattern(pattern, frame));
         if (job.resume && std::all_of(report.outputs.begin(), report.outputs.end(), [&](const std::string& p) {
-                return image_complete(p, job.width, job.height, job.meta.fingerprint);
+                return image_complete(p, frame, job.width, job.height, job.meta.fingerprint);
             })) {
             report.status = "skipped";
             ++skipped;
             progress.report(report);
+            // A sequence says so in its summary line; one frame here.
+            if (!sequence && !job.quiet && job.progress != ProgressMode::Json)
+                for (const std::string& path : report.outputs)
+                    std::printf("skipped %s: already written (--resume)\n", path.c_str());
             continue;
         }
         fault_point("before-frame", frame);
