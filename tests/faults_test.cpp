@@ -148,6 +148,26 @@ std::map<std::string, std::string>* Faults::reference_ = nullptr;
 // missing, and the folder ends byte-identical to the uninterrupted render.
 class KilledAt : public Faults, public ::testing::WithParamInterface<const char*> {};
 
+
+// The fault points' variable with a typo would stop nothing, and the test
+// using it would pass without testing anything: the render refuses it.
+TEST(FaultPoints, AMistypedStopIsAnError) {
+    TempDir dir;
+    const std::string shown = "peabody render: error: PEABODY_TEST_STOP_AT=";
+    const std::vector<std::pair<std::string, std::string>> cases = {
+        {"mid-write", "mid-write is not POINT:FRAME (a test hook: docs/rendering.md, \"Test hooks\")"},
+        {"bogus:2", "bogus:2: unknown point 'bogus'; the points are before-frame, mid-write and before-rename"},
+        {"before-frame:x", "before-frame:x: 'x' is not a frame number"},
+        {"mid-write:99", "mid-write:99: frame 99 is not among the frames rendered, so it would never stop"},
+    };
+    for (const auto& [value, message] : cases) {
+        const RunResult r = run_peabody(shot_args(dir.path()), {}, {"PEABODY_TEST_STOP_AT=" + value});
+        EXPECT_EQ(r.exit_code, 2) << value;
+        EXPECT_EQ(r.err, shown + message + "\n");
+        EXPECT_TRUE(files_in(dir.path()).empty()) << value << ": nothing is rendered";
+    }
+}
+
 TEST_P(KilledAt, ResumesByteIdentical) {
     const std::string point = GetParam();
     TempDir dir;

@@ -7,15 +7,24 @@
 // test waits for it to stop (waitpid with WUNTRACED), sends the signal it
 // tests, then SIGCONT. The points:
 //   before-frame   before the frame is posed and traced
-//   mid-write      an output's temporary file is open and holds its header,
-//                  no pixels yet
+//   mid-write      an output's temporary file is open, no pixels written
+//                  yet (its header may still be in the writer's buffer)
 //   before-rename  an output's temporary file is whole and flushed, not yet
 //                  renamed to its name
 // Without the variable (every real run) each call is one getenv.
 #pragma once
 
+#include <span>
+#include <string>
+
 namespace peabody {
 
 void fault_point(const char* point, int frame);
+
+// An error message when PEABODY_TEST_STOP_AT is set but would never stop a
+// render of `frames`: not POINT:FRAME, an unknown point, or a frame not
+// rendered. A test with a typo in it must fail, not pass without stopping.
+// Empty when the variable is unset or fine.
+std::string fault_point_problem(std::span<const int> frames);
 
 }  // namespace peabody
