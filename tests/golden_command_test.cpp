@@ -236,6 +236,10 @@ TEST(GoldenCheck, TheReportIsTheSameEveryRun) {
     EXPECT_FALSE(fs::exists(f.report / "frame.0003.diff.png"));
 }
 
+// An instruction set Embree has kernels for, other than this machine's: a
+// manifest as another machine would record it.
+std::string other_isa() { return peabody::embree_build().isa == "SSE2" ? "AVX2" : "SSE2"; }
+
 TEST(GoldenCheck, ThresholdsComeFromTheManifest) {
     Fixture f;
     ASSERT_EQ(f.record().exit_code, 0);
@@ -244,7 +248,7 @@ TEST(GoldenCheck, ThresholdsComeFromTheManifest) {
     // As if recorded on a machine with other Embree kernels: the thresholds
     // apply, and these let everything pass.
     replace_in_file(manifest_path(f), fmt::format(R"("embree_isa": "{}")", peabody::embree_build().isa),
-                    R"("embree_isa": "OTHER")");
+                    fmt::format(R"("embree_isa": "{}")", other_isa()));
     replace_in_file(manifest_path(f), R"("failing_fraction": 0.001)", R"("failing_fraction": 1.0)");
     replace_in_file(manifest_path(f), R"("max_error": 0.251)", R"("max_error": 10.0)");
     const RunResult r = f.check({changed.string()});
@@ -269,13 +273,14 @@ TEST(GoldenCheck, ExactWhereRecordedAlikeWithinThresholdsElsewhere) {
     EXPECT_EQ(exact.out.find("thresholds: "), std::string::npos) << exact.out;
 
     const std::string isa = peabody::embree_build().isa;
-    replace_in_file(manifest_path(f), fmt::format(R"("embree_isa": "{}")", isa), R"("embree_isa": "OTHER")");
+    replace_in_file(manifest_path(f), fmt::format(R"("embree_isa": "{}")", isa),
+                    fmt::format(R"("embree_isa": "{}")", other_isa()));
     const RunResult elsewhere = f.check({nudged.string()});
     EXPECT_EQ(elsewhere.exit_code, 0) << elsewhere.out;
     EXPECT_NE(elsewhere.out.find(fmt::format(
-                  "rule: within thresholds (recorded with peabody {0}, Embree {1} (OTHER kernels); here peabody {0}, "
+                  "rule: within thresholds (recorded with peabody {0}, Embree {1} ({3} kernels); here peabody {0}, "
                   "Embree {1} ({2} kernels))\nthresholds: value 0.001, failing 0.1% (1 pixel of 1200), max error 0.251\n",
-                  peabody::kVersion, RTC_VERSION_STRING, isa)),
+                  peabody::kVersion, RTC_VERSION_STRING, isa, other_isa())),
               std::string::npos)
         << elsewhere.out;
 
@@ -481,6 +486,13 @@ INSTANTIATE_TEST_SUITE_P(
                      "2:13: error: the manifest is format 2; this peabody reads format 1 (a newer peabody wrote it)\n"
                      "  \"format\": 2,\n"
                      "            ^\n"},
+        ManifestCase{"unknown_isa",
+                     edited(R"("peabody": "0.1.0",)",
+                            "\"peabody\": \"0.1.0\",\n  \"embree\": \"3.13.5\",\n  \"embree_isa\": \"avx512\","),
+                     "5:17: error: \"embree_isa\" must be \"AVX512\", \"AVX2\", \"AVX\", \"SSE4.2\" or \"SSE2\", not "
+                     "\"avx512\"\n"
+                     "  \"embree_isa\": \"avx512\",\n"
+                     "                ^\n"},
         ManifestCase{"missing_key", edited("  \"files\": \"frame.####.exr\",\n", ""),
                      "1:1: error: the manifest has no \"files\"\n"
                      "{\n"

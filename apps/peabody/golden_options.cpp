@@ -54,7 +54,7 @@ GoldenCommands add_golden_command(CLI::App& app, GoldenOptions& rec, GoldenOptio
     });
 
     cmds.check = golden->add_subcommand("check", "Render a golden folder's frames again and compare them with it");
-    common(cmds.check, chk, "Leave out the notes (recorded by another version, from another scene); the table stays");
+    common(cmds.check, chk, "Leave out the notes (another scene rendered than the one recorded); the rule line and the table stay");
     last_wins(cmds.check->add_option(
         "--report", chk.report,
         "Folder for the HTML report and the failing frames' images (default: golden-report/<folder name>)"));

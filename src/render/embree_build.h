@@ -12,8 +12,11 @@ namespace peabody {
 
 struct EmbreeBuild {
     std::string version;  // "3.13.5": the library loaded, not the headers
-    std::string isa;      // "AVX512", "AVX2", "AVX", "SSE4.2" or "SSE2"
+    std::string isa;      // one of kEmbreeIsas
 };
+
+// Every value EmbreeBuild::isa takes, widest first.
+inline constexpr const char* kEmbreeIsas[] = {"AVX512", "AVX2", "AVX", "SSE4.2", "SSE2"};
 
 // Creates an Embree device to ask it. Throws std::runtime_error when no
 // device can be created.

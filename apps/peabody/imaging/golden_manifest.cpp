@@ -9,6 +9,7 @@
 #include "core/file_io.h"
 #include "core/suggest.h"
 #include "motion/frame_list.h"
+#include "render/embree_build.h"
 
 namespace peabody::cli {
 
@@ -204,7 +205,19 @@ std::optional<GoldenManifest> read_golden_manifest(const std::string& path, Sour
              }},
             {"peabody", true, string("peabody", m.peabody_version)},
             {"embree", false, string("embree", m.embree_version)},
-            {"embree_isa", false, string("embree_isa", m.embree_isa)},
+            {"embree_isa", false,
+             [&](const Json& v) {
+                 if (!string("embree_isa", m.embree_isa)(v)) return false;
+                 for (const char* isa : kEmbreeIsas)
+                     if (m.embree_isa == isa) return true;
+                 std::string names;
+                 const size_t count = std::size(kEmbreeIsas);
+                 for (size_t i = 0; i < count; ++i)
+                     names += std::string(i == 0 ? "" : i + 1 == count ? " or " : ", ") + "\"" + kEmbreeIsas[i] + "\"";
+                 text.error(text.value_of("embree_isa"),
+                            fmt::format("\"embree_isa\" must be {}, not \"{}\"", names, m.embree_isa));
+                 return false;
+             }},
             {"scene", true, string("scene", m.scene)},
             {"render", true,
              [&](const Json& v) {
