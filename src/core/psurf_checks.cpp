@@ -228,6 +228,16 @@ void check_psurf_orientation(const Psurf& psurf, const FaceWarning& warning, Dia
         if (flat.size() < kFacesShown) flat.push_back(static_cast<uint32_t>(f));
         ++flat_count;
     }
+    if (flat_count == 1) {
+        sink.add(warning(flat[0], fmt::format("face {} has zero area (collinear or repeated vertices); its normal is "
+                                              "undefined",
+                                              flat[0] + 1)));
+    } else if (flat_count > 1) {
+        std::string list = face_list(flat, flat_count);
+        sink.add(warning(flat[0], fmt::format("{} faces have zero area (collinear or repeated vertices): {}; their "
+                                              "normals are undefined",
+                                              flat_count, list)));
+    }
     // Outlines that cross themselves (faces with area only: a face without
     // area is named above). The first crossing of the first face is named
     // so that the user can find it; faces beyond the crossings the renderer
@@ -280,17 +290,6 @@ void check_psurf_orientation(const Psurf& psurf, const FaceWarning& warning, Dia
                                                  tangled_count == 1 ? "" : "s", face_list(tangled, tangled_count),
                                                  tangled_count == 1 ? "es" : "", tangled_count == 1 ? "itself" : "themselves",
                                                  kMaxOutlineCrossings)));
-    }
-
-    if (flat_count == 1) {
-        sink.add(warning(flat[0], fmt::format("face {} has zero area (collinear or repeated vertices); its normal is "
-                                              "undefined",
-                                              flat[0] + 1)));
-    } else if (flat_count > 1) {
-        std::string list = face_list(flat, flat_count);
-        sink.add(warning(flat[0], fmt::format("{} faces have zero area (collinear or repeated vertices): {}; their "
-                                              "normals are undefined",
-                                              flat_count, list)));
     }
 }
 

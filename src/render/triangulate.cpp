@@ -73,11 +73,11 @@ void clip_ears(std::span<const Imath::V2d> pts, Emit&& emit) {
     emit(ring[0], ring[1], ring[2]);
 }
 
-// One edge of the outline across a slab: where it enters at the slab's
-// bottom and leaves at its top, and which way it runs.
+// One edge of the outline across a slab: where it is halfway up the slab,
+// and which way it runs.
 struct SlabEdge {
     uint32_t edge;  // from corner `edge` to the next
-    double x_bottom, x_middle, x_top;
+    double x_middle;
     int up;  // +1 when the edge runs up the slab, -1 down
 };
 
@@ -147,8 +147,7 @@ void fill_by_winding(std::span<const Imath::V2d> pts, std::span<const OutlineCro
         for (uint32_t e = 0; e < n; ++e) {
             const Imath::V2d &a = pts[e], &b = pts[(e + 1) % n];
             if (std::min(a.y, b.y) > bottom || std::max(a.y, b.y) < top) continue;  // horizontal ones too
-            auto x_at = [&](double y) { return a.x + (b.x - a.x) * ((y - a.y) / (b.y - a.y)); };
-            across.push_back({e, x_at(bottom), x_at(middle), x_at(top), b.y > a.y ? 1 : -1});
+            across.push_back({e, a.x + (b.x - a.x) * ((middle - a.y) / (b.y - a.y)), b.y > a.y ? 1 : -1});
         }
         // No two edges cross inside a slab (every crossing is a level), so
         // their order at its middle holds all across it.
