@@ -3,6 +3,11 @@
 # instrumentation, AddressSanitizer and UBSan (peabody_sanitize, top level),
 # and each target here links the libFuzzer runtime, which provides main().
 # Run them with scripts/fuzz TARGET SECONDS.
+
+# The multi-file scene input of the parser target.
+add_library(fuzz_scene_input STATIC scene_input.cpp)
+target_link_libraries(fuzz_scene_input PUBLIC peabody_core PRIVATE peabody_warnings)
+
 foreach(target parser psurf_text bps)
   add_executable(${target}_fuzzer ${target}_fuzzer.cpp)
   target_link_libraries(${target}_fuzzer PRIVATE peabody_core peabody_motion peabody_warnings)
@@ -10,6 +15,7 @@ foreach(target parser psurf_text bps)
   # build-fuzz/fuzz/parser, .../psurf_text, .../bps: named as scripts/fuzz names them.
   set_target_properties(${target}_fuzzer PROPERTIES OUTPUT_NAME ${target})
 endforeach()
+target_link_libraries(parser_fuzzer PRIVATE fuzz_scene_input)
 
 # Turns scenes/ into seed inputs (scripts/fuzz); an ordinary program, so it
 # links the sanitizers without the fuzzer runtime.
