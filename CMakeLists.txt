@@ -16,7 +16,7 @@ include(GNUInstallDirs)
 option(PEABODY_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(PEABODY_BUILD_TESTS "Build the tests" ON)
 option(PEABODY_BUILD_BENCH "Build the benchmarks" ON)
-option(PEABODY_FUZZ "Build only the language libraries and the libFuzzer targets in fuzz/ (clang; implies ASan+UBSan)" OFF)
+option(PEABODY_FUZZ "Build only the libraries and the libFuzzer targets in fuzz/ (clang; implies ASan+UBSan)" OFF)
 
 # Dependencies: Debian 12 packages only (scripts/install-deps installs them).
 find_package(Imath 3 REQUIRED CONFIG)
@@ -87,13 +87,6 @@ file(GLOB PEABODY_MOTION_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/mot
 add_library(peabody_motion STATIC ${PEABODY_MOTION_SOURCES})
 target_link_libraries(peabody_motion PUBLIC peabody_core PRIVATE peabody_warnings)
 
-# The fuzz tree (build-fuzz, scripts/fuzz) needs nothing beyond the two
-# libraries above: no renderer, app, tests or benchmarks.
-if(PEABODY_FUZZ)
-  add_subdirectory(fuzz)
-  return()
-endif()
-
 # The renderer: posed scene -> Embree scene -> pixels -> files. Knows nothing
 # of the language; the OpenColorIO config it falls back on is compiled in, so
 # a binary works wherever it is copied.
@@ -106,6 +99,14 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_
 target_link_libraries(peabody_render
   PUBLIC peabody_core embree
   PRIVATE OpenImageIO::OpenImageIO OpenColorIO::OpenColorIO TBB::tbb peabody_warnings)
+
+# The fuzz tree (build-fuzz, scripts/fuzz) needs nothing beyond the three
+# libraries above, all instrumented through peabody_core's peabody_sanitize:
+# no app, tests or benchmarks.
+if(PEABODY_FUZZ)
+  add_subdirectory(fuzz)
+  return()
+endif()
 
 # The command line, in two parts (apps/peabody/imaging_module.h): the
 # `peabody` executable, which parses every command's options and runs those
