@@ -4,18 +4,22 @@
 # and each target here links the libFuzzer runtime, which provides main().
 # Run them with scripts/fuzz TARGET SECONDS.
 
-# The multi-file scene input of the parser target.
+# The multi-file scene input the parser and render targets share.
 add_library(fuzz_scene_input STATIC scene_input.cpp)
 target_link_libraries(fuzz_scene_input PUBLIC peabody_core PRIVATE peabody_warnings)
 
-foreach(target parser psurf_text bps)
+foreach(target parser psurf_text bps render)
   add_executable(${target}_fuzzer ${target}_fuzzer.cpp)
   target_link_libraries(${target}_fuzzer PRIVATE peabody_core peabody_motion peabody_warnings)
   target_link_options(${target}_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
-  # build-fuzz/fuzz/parser, .../psurf_text, .../bps: named as scripts/fuzz names them.
+  # build-fuzz/fuzz/parser, .../psurf_text, .../bps, .../render: named as scripts/fuzz names them.
   set_target_properties(${target}_fuzzer PROPERTIES OUTPUT_NAME ${target})
 endforeach()
 target_link_libraries(parser_fuzzer PRIVATE fuzz_scene_input)
+# The renderer's own libraries (Embree, OpenImageIO, OpenColorIO, oneTBB)
+# come with it uninstrumented; the fuzzer sets oneTBB's thread count.
+target_sources(render_fuzzer PRIVATE render_checks.cpp)
+target_link_libraries(render_fuzzer PRIVATE fuzz_scene_input peabody_render TBB::tbb)
 
 # Turns scenes/ into seed inputs (scripts/fuzz); an ordinary program, so it
 # links the sanitizers without the fuzzer runtime.
