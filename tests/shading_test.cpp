@@ -443,3 +443,27 @@ TEST(Film, BitIdenticalWhateverTheThreadCount) {
     EXPECT_EQ(one.lights, two.lights);
     EXPECT_EQ(one.segment_id, two.segment_id);
 }
+
+// docs/rendering.md: geometry anywhere within +-1e15 cm is ray-traced, and Z
+// is +inf only where nothing was hit. Embree gets a hit's distance as a
+// float quotient whose numerator is a product of three coordinates: for a
+// square 1e14 cm across seen from 3e14 cm it is about 3e42, beyond float, and
+// the hit comes back at distance +inf. (Found by the render fuzz target's
+// depth check, fuzz/regressions/render/hit_far_out_at_infinite_depth.)
+TEST(Film, AHitFarOutHasAFiniteDepth) {
+    SceneBuilder b;
+    const Imath::V3d centre(9e14, 0, 9e14);
+    b.add("far", square(5e13), material({0.2, 0.2, 0.2}, {0.8, 0.8, 0.8}), Imath::M44d().setTranslation(centre));
+    b.light("lamp", centre + Imath::V3d(0, 4e14, 0), {1, 1, 1}, {0, 0, 0});
+    RenderCamera cam = top_camera(40);
+    cam.camera_to_world = look_at(centre + Imath::V3d(0, 3e14, 0), centre);
+    EmbreeScene scene(b.posed);
+    ASSERT_EQ(check_render_extent(scene, scene.lights(), cam), "");
+    RenderSettings settings;
+    settings.spp = 1;
+    const Film f = render_image(scene, scene.lights(), cam, settings);
+    // The square fills the view's middle, in a plane 3e14 cm down the view axis.
+    ASSERT_EQ(f.segment_id[static_cast<size_t>(kMid) * kSize + kMid], 1.0f);
+    for (size_t p = 0; p < f.pixels(); ++p)
+        if (f.segment_id[p] != 0) ASSERT_NEAR(f.z[p], 3e14, 3e14 * 1e-6) << "pixel " << p;
+}

@@ -269,7 +269,11 @@ private:
         };
         h.local_position = corner(0) * (1 - u - v) + corner(1) * u + corner(2) * v;
         h.position = h.local_position * h.instance->object_to_world;
-        h.depth = t * dir.dot(forward_);
+        // Embree's t is a float quotient whose numerator is a product of
+        // three coordinates: for large triangles far out (1e14 cm across,
+        // seen from 3e14 cm) it overflows and a real hit comes back at
+        // t = +inf. The depth is then measured to the hit point instead.
+        h.depth = std::isfinite(t) ? t * dir.dot(forward_) : (h.position - camera_.origin()).dot(forward_);
         h.to_eye = -dir.normalized();
         const Imath::M33d& nm = h.instance->normal_to_world;
         h.geometric_normal = (Imath::V3d(h.mesh->triangle_normal[h.triangle]) * nm).normalized();
