@@ -8,6 +8,7 @@
 #include <string>
 #include <utility>
 
+#include "core/face_outline.h"
 #include "fuzz_support.h"
 #include "render/renderer.h"
 
@@ -46,7 +47,11 @@ std::string at_pixel(const Film& film, size_t p) {
 
 void check_render_mesh(const RenderMesh& mesh, const Psurf& psurf) {
     const size_t nodes = psurf.nodes.size(), faces = psurf.face_count(), triangles = mesh.triangle_count();
-    PEABODY_FUZZ_CHECK(mesh.positions.size() == 3 * nodes + 1, "Embree reads vertex buffers 16 bytes at a time");
+    // The psurf's nodes, then the points where faces that cross themselves
+    // are cut (render/render_mesh.h).
+    PEABODY_FUZZ_CHECK(mesh.positions.size() % 3 == 1, "Embree reads vertex buffers 16 bytes at a time");
+    const size_t vertices = mesh.positions.size() / 3;
+    PEABODY_FUZZ_CHECK(vertices >= nodes);
     for (size_t i = 0; i < nodes; ++i)
         for (int c = 0; c < 3; ++c)
             PEABODY_FUZZ_CHECK(mesh.positions[3 * i + c] == static_cast<float>(psurf.nodes[i][c]));
@@ -54,9 +59,27 @@ void check_render_mesh(const RenderMesh& mesh, const Psurf& psurf) {
     PEABODY_FUZZ_CHECK(mesh.triangle_attribute.size() == triangles);
     PEABODY_FUZZ_CHECK(mesh.triangle_normal.size() == triangles);
     PEABODY_FUZZ_CHECK(mesh.corner_normal.size() == 3 * triangles);
-    PEABODY_FUZZ_CHECK(mesh.node_color == psurf.node_colors);
+    if (psurf.node_colors.empty()) {
+        PEABODY_FUZZ_CHECK(mesh.node_color.empty());
+    } else {
+        PEABODY_FUZZ_CHECK(mesh.node_color.size() == vertices, "a colour per vertex");
+        PEABODY_FUZZ_CHECK(std::equal(psurf.node_colors.begin(), psurf.node_colors.end(), mesh.node_color.begin()));
+    }
     PEABODY_FUZZ_CHECK(triangles > 0 || mesh.bounds.isEmpty(), "bounds without a rendered triangle");
 
+    // Whether each face crosses itself, as the renderer decides it: only
+    // those may have corners off their nodes, and only the others are bound
+    // to n - 2 triangles.
+    std::vector<signed char> crosses(faces, -1);
+    auto crosses_itself = [&](uint32_t f) {
+        if (crosses[f] < 0) {
+            std::vector<Imath::V3d> polygon;
+            for (uint32_t k = psurf.face_start[f]; k < psurf.face_start[f + 1]; ++k)
+                polygon.push_back(psurf.nodes[psurf.face_vertices[k]]);
+            crosses[f] = outline_crossings(project_to_plane(polygon, newell_normal(polygon))).empty() ? 0 : 1;
+        }
+        return crosses[f] == 1;
+    };
     std::vector<uint32_t> per_face(faces, 0);
     for (size_t t = 0; t < triangles; ++t) {
         const uint32_t f = mesh.triangle_face[t];
@@ -67,16 +90,28 @@ void check_render_mesh(const RenderMesh& mesh, const Psurf& psurf) {
         PEABODY_FUZZ_CHECK(mesh.triangle_attribute[t] == psurf.face_attribute[f], where);
         const auto first = psurf.face_vertices.begin() + psurf.face_start[f];
         const auto last = psurf.face_vertices.begin() + psurf.face_start[f + 1];
+        Imath::Box3d face_box;
+        for (auto it = first; it != last; ++it) face_box.extendBy(psurf.nodes[*it]);
         for (int k = 0; k < 3; ++k) {
-            const uint32_t node = mesh.indices[3 * t + k];
-            PEABODY_FUZZ_CHECK(node < nodes, where + ": node index " + std::to_string(node));
-            PEABODY_FUZZ_CHECK(std::find(first, last, node) != last, where + ": node " + std::to_string(node + 1) +
-                                                                         " is not a vertex of the face");
-            PEABODY_FUZZ_CHECK(mesh.bounds.intersects(psurf.nodes[node]), where + ": a node outside the bounds");
+            const uint32_t v = mesh.indices[3 * t + k];
+            PEABODY_FUZZ_CHECK(v < vertices, where + ": vertex index " + std::to_string(v));
+            if (v < nodes) {
+                PEABODY_FUZZ_CHECK(std::find(first, last, v) != last,
+                                   where + ": node " + std::to_string(v + 1) + " is not a vertex of the face");
+                PEABODY_FUZZ_CHECK(mesh.bounds.intersects(psurf.nodes[v]), where + ": a node outside the bounds");
+                continue;
+            }
+            PEABODY_FUZZ_CHECK(crosses_itself(f), where + ": a corner off the nodes of a face that does not cross itself");
+            // A cut point lies on the face's edges, so inside the box of its
+            // nodes (up to the float it is stored in).
+            const Imath::V3d at(mesh.positions[3 * v], mesh.positions[3 * v + 1], mesh.positions[3 * v + 2]);
+            const Imath::V3d slack = Imath::V3d(1, 1, 1) * (1e-6 * std::max(1.0, max_abs(face_box.max) + max_abs(face_box.min)));
+            PEABODY_FUZZ_CHECK(Imath::Box3d(face_box.min - slack, face_box.max + slack).intersects(at),
+                               where + ": a cut point outside its face");
         }
     }
     for (size_t f = 0; f < faces; ++f)
-        if (per_face[f] > 0)
+        if (per_face[f] > 0 && !crosses_itself(static_cast<uint32_t>(f)))
             PEABODY_FUZZ_CHECK(per_face[f] + 2 <= psurf.face_size(f),
                                "face " + std::to_string(f + 1) + " of " + std::to_string(psurf.face_size(f)) +
                                    " vertices split into " + std::to_string(per_face[f]) + " triangles");
