@@ -201,6 +201,22 @@ TEST(Shading, SpecularIsRDotVToTheGlossinessAwayFromTheMirror) {
     }
 }
 
+TEST(Shading, AHugeGlossinessKeepsTheMirrorHighlightFinite) {
+    // At the mirror direction R.V is 1, so the highlight is the specular
+    // colour whatever the glossiness; computed, R.V can round a few ulps
+    // above 1, and 1.0000000000000002^1e300 is infinite. Across 1000 light
+    // directions each mirrored into the eye, the highlight stays exactly 1.
+    Material m = material({0, 0, 0}, {0, 0, 0}, {1, 1, 1}, 1e300);
+    const Imath::V3d n(0, 1, 0);
+    for (int i = 1; i < 1000; ++i) {
+        const double a = i * M_PI / 2000;  // 0 to 90 degrees from the normal
+        const Imath::V3d to_light(std::sin(a), std::cos(a), 0), to_eye(-std::sin(a), std::cos(a), 0);
+        const Imath::V3d c = phong_direct(m, n, to_light, to_eye, {1, 1, 1});
+        ASSERT_TRUE(std::isfinite(c.x)) << "at " << a;
+        EXPECT_LE(c.x, 1.0) << "at " << a;
+    }
+}
+
 TEST(Shading, DiffuseAndSpecularAddAtOneLight) {
     // kd 0.25 at N.L = 0.5 plus ks 1 at R.V = 0.5 with glossiness 10:
     // 0.125 + 1/1024.

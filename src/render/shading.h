@@ -11,6 +11,7 @@
 
 #include <Imath/ImathVec.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/scene.h"
@@ -39,7 +40,10 @@ inline Imath::V3d phong_direct(const Material& m, const Imath::V3d& n, const Ima
     Imath::V3d c = m.diffuse * n_dot_l;
     if (m.specular != Imath::V3d(0, 0, 0)) {
         const Imath::V3d r = n * (2 * n_dot_l) - to_light;
-        const double r_dot_v = r.dot(to_eye);
+        // R and V are unit vectors, so R.V is at most 1, but rounding can
+        // put it a few ulps above, where a huge glossiness would make the
+        // highlight infinite.
+        const double r_dot_v = std::min(r.dot(to_eye), 1.0);
         if (r_dot_v > 0) c += m.specular * std::pow(r_dot_v, m.glossiness);
     }
     return mul(light_color, c);
