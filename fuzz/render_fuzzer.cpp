@@ -66,7 +66,8 @@ constexpr int kWidth = 6, kHeight = 4;
 std::optional<fuzz::ScratchFolder> g_scratch;
 bool g_verbose = false;
 
-bool within_budget(const PosedScene& posed) {
+// What puts the scene over the budget ("6000 faces, over 4000"), or nothing.
+std::string over_budget(const PosedScene& posed) {
     std::set<const Psurf*> distinct;
     size_t instances = 0;
     for (const PosedFigure& f : posed.figures)
@@ -82,8 +83,15 @@ bool within_budget(const PosedScene& posed) {
         nodes += p->nodes.size();
         for (size_t f = 0; f < p->face_count(); ++f) squared += uint64_t{p->face_size(f)} * p->face_size(f);
     }
-    return instances <= kBudget.instances && posed.lights.size() <= kBudget.lights && faces <= kBudget.faces &&
-           vertices <= kBudget.face_vertices && nodes <= kBudget.nodes && squared <= kBudget.face_vertices_squared;
+    const std::pair<uint64_t, uint64_t> counts[] = {
+        {instances, kBudget.instances}, {posed.lights.size(), kBudget.lights},   {faces, kBudget.faces},
+        {vertices, kBudget.face_vertices}, {nodes, kBudget.nodes},              {squared, kBudget.face_vertices_squared}};
+    const char* what[] = {"segments with a psurf", "lights", "faces", "face vertices", "nodes",
+                          "as the sum of each face's vertices squared"};
+    for (size_t i = 0; i < std::size(counts); ++i)
+        if (counts[i].first > counts[i].second)
+            return std::to_string(counts[i].first) + " " + what[i] + ", over " + std::to_string(counts[i].second);
+    return {};
 }
 
 // The states rendered: the scene as written, then, with motions, a time
@@ -153,8 +161,8 @@ void render_scene(const Scene& scene) {
     const std::vector<SceneState> states = states_to_render(scene, animation);
     std::vector<PosedScene> poses;
     for (const SceneState& s : states) poses.push_back(pose_scene(scene, s));
-    if (!within_budget(poses.front())) {
-        if (g_verbose) std::fprintf(stderr, "render_fuzzer: over the budget, not rendered\n");
+    if (const std::string over = over_budget(poses.front()); !over.empty()) {
+        if (g_verbose) std::fprintf(stderr, "render_fuzzer: over the budget (%s), not rendered\n", over.c_str());
         return;
     }
 
