@@ -613,7 +613,7 @@ TEST(PsurfFile, CheckWarningsPointAtTheFaceLine) {
                   "consistently (A.4.5), so one of each pair is likely flipped\n"
                   "3 6 8;\n^\n" +
                   named + pss +
-                  ":7:1: warning: face 5 has zero area (collinear or repeated vertices); its normal is undefined\n"
+                  ":7:1: warning: face 5 has zero area (collinear or repeated vertices, or parts turning opposite ways whose areas cancel); its normal is undefined\n"
                   "1 9 10;\n^\n");
 }
 
@@ -642,7 +642,7 @@ TEST(PsurfFile, CheckWarningsOfABpsNameTheFile) {
                   ": warning: edge 1-2 is walked 3 times, by faces 1 and 2; an edge should be in at most two faces "
                   "and walked at most twice (A.4.5)\n" +
                   named + bps +
-                  ": warning: face 5 has zero area (collinear or repeated vertices); its normal is undefined\n");
+                  ": warning: face 5 has zero area (collinear or repeated vertices, or parts turning opposite ways whose areas cancel); its normal is undefined\n");
 }
 
 TEST(PsurfFile, WriteBpsFileWritesWhatDecodesToTheText) {

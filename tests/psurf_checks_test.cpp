@@ -133,7 +133,7 @@ TEST(PsurfChecks, WarningsPointAtAFace) {
               "edge 3-4 is used by more than two faces (faces 3, 4 and 5); an edge should be in at most two faces "
               "(A.4.5)");
     EXPECT_EQ(sink.diagnostics()[2].message,
-              "face 6 has zero area (collinear or repeated vertices); its normal is undefined");
+              "face 6 has zero area (collinear or repeated vertices, or parts turning opposite ways whose areas cancel); its normal is undefined");
     EXPECT_EQ(pointed, (std::vector<uint32_t>{2, 5, 6}));
 }
 
@@ -207,7 +207,7 @@ TEST(PsurfChecks, ZeroAreaFaces) {
                          {{1, 2, 3}, {6, 7, 8}, {4, 5, 5}, {9, 10, 11}});
     std::vector<std::string> w = warnings_of(p);
     ASSERT_EQ(w.size(), 1u);
-    EXPECT_EQ(w[0], "3 faces have zero area (collinear or repeated vertices): faces 1, 3 and 4; their normals are "
+    EXPECT_EQ(w[0], "3 faces have zero area (collinear or repeated vertices, or parts turning opposite ways whose areas cancel): faces 1, 3 and 4; their normals are "
                     "undefined");
 }
 
@@ -220,7 +220,7 @@ TEST(PsurfChecks, ManyZeroAreaFacesAreCounted) {
     EXPECT_EQ(w[0], "edge 1-2 is used by more than two faces (faces 1, 2, 3, 4 and 3 more), edge 1-3 (faces 1, 2, 3, "
                     "4 and 3 more), edge 2-3 (faces 1, 2, 3, 4 and 3 more); an edge should be in at most two faces "
                     "(A.4.5)");
-    EXPECT_EQ(w[1], "7 faces have zero area (collinear or repeated vertices): faces 1, 2, 3, 4 and 3 more; their "
+    EXPECT_EQ(w[1], "7 faces have zero area (collinear or repeated vertices, or parts turning opposite ways whose areas cancel): faces 1, 2, 3, 4 and 3 more; their "
                     "normals are undefined");
 }
 
@@ -230,7 +230,7 @@ TEST(PsurfChecks, OneZeroAreaFace) {
     // 1's 1>2 the right way.
     std::vector<std::string> w = warnings_of(p);
     ASSERT_EQ(w.size(), 1u);
-    EXPECT_EQ(w[0], "face 2 has zero area (collinear or repeated vertices); its normal is undefined");
+    EXPECT_EQ(w[0], "face 2 has zero area (collinear or repeated vertices, or parts turning opposite ways whose areas cancel); its normal is undefined");
 }
 
 TEST(PsurfChecks, ThinButRealFaceIsNotZeroArea) {

@@ -30,7 +30,7 @@ std::string degenerate_warnings(const std::string& pss) {
     return pss +
            ":6:1: warning: edge 1-2 is walked 3 times, by faces 1 and 2; an edge should be in at most two faces and "
            "walked at most twice (A.4.5)\n1 2 1;\n^\n" +
-           pss + ":6:1: warning: face 2 has zero area (collinear or repeated vertices); its normal is undefined\n1 2 1;\n^\n";
+           pss + ":6:1: warning: face 2 has zero area (collinear or repeated vertices, or parts turning opposite ways whose areas cancel); its normal is undefined\n1 2 1;\n^\n";
 }
 
 }  // namespace
@@ -90,7 +90,7 @@ TEST(PsurfCommands, CheckOfABpsNamesTheFileForItsWarnings) {
     EXPECT_EQ(r.err, bps +
                          ": warning: edge 1-2 is walked 3 times, by faces 1 and 2; an edge should be in at most two "
                          "faces and walked at most twice (A.4.5)\n" +
-                         bps + ": warning: face 2 has zero area (collinear or repeated vertices); its normal is undefined\n");
+                         bps + ": warning: face 2 has zero area (collinear or repeated vertices, or parts turning opposite ways whose areas cancel); its normal is undefined\n");
     EXPECT_EQ(r.out, bps + ": psurf, 4 nodes, 2 faces; 0 errors, 2 warnings\n");
 }
 

@@ -228,15 +228,16 @@ void check_psurf_orientation(const Psurf& psurf, const FaceWarning& warning, Dia
         if (flat.size() < kFacesShown) flat.push_back(static_cast<uint32_t>(f));
         ++flat_count;
     }
+    // Why a face has no area: its corners on one line or repeated, or, as in
+    // a bow tie of two equal lobes, parts turning opposite ways.
+    constexpr const char* kNoArea = "collinear or repeated vertices, or parts turning opposite ways whose areas cancel";
     if (flat_count == 1) {
-        sink.add(warning(flat[0], fmt::format("face {} has zero area (collinear or repeated vertices); its normal is "
-                                              "undefined",
-                                              flat[0] + 1)));
+        sink.add(warning(flat[0], fmt::format("face {} has zero area ({}); its normal is undefined", flat[0] + 1,
+                                              kNoArea)));
     } else if (flat_count > 1) {
         std::string list = face_list(flat, flat_count);
-        sink.add(warning(flat[0], fmt::format("{} faces have zero area (collinear or repeated vertices): {}; their "
-                                              "normals are undefined",
-                                              flat_count, list)));
+        sink.add(warning(flat[0], fmt::format("{} faces have zero area ({}): {}; their normals are undefined",
+                                              flat_count, kNoArea, list)));
     }
     // Outlines that cross themselves (faces with area only: a face without
     // area is named above). The first crossing of the first face is named

@@ -23,7 +23,8 @@ using FaceWarning = std::function<Diagnostic(uint32_t face, std::string message)
 //    two faces, or by a face that walks it twice;
 //  - an edge walked twice in the same direction (inconsistent orientation);
 //  - faces of 3 or more vertices with zero area (collinear or repeated
-//    vertices), whose normal is undefined;
+//    vertices, or parts turning opposite ways whose areas cancel), whose
+//    normal is undefined;
 //  - faces whose outline, seen in the face's plane, crosses itself (a bow
 //    tie, a star drawn in one stroke), which the renderer fills by the
 //    nonzero rule, and apart from them those that cross themselves more
