@@ -215,6 +215,19 @@ TEST(GoldenCheck, AChangedSceneFailsWithDifferenceImagesAndAReport) {
     ASSERT_TRUE(picture.read());
     EXPECT_EQ(picture.spec().width, 40);
     EXPECT_EQ(picture.spec().nchannels, 3);
+    // Under the exact rule there is no cap: a failing pixel's red runs from
+    // 0.35 (a difference just past 0) to 1 at the frame's largest difference,
+    // in proportion, so a small change looks smaller than a large one.
+    for (int y = 0; y < 30; ++y)
+        for (int x = 0; x < 40; ++x) {
+            float d[4], rgb[3];
+            diff.getpixel(x, y, d, 4);
+            const double worst = std::max({d[0], d[1], d[2], d[3]});
+            if (worst <= 0) continue;
+            picture.getpixel(x, y, rgb, 3);
+            EXPECT_NEAR(rgb[0], 0.35 + 0.65 * worst / largest, 1.0 / 255) << x << " " << y;
+            EXPECT_EQ(rgb[1], 0.0f);
+        }
     const std::string html = read_text(f.report / "index.html");
     for (const char* img : {R"(<img src="frame.0003.reference.png")", R"(<img src="frame.0003.new.png")",
                             R"(<img src="frame.0003.diff.png")"})

@@ -108,12 +108,26 @@ std::string write_difference_images(const std::string& reference, const std::str
               b = ref.spec().channelindex("B");
     OIIO::ImageBuf map(OIIO::ImageSpec(ds.width, ds.height, 3, OIIO::TypeDesc::FLOAT));
     std::vector<float> d(static_cast<size_t>(ds.nchannels)), v(static_cast<size_t>(ref.spec().nchannels));
-    const double cap = std::max(thresholds.max_error, thresholds.value);
+    auto worst_at = [&](int x, int y) {
+        diff.getpixel(x, y, d.data(), ds.nchannels);
+        float worst = 0;
+        for (float e : d) worst = std::isnan(e) ? INFINITY : std::max(worst, e);
+        return worst;
+    };
+    double cap = std::max(thresholds.max_error, thresholds.value);
+    if (cap <= thresholds.value) {
+        // No cap above the value threshold (the exact rule: both are 0):
+        // the red runs up to the largest difference there is, so that a
+        // small change still looks smaller than a large one.
+        for (int y = 0; y < ds.height; ++y)
+            for (int x = 0; x < ds.width; ++x) {
+                const float worst = worst_at(x, y);
+                if (std::isfinite(worst)) cap = std::max(cap, static_cast<double>(worst));
+            }
+    }
     for (int y = 0; y < ds.height; ++y)
         for (int x = 0; x < ds.width; ++x) {
-            diff.getpixel(x, y, d.data(), ds.nchannels);
-            float worst = 0;
-            for (float e : d) worst = std::isnan(e) ? INFINITY : std::max(worst, e);
+            const float worst = worst_at(x, y);
             float rgb[3];
             if (worst > thresholds.value) {
                 const double k = cap > thresholds.value ? std::min(1.0, (worst - thresholds.value) / (cap - thresholds.value)) : 1.0;

@@ -50,7 +50,8 @@ double brightest_value(const std::string& path, std::string& error);
 //   diff_exr  |rendered - reference| per channel, float EXR
 //   diff_png  where it fails, display-referred: the reference dimmed to grey,
 //             failing pixels red from dark (just past `value`) to full (at or
-//             past max_error)
+//             past max_error, or where max_error is not above `value`, as
+//             under the exact rule, at the largest difference in the image)
 // Returns an error message, empty on success.
 std::string write_difference_images(const std::string& reference, const std::string& rendered,
                                     const CompareThresholds& thresholds, const std::string& diff_exr,
