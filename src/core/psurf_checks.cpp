@@ -57,6 +57,16 @@ std::string face_list(const std::vector<uint32_t>& faces, size_t total) {
     return out;
 }
 
+// Faces that break one rule: the first few, to name, and how many in all.
+struct NamedFaces {
+    std::vector<uint32_t> first;
+    size_t count = 0;
+    void add(uint32_t face) {
+        if (first.size() < kFacesShown) first.push_back(face);
+        ++count;
+    }
+};
+
 std::string more_edges(size_t total, size_t shown) {
     if (total <= shown) return {};
     size_t more = total - shown;
@@ -217,80 +227,73 @@ void check_psurf_orientation(const Psurf& psurf, const FaceWarning& warning, Dia
         sink.add(warning(shared[0].second_face, std::move(message)));
     }
 
-    std::vector<uint32_t> flat;  // the first few, to name
-    size_t flat_count = 0;
+    // One pass over the faces for the two rules that look at a face's shape:
+    // no area, and (for a face with area) an outline that crosses itself.
+    // The first crossing of the first face is named so that the user can
+    // find it; faces beyond the crossings the renderer fills are named
+    // apart, since they are not drawn at all.
+    NamedFaces flat, crossed, tangled;
+    std::string first_crossing;
+    std::vector<Imath::V3d> polygon;
     for (size_t f = 0; f < face_count; ++f) {
         uint32_t begin = psurf.face_start[f], end = psurf.face_start[f + 1];
         if (end - begin < 3) continue;
         bool in_range = true;
         for (uint32_t i = begin; i < end; ++i) in_range &= verts[i] < node_count;
-        if (!in_range || !zero_area(psurf, begin, end)) continue;
-        if (flat.size() < kFacesShown) flat.push_back(static_cast<uint32_t>(f));
-        ++flat_count;
-    }
-    // Why a face has no area: its corners on one line or repeated, or, as in
-    // a bow tie of two equal lobes, parts turning opposite ways.
-    constexpr const char* kNoArea = "collinear or repeated vertices, or parts turning opposite ways whose areas cancel";
-    if (flat_count == 1) {
-        sink.add(warning(flat[0], fmt::format("face {} has zero area ({}); its normal is undefined", flat[0] + 1,
-                                              kNoArea)));
-    } else if (flat_count > 1) {
-        std::string list = face_list(flat, flat_count);
-        sink.add(warning(flat[0], fmt::format("{} faces have zero area ({}): {}; their normals are undefined",
-                                              flat_count, kNoArea, list)));
-    }
-    // Outlines that cross themselves (faces with area only: a face without
-    // area is named above). The first crossing of the first face is named
-    // so that the user can find it; faces beyond the crossings the renderer
-    // fills are named apart, since they are not drawn at all.
-    std::vector<uint32_t> crossed, tangled;
-    size_t crossed_count = 0, tangled_count = 0;
-    std::string first_crossing;
-    std::vector<Imath::V3d> polygon;
-    for (size_t f = 0; f < face_count; ++f) {
-        uint32_t begin = psurf.face_start[f], end = psurf.face_start[f + 1];
-        if (end - begin < 4) continue;
-        bool in_range = true;
-        for (uint32_t i = begin; i < end; ++i) in_range &= verts[i] < node_count;
-        if (!in_range || zero_area(psurf, begin, end)) continue;
+        if (!in_range) continue;
+        if (zero_area(psurf, begin, end)) {
+            flat.add(static_cast<uint32_t>(f));
+            continue;
+        }
+        if (end - begin < 4) continue;  // a triangle's edges meet only at its corners
         polygon.clear();
         for (uint32_t i = begin; i < end; ++i) polygon.push_back(psurf.nodes[verts[i]]);
         const std::vector<OutlineCrossing> crossings =
             outline_crossings(project_to_plane(polygon, newell_normal(polygon)));
         if (crossings.empty()) continue;
         if (crossings.size() > kMaxOutlineCrossings) {
-            if (tangled.size() < kFacesShown) tangled.push_back(static_cast<uint32_t>(f));
-            ++tangled_count;
+            tangled.add(static_cast<uint32_t>(f));
             continue;
         }
-        if (crossed.empty()) {
+        if (crossed.count == 0) {
             const uint32_t k = end - begin;
             auto node = [&](size_t corner) { return verts[begin + corner % k] + 1; };
             const OutlineCrossing& c = crossings[0];
             first_crossing = fmt::format("edges {}-{} and {}-{} cross", node(c.first_edge), node(c.first_edge + 1),
                                          node(c.second_edge), node(c.second_edge + 1));
         }
-        if (crossed.size() < kFacesShown) crossed.push_back(static_cast<uint32_t>(f));
-        ++crossed_count;
+        crossed.add(static_cast<uint32_t>(f));
     }
-    if (crossed_count == 1) {
-        sink.add(warning(crossed[0], fmt::format("the outline of face {} crosses itself ({}); a face should be a "
-                                                 "simple polygon: it is drawn filled where its outline winds "
-                                                 "around, as with the nonzero rule",
-                                                 crossed[0] + 1, first_crossing)));
-    } else if (crossed_count > 1) {
-        sink.add(warning(crossed[0], fmt::format("{} faces have outlines that cross themselves: {} (in face {}, {}); "
-                                                 "a face should be a simple polygon: they are drawn filled where "
-                                                 "their outlines wind around, as with the nonzero rule",
-                                                 crossed_count, face_list(crossed, crossed_count), crossed[0] + 1,
-                                                 first_crossing)));
+    // Why a face has no area: its corners on one line or repeated, or, as in
+    // a bow tie of two equal lobes, parts turning opposite ways.
+    constexpr const char* kNoArea = "collinear or repeated vertices, or parts turning opposite ways whose areas cancel";
+    if (flat.count == 1) {
+        sink.add(warning(flat.first[0], fmt::format("face {} has zero area ({}); its normal is undefined",
+                                                    flat.first[0] + 1, kNoArea)));
+    } else if (flat.count > 1) {
+        sink.add(warning(flat.first[0], fmt::format("{} faces have zero area ({}): {}; their normals are undefined",
+                                                    flat.count, kNoArea, face_list(flat.first, flat.count))));
     }
-    if (tangled_count > 0) {
-        sink.add(warning(tangled[0], fmt::format("the outline{} of {} cross{} {} more than {} times; a face should "
-                                                 "be a simple polygon, and such a face is not drawn",
-                                                 tangled_count == 1 ? "" : "s", face_list(tangled, tangled_count),
-                                                 tangled_count == 1 ? "es" : "", tangled_count == 1 ? "itself" : "themselves",
-                                                 kMaxOutlineCrossings)));
+    if (crossed.count == 1) {
+        sink.add(warning(crossed.first[0], fmt::format("the outline of face {} crosses itself ({}); a face should be a "
+                                                       "simple polygon: it is drawn filled where its outline winds "
+                                                       "around, as with the nonzero rule",
+                                                       crossed.first[0] + 1, first_crossing)));
+    } else if (crossed.count > 1) {
+        sink.add(warning(crossed.first[0],
+                         fmt::format("{} faces have outlines that cross themselves: {} (in face {}, {}); a face should "
+                                     "be a simple polygon: they are drawn filled where their outlines wind around, as "
+                                     "with the nonzero rule",
+                                     crossed.count, face_list(crossed.first, crossed.count), crossed.first[0] + 1,
+                                     first_crossing)));
+    }
+    if (tangled.count > 0) {
+        const bool one = tangled.count == 1;
+        sink.add(warning(tangled.first[0], fmt::format("the outline{} of {} cross{} {} more than {} times; a face "
+                                                       "should be a simple polygon, and such a face is not drawn",
+                                                       one ? "" : "s", face_list(tangled.first, tangled.count),
+                                                       one ? "es" : "", one ? "itself" : "themselves",
+                                                       kMaxOutlineCrossings)));
     }
 }
 
