@@ -6,6 +6,7 @@
 #include <charconv>
 #include <cstdlib>
 #include <cstring>
+#include <iterator>
 #include <string>
 #include <string_view>
 
@@ -31,9 +32,11 @@ std::string fault_point_problem(std::span<const int> frames) {
     if (colon == std::string_view::npos)
         return shown + " is not POINT:FRAME (a test hook: docs/rendering.md, \"Test hooks\")";
     const std::string_view point = text.substr(0, colon), number = text.substr(colon + 1);
-    if (point != "before-frame" && point != "mid-write" && point != "before-rename")
-        return shown + ": unknown point '" + std::string(point) + "'; the points are before-frame, mid-write and "
-               "before-rename";
+    // The points fault_point is called with (fault_point.h).
+    constexpr std::string_view kPoints[] = {"before-frame", "mid-write", "before-rename"};
+    if (std::find(std::begin(kPoints), std::end(kPoints), point) == std::end(kPoints))
+        return shown + ": unknown point '" + std::string(point) + "'; the points are " + std::string(kPoints[0]) +
+               ", " + std::string(kPoints[1]) + " and " + std::string(kPoints[2]);
     int frame = 0;
     const auto [end, ec] = std::from_chars(number.data(), number.data() + number.size(), frame);
     if (ec != std::errc() || end != number.data() + number.size())
