@@ -98,9 +98,7 @@ std::string unmet_option_group(const CLI::App& cmd) {
         if (used >= min && (max == 0 || used <= max)) continue;
         std::string what = group->get_description();
         if (!what.empty()) what[0] = static_cast<char>(std::tolower(static_cast<unsigned char>(what[0])));
-        std::string options;
-        for (size_t i = 0; i < names.size(); ++i)
-            options += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + names[i];
+        const std::string options = or_list(names);
         if (used < min)
             return min == 1 ? fmt::format("give {}: {}", what, options)
                             : fmt::format("give {} of {}: {}", min, what, options);

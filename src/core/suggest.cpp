@@ -33,6 +33,13 @@ std::string_view closest(std::string_view word, const std::vector<std::string_vi
     return best;
 }
 
+std::string or_list(const std::vector<std::string>& choices) {
+    std::string out;
+    for (size_t i = 0; i < choices.size(); ++i)
+        out += (i == 0 ? "" : i + 1 == choices.size() ? " or " : ", ") + choices[i];
+    return out;
+}
+
 std::string did_you_mean(std::string_view word, const std::vector<std::string_view>& candidates) {
     const std::string_view best = closest(word, candidates);
     return best.empty() ? std::string() : fmt::format(" (did you mean '{}'?)", best);

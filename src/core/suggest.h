@@ -18,6 +18,9 @@ std::string_view closest(std::string_view word, const std::vector<std::string_vi
 // edits (and closer than the word's own length), or "" when none is.
 std::string did_you_mean(std::string_view word, const std::vector<std::string_view>& candidates);
 
+// The choices as a sentence lists them: "a", "a or b", "a, b or c".
+std::string or_list(const std::vector<std::string>& choices);
+
 // did_you_mean among the names of a list of constructs (anything with `name`).
 template <typename List>
 std::string did_you_mean_name(std::string_view word, const List& list) {

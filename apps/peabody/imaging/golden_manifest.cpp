@@ -210,12 +210,10 @@ std::optional<GoldenManifest> read_golden_manifest(const std::string& path, Sour
                  if (!string("embree_isa", m.embree_isa)(v)) return false;
                  for (const char* isa : kEmbreeIsas)
                      if (m.embree_isa == isa) return true;
-                 std::string names;
-                 const size_t count = std::size(kEmbreeIsas);
-                 for (size_t i = 0; i < count; ++i)
-                     names += std::string(i == 0 ? "" : i + 1 == count ? " or " : ", ") + "\"" + kEmbreeIsas[i] + "\"";
+                 std::vector<std::string> quoted;
+                 for (const char* isa : kEmbreeIsas) quoted.push_back(fmt::format("\"{}\"", isa));
                  text.error(text.value_of("embree_isa"),
-                            fmt::format("\"embree_isa\" must be {}, not \"{}\"", names, m.embree_isa));
+                            fmt::format("\"embree_isa\" must be {}, not \"{}\"", or_list(quoted), m.embree_isa));
                  return false;
              }},
             {"scene", true, string("scene", m.scene)},
