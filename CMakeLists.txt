@@ -33,6 +33,9 @@ find_package(OpenImageIO 2.4 REQUIRED CONFIG)
 # Debian 12 installs its package file straight into /usr/share/cmake.
 find_package(OpenColorIO 2 REQUIRED CONFIG PATHS /usr/share/cmake)
 find_package(TBB REQUIRED CONFIG)
+# Google Highway: the renderer's SIMD kernels, compiled for several
+# instruction sets and chosen at run time (src/render/render_kernels.h).
+find_package(hwy 1 REQUIRED CONFIG)
 # Two Debian 12 package files name include folders that do not exist:
 # OpenImageIO's names /usr/include/opencv4 (its optional OpenCV support) and
 # OpenColorIO's, installed outside its prefix, computes "/include". Drop such
@@ -96,9 +99,15 @@ file(READ ${PROJECT_SOURCE_DIR}/src/render/ocio/config.ocio PEABODY_OCIO_CONFIG)
 configure_file(${PROJECT_SOURCE_DIR}/src/render/builtin_ocio_config.h.in
   ${PROJECT_BINARY_DIR}/generated/render/builtin_ocio_config.h @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/render/ocio/config.ocio)
+# Embree is private: src/render/embree_device.cpp alone includes it.
 target_link_libraries(peabody_render
-  PUBLIC peabody_core embree
-  PRIVATE OpenImageIO::OpenImageIO OpenColorIO::OpenColorIO TBB::tbb peabody_warnings)
+  PUBLIC peabody_core
+  PRIVATE embree hwy::hwy hwy::hwy_contrib OpenImageIO::OpenImageIO OpenColorIO::OpenColorIO TBB::tbb peabody_warnings)
+
+# The SIMD kernels keep every multiply and add apart, as the scalar code
+# they are tested against does, so their results do not depend on whether
+# the instruction set has fused multiply-add.
+set_source_files_properties(${PROJECT_SOURCE_DIR}/src/render/render_kernels.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 
 # The fuzz tree (build-fuzz, scripts/fuzz) needs nothing beyond the three
 # libraries above, all instrumented through peabody_core's peabody_sanitize:

@@ -10,7 +10,8 @@ file(GLOB PEABODY_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_
 foreach(source ${PEABODY_BENCH_SOURCES})
   get_filename_component(name ${source} NAME_WE)
   add_executable(${name} ${source})
-  target_link_libraries(${name} PRIVATE peabody_core peabody_motion peabody_render TBB::tbb benchmark::benchmark tinyobjloader::tinyobjloader peabody_warnings)
+  # Embree itself: the baselines trace with its own calls.
+  target_link_libraries(${name} PRIVATE peabody_core peabody_motion peabody_render embree TBB::tbb benchmark::benchmark tinyobjloader::tinyobjloader peabody_warnings)
   # Shipped scenes a benchmark renders (the sequence benchmark's demo shot).
   target_compile_definitions(${name} PRIVATE PEABODY_SCENES="${PROJECT_SOURCE_DIR}/scenes")
   # The startup benchmark runs the peabody executable itself.

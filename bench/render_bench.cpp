@@ -9,13 +9,13 @@
 // all, and two lights on segments without geometry. It is rendered at
 // 1280x720, 4 spp, all figures in view and nearly every pixel covered.
 //
-// The raw baseline regenerates the renderer's primary rays (same camera,
-// pixel_pattern, cmj_sample and PixelFilter) and, from the hits of the
-// renderer's own primary packets, the renderer's shadow rays (same offset
-// origin, direction and length), all before timing. Each raw variant then
-// times only its Embree calls, tile-parallel with oneTBB over the renderer's
-// 16x16 tiles, against EmbreeScene::scene() and shadow_scene(l). The fastest
-// primary variant plus the fastest shadow variant is the baseline.
+// The raw baseline traces the renderer's own rays: a render with a ray log
+// (RenderSettings::ray_log) records every primary and shadow packet it
+// traced, all before timing. Each raw variant then lays them out as its
+// Embree call wants them and times only its Embree calls, tile-parallel with
+// oneTBB over the renderer's 16x16 tiles, against the renderer's own Embree
+// scenes (EmbreeDevice::raw_scene). The fastest primary variant plus the
+// fastest shadow variant is the baseline.
 //
 // The last line printed is the summary scripts/bench promises:
 //   render: vs_raw_embree=R mrays_per_s=M recommit_ms=T
@@ -62,8 +62,8 @@ using Clock = std::chrono::steady_clock;
 
 constexpr int kWidth = 1280, kHeight = 720, kSpp = 4;
 constexpr uint32_t kFrame = 1;  // RenderSettings' default, which keys the sample pattern
-// renderer.cpp's tiling: 16x16 tiles, primary packets over 4x2-pixel blocks.
-constexpr int kTile = 16, kBlockW = 4, kBlockH = 2;
+// renderer.cpp's tiling: 16x16 tiles.
+constexpr int kTile = 16;
 // Whole tiles only, so every packet is full, in the renderer as here.
 static_assert(kWidth % kTile == 0 && kHeight % kTile == 0);
 constexpr int kTilesX = kWidth / kTile, kTiles = kTilesX * (kHeight / kTile);
@@ -331,71 +331,27 @@ PosedScene make_posed_scene(const Shapes& shapes, bool moved) {
 
 // ------------------------------------------------------------------- rays
 
-// The renderer's primary rays: one origin, and a direction per (tile, pixel
-// in the tile row by row, sample).
+// The renderer's own rays, as a first render logged them (RenderSettings::
+// ray_log): per tile, its primary packets (4x4-pixel blocks, one sample
+// index each) and its shadow packets (each light's rays compacted into full
+// packets, with the device scene they are traced in).
 struct PrimaryRays {
-    Imath::V3f origin;
-    std::vector<Imath::V3f> dir;
-    const Imath::V3f& at(int tile, int lx, int ly, int s) const {
-        return dir[(static_cast<size_t>(tile) * kTilePixels + ly * kTile + lx) * kSpp + s];
-    }
+    std::vector<std::vector<RayLog::Primary>> tiles;
 };
 
-// One shadow ray as renderer.cpp builds it, with where it sits in the
-// renderer's shadow packets: primary packet (within its tile), light, lane.
 struct ShadowRay {
     Imath::V3f org, dir;
     float tfar = 0;
-    uint16_t packet = 0;
-    uint8_t light = 0, lane = 0;
+    uint32_t scene = 0;
 };
 
-// The shadow rays of every tile in the renderer's order (packet, light,
-// lane): tile t's are rays[first[t] .. first[t+1]).
+// The shadow rays of every tile in the renderer's order: tile t's are
+// rays[first[t] .. first[t+1]), and packets[t] its packets as traced.
 struct ShadowRays {
     std::vector<ShadowRay> rays;
     std::vector<size_t> first;
+    std::vector<std::vector<RayLog::Shadow>> packets;
 };
-
-int tile_x0(int tile) { return (tile % kTilesX) * kTile; }
-int tile_y0(int tile) { return (tile / kTilesX) * kTile; }
-
-PrimaryRays make_primary_rays(const RenderCamera& camera) {
-    PrimaryRays rays;
-    const Imath::V3d org = camera.origin();
-    rays.origin = Imath::V3f(static_cast<float>(org.x), static_cast<float>(org.y), static_cast<float>(org.z));
-    rays.dir.resize(static_cast<size_t>(kTiles) * kTileRays);
-    const PixelFilter filter;
-    const CameraRays camera_rays(camera);
-    tbb::parallel_for(0, kTiles, [&](int tile) {
-        for (int ly = 0; ly < kTile; ++ly)
-            for (int lx = 0; lx < kTile; ++lx) {
-                const uint32_t px = static_cast<uint32_t>(tile_x0(tile) + lx),
-                               py = static_cast<uint32_t>(tile_y0(tile) + ly);
-                const uint32_t pattern = pixel_pattern(kFrame, px, py);
-                for (int s = 0; s < kSpp; ++s) {
-                    // Exactly renderer.cpp's arithmetic, so the rays are bit for bit its rays.
-                    const Imath::V2d off = filter.offset(cmj_sample(static_cast<uint32_t>(s), kSpp, pattern));
-                    const Imath::V3d d = camera_rays.direction(px + 0.5 + off.x, py + 0.5 + off.y);
-                    rays.dir[(static_cast<size_t>(tile) * kTilePixels + ly * kTile + lx) * kSpp + s] =
-                        Imath::V3f(static_cast<float>(d.x), static_cast<float>(d.y), static_cast<float>(d.z));
-                }
-            }
-    });
-    return rays;
-}
-
-// Which pixel of its tile and which sample lane `lane` of packet `packet`
-// traces, for packets over block_w x block_h pixel blocks taken row by row
-// across the tile, each block's samples in turn (renderer.cpp's order).
-struct LaneRef {
-    int lx, ly, s;
-};
-LaneRef lane_ref(int packet, int lane, int block_w, int block_h) {
-    const int block = packet / kSpp, blocks_x = kTile / block_w;
-    return {(block % blocks_x) * block_w + lane % block_w, (block / blocks_x) * block_h + lane / block_w,
-            packet % kSpp};
-}
 
 template <int K>
 struct PacketTypes;
@@ -434,7 +390,7 @@ void occluded(const int* valid, RTCScene scene, RTCIntersectContext* ctx, RTCRay
     rtcOccluded16(valid, scene, ctx, ray);
 }
 
-// A packet lane as renderer.cpp fills it (an idle lane gets its placeholder ray).
+// Lane `lane` of a packet of any width.
 template <class RayK>
 void set_lane(RayK& r, int lane, const Imath::V3f& org, const Imath::V3f& dir, float tfar) {
     r.org_x[lane] = org.x;
@@ -468,6 +424,9 @@ void set_ray(RTCRay& r, const Imath::V3f& org, const Imath::V3f& dir, float tfar
 
 constexpr float kInfinity = std::numeric_limits<float>::infinity();
 
+Imath::V3f lane_org(const RayPacket& p, int k) { return Imath::V3f(p.org_x[k], p.org_y[k], p.org_z[k]); }
+Imath::V3f lane_dir(const RayPacket& p, int k) { return Imath::V3f(p.dir_x[k], p.dir_y[k], p.dir_z[k]); }
+
 RTCIntersectContext make_context(bool coherent) {
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
@@ -499,84 +458,95 @@ public:
     virtual uint64_t hits() const = 0;  // primary rays that hit, or shadow rays occluded
 };
 
-// Primary packets of K lanes: the renderer's own 4x2 blocks for K = 8, 4x4
-// blocks (the most compact 16 pixels) for K = 16.
+// Primary packets of K lanes: the renderer's own 4x4 blocks for K = 16,
+// each split into its two 4x2 halves for K = 8.
 template <int K>
 class PrimaryPackets final : public RawPass {
 public:
-    static constexpr int kBlockHeight = K / kBlockW;
-    static_assert(K != 8 || kBlockHeight == kBlockH);
-    static constexpr int kPerTile = kTileRays / K;
-
-    explicit PrimaryPackets(const PrimaryRays& rays, RTCScene scene)
-        : rays_(rays), scene_(scene), packets_(static_cast<size_t>(kTiles) * kPerTile) {}
+    static_assert(K == 8 || K == 16);
+    PrimaryPackets(const PrimaryRays& rays, RTCScene scene) : rays_(rays), scene_(scene) {
+        first_.push_back(0);
+        for (const auto& tile : rays.tiles) first_.push_back(first_.back() + tile.size() * (kPacketWidth / K));
+        packets_.resize(first_.back());
+    }
 
     void reset() override {
         tbb::parallel_for(0, kTiles, [&](int tile) {
-            for (int p = 0; p < kPerTile; ++p) {
-                PrimaryPacket<K>& packet = packets_[static_cast<size_t>(tile) * kPerTile + p];
-                for (int lane = 0; lane < K; ++lane) {
-                    const LaneRef r = lane_ref(p, lane, kBlockW, kBlockHeight);
-                    packet.valid[lane] = -1;
-                    set_lane(packet.rh.ray, lane, rays_.origin, rays_.at(tile, r.lx, r.ly, r.s), kInfinity);
-                    packet.rh.hit.geomID[lane] = RTC_INVALID_GEOMETRY_ID;
-                    packet.rh.hit.instID[0][lane] = RTC_INVALID_GEOMETRY_ID;
-                }
-            }
+            PrimaryPacket<K>* out = &packets_[first_[tile]];
+            for (const RayLog::Primary& in : rays_.tiles[tile])
+                for (int half = 0; half < kPacketWidth / K; ++half, ++out)
+                    for (int lane = 0; lane < K; ++lane) {
+                        const int k = half * K + lane;
+                        out->valid[lane] = in.valid[k];
+                        set_lane(out->rh.ray, lane, lane_org(in.rays, k), lane_dir(in.rays, k), kInfinity);
+                        out->rh.hit.geomID[lane] = RTC_INVALID_GEOMETRY_ID;
+                        out->rh.hit.instID[0][lane] = RTC_INVALID_GEOMETRY_ID;
+                    }
         });
     }
 
     double trace() override {
         return time_tiles([&](int tile) {
             RTCIntersectContext ctx = make_context(true);
-            PrimaryPacket<K>* packet = &packets_[static_cast<size_t>(tile) * kPerTile];
-            for (int p = 0; p < kPerTile; ++p) intersect(packet[p].valid, scene_, &ctx, &packet[p].rh);
+            for (size_t p = first_[tile]; p < first_[tile + 1]; ++p)
+                intersect(packets_[p].valid, scene_, &ctx, &packets_[p].rh);
         });
     }
 
     uint64_t hits() const override {
         uint64_t n = 0;
         for (const PrimaryPacket<K>& packet : packets_)
-            for (int lane = 0; lane < K; ++lane) n += packet.rh.hit.instID[0][lane] != RTC_INVALID_GEOMETRY_ID;
+            for (int lane = 0; lane < K; ++lane)
+                n += packet.valid[lane] && packet.rh.hit.instID[0][lane] != RTC_INVALID_GEOMETRY_ID;
         return n;
     }
-
-    const PrimaryPacket<K>& packet(int tile, int p) const { return packets_[static_cast<size_t>(tile) * kPerTile + p]; }
 
 private:
     const PrimaryRays& rays_;
     RTCScene scene_;
+    std::vector<size_t> first_;  // per tile, into packets_
     std::vector<PrimaryPacket<K>> packets_;
 };
 
 // Primary rays one by one (rtcIntersect1) or as one stream per tile
-// (rtcIntersect1M), in 4x4-block order so neighbours in the stream are
+// (rtcIntersect1M), in the renderer's order, so neighbours in the stream are
 // neighbours on the image.
 class PrimarySingle final : public RawPass {
 public:
-    PrimarySingle(const PrimaryRays& rays, RTCScene scene, bool stream)
-        : rays_(rays), scene_(scene), stream_(stream), rays_hits_(static_cast<size_t>(kTiles) * kTileRays) {}
+    PrimarySingle(const PrimaryRays& rays, RTCScene scene, bool stream) : rays_(rays), scene_(scene), stream_(stream) {
+        first_.push_back(0);
+        for (const auto& tile : rays.tiles) {
+            size_t n = 0;
+            for (const RayLog::Primary& p : tile)
+                for (int k = 0; k < kPacketWidth; ++k) n += p.valid[k] != 0;
+            first_.push_back(first_.back() + n);
+        }
+        rays_hits_.resize(first_.back());
+    }
 
     void reset() override {
         tbb::parallel_for(0, kTiles, [&](int tile) {
-            for (int i = 0; i < kTileRays; ++i) {
-                const LaneRef r = lane_ref(i / 16, i % 16, 4, 4);
-                RTCRayHit& rh = rays_hits_[static_cast<size_t>(tile) * kTileRays + i];
-                set_ray(rh.ray, rays_.origin, rays_.at(tile, r.lx, r.ly, r.s), kInfinity);
-                rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-                rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-            }
+            RTCRayHit* rh = &rays_hits_[first_[tile]];
+            for (const RayLog::Primary& p : rays_.tiles[tile])
+                for (int k = 0; k < kPacketWidth; ++k) {
+                    if (!p.valid[k]) continue;
+                    set_ray(rh->ray, lane_org(p.rays, k), lane_dir(p.rays, k), kInfinity);
+                    rh->hit.geomID = RTC_INVALID_GEOMETRY_ID;
+                    rh->hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+                    ++rh;
+                }
         });
     }
 
     double trace() override {
         return time_tiles([&](int tile) {
             RTCIntersectContext ctx = make_context(true);
-            RTCRayHit* rh = &rays_hits_[static_cast<size_t>(tile) * kTileRays];
+            RTCRayHit* rh = &rays_hits_[first_[tile]];
+            const size_t n = first_[tile + 1] - first_[tile];
             if (stream_)
-                rtcIntersect1M(scene_, &ctx, rh, kTileRays, sizeof(RTCRayHit));
+                rtcIntersect1M(scene_, &ctx, rh, static_cast<unsigned>(n), sizeof(RTCRayHit));
             else
-                for (int i = 0; i < kTileRays; ++i) rtcIntersect1(scene_, &ctx, &rh[i]);
+                for (size_t i = 0; i < n; ++i) rtcIntersect1(scene_, &ctx, &rh[i]);
         });
     }
 
@@ -590,36 +560,39 @@ private:
     const PrimaryRays& rays_;
     RTCScene scene_;
     bool stream_;
+    std::vector<size_t> first_;
     std::vector<RTCRayHit> rays_hits_;
 };
 
 // Shadow packets of K lanes. `as_renderer`: exactly the renderer's packets
-// (one per primary packet and light, lanes where that lane's hit is lit,
-// others idle); otherwise each tile's rays of one light are packed into full
-// packets, the fewest calls for the same rays.
+// (K = 16); otherwise each tile's rays towards one scene are packed into
+// full packets of K, the fewest calls for the same rays.
 template <int K>
 class ShadowPackets final : public RawPass {
 public:
     ShadowPackets(const ShadowRays& rays, const EmbreeScene& scene, bool as_renderer, bool coherent)
         : rays_(rays), scene_(scene), coherent_(coherent), tile_first_{0} {
         static_assert(K == 8 || K == 16);
-        const size_t lights = scene.lights().size();
         for (int tile = 0; tile < kTiles; ++tile) {
             const size_t begin = rays.first[tile], end = rays.first[tile + 1];
             if (as_renderer) {
-                for (size_t i = begin; i < end; ++i) {
-                    const ShadowRay& r = rays.rays[i];
-                    if (i == begin || r.packet != rays.rays[i - 1].packet || r.light != rays.rays[i - 1].light)
-                        add_packet(r.light);
-                    members_.back()[r.lane] = static_cast<int64_t>(i);
+                size_t i = begin;
+                for (const RayLog::Shadow& p : rays.packets[tile]) {
+                    add_packet(p.scene);
+                    for (int k = 0; k < K; ++k)
+                        if (p.valid[k]) members_.back()[k] = static_cast<int64_t>(i++);
                 }
             } else {
-                for (size_t l = 0; l < lights; ++l) {
+                std::vector<uint32_t> scenes;
+                for (size_t i = begin; i < end; ++i)
+                    if (std::find(scenes.begin(), scenes.end(), rays.rays[i].scene) == scenes.end())
+                        scenes.push_back(rays.rays[i].scene);
+                for (uint32_t sc : scenes) {
                     int lane = K;
                     for (size_t i = begin; i < end; ++i) {
-                        if (rays.rays[i].light != static_cast<uint8_t>(l)) continue;
+                        if (rays.rays[i].scene != sc) continue;
                         if (lane == K) {
-                            add_packet(static_cast<uint8_t>(l));
+                            add_packet(sc);
                             lane = 0;
                         }
                         members_.back()[lane++] = static_cast<int64_t>(i);
@@ -650,7 +623,7 @@ public:
         return time_tiles([&](int tile) {
             RTCIntersectContext ctx = make_context(coherent_);
             for (size_t p = tile_first_[tile]; p < tile_first_[tile + 1]; ++p)
-                occluded(packets_[p].valid, scene_.shadow_scene(light_[p]), &ctx, &packets_[p].ray);
+                occluded(packets_[p].valid, scene_.device().raw_scene(scene_of_[p]), &ctx, &packets_[p].ray);
         });
     }
 
@@ -662,36 +635,42 @@ public:
     }
 
 private:
-    void add_packet(uint8_t light) {
+    void add_packet(uint32_t scene) {
         members_.emplace_back();
         members_.back().fill(-1);
-        light_.push_back(light);
+        scene_of_.push_back(scene);
     }
 
     const ShadowRays& rays_;
     const EmbreeScene& scene_;
     bool coherent_;
     std::vector<std::array<int64_t, K>> members_;  // ray index per lane, -1 for an idle lane
-    std::vector<uint8_t> light_;
+    std::vector<uint32_t> scene_of_;
     std::vector<size_t> tile_first_;
     std::vector<ShadowPacket<K>> packets_;
 };
 
-// Shadow rays one by one (rtcOccluded1) or one stream per tile and light
-// (rtcOccluded1M).
+// Shadow rays one by one (rtcOccluded1) or one stream per tile and scene
+// (rtcOccluded1M; incoherent only: docs/rendering.md "Embree's coherent
+// occlusion bug").
 class ShadowSingle final : public RawPass {
 public:
-    ShadowSingle(const ShadowRays& rays, const EmbreeScene& scene, bool stream, bool coherent)
-        : rays_(rays), scene_(scene), stream_(stream), coherent_(coherent) {
-        // Grouped by tile, then light, so each stream is one contiguous range.
-        const size_t lights = scene.lights().size();
+    ShadowSingle(const ShadowRays& rays, const EmbreeScene& scene, bool stream) : rays_(rays), scene_(scene), stream_(stream) {
+        // Grouped by tile, then scene, so each stream is one contiguous range.
         first_.push_back(0);
-        for (int tile = 0; tile < kTiles; ++tile)
-            for (size_t l = 0; l < lights; ++l) {
+        for (int tile = 0; tile < kTiles; ++tile) {
+            std::vector<uint32_t> scenes;
+            for (size_t i = rays.first[tile]; i < rays.first[tile + 1]; ++i)
+                if (std::find(scenes.begin(), scenes.end(), rays.rays[i].scene) == scenes.end())
+                    scenes.push_back(rays.rays[i].scene);
+            for (uint32_t sc : scenes) {
                 for (size_t i = rays.first[tile]; i < rays.first[tile + 1]; ++i)
-                    if (rays.rays[i].light == static_cast<uint8_t>(l)) order_.push_back(i);
+                    if (rays.rays[i].scene == sc) order_.push_back(i);
                 first_.push_back(order_.size());
+                scene_of_.push_back(sc);
             }
+            tile_streams_.push_back(scene_of_.size());
+        }
         buffer_.resize(order_.size());
     }
 
@@ -703,13 +682,11 @@ public:
     }
 
     double trace() override {
-        const size_t lights = scene_.lights().size();
         return time_tiles([&](int tile) {
-            RTCIntersectContext ctx = make_context(coherent_);
-            for (size_t l = 0; l < lights; ++l) {
-                const size_t begin = first_[tile * lights + l], end = first_[tile * lights + l + 1];
-                if (begin == end) continue;
-                RTCScene scene = scene_.shadow_scene(l);
+            RTCIntersectContext ctx = make_context(false);
+            for (size_t st = tile == 0 ? 0 : tile_streams_[tile - 1]; st < tile_streams_[tile]; ++st) {
+                const size_t begin = first_[st], end = first_[st + 1];
+                RTCScene scene = scene_.device().raw_scene(scene_of_[st]);
                 if (stream_)
                     rtcOccluded1M(scene, &ctx, &buffer_[begin], static_cast<unsigned>(end - begin), sizeof(RTCRay));
                 else
@@ -726,72 +703,28 @@ public:
 private:
     const ShadowRays& rays_;
     const EmbreeScene& scene_;
-    bool stream_, coherent_;
-    std::vector<size_t> order_;  // into rays_.rays
-    std::vector<size_t> first_;  // per (tile, light) into order_
+    bool stream_;
+    std::vector<size_t> order_;         // into rays_.rays
+    std::vector<size_t> first_;         // per stream into order_
+    std::vector<uint32_t> scene_of_;    // per stream
+    std::vector<size_t> tile_streams_;  // per tile: the end of its streams
     std::vector<RTCRay> buffer_;
 };
 
-double max_abs(const Imath::V3d& v) { return std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)}); }
-
-// The shadow rays renderer.cpp casts: from the hits of its own primary
-// packets (so the hits are bit for bit its hits), for each front-facing hit
-// and each light on the front side of the face, with its origin offset, its
-// direction and its length computed by the same expressions.
-ShadowRays make_shadow_rays(const PrimaryRays& primary, const EmbreeScene& scene, const RenderCamera& camera,
-                            uint64_t* primary_hits) {
-    PrimaryPackets<8> packets(primary, scene.scene());
-    packets.reset();
-    packets.trace();
-    *primary_hits = packets.hits();
-
-    std::vector<std::vector<ShadowRay>> per_tile(kTiles);
-    const Imath::V3d eye = camera.origin();
-    const std::vector<RenderLight>& lights = scene.lights();
-    tbb::parallel_for(0, kTiles, [&](int tile) {
-        for (int p = 0; p < PrimaryPackets<8>::kPerTile; ++p) {
-            const RTCRayHit8& rh = packets.packet(tile, p).rh;
-            for (size_t l = 0; l < lights.size(); ++l)
-                for (int lane = 0; lane < 8; ++lane) {
-                    if (rh.hit.instID[0][lane] == RTC_INVALID_GEOMETRY_ID) continue;
-                    const RenderInstance& inst = scene.instances()[rh.hit.instID[0][lane]];
-                    const RenderMesh& mesh = scene.meshes()[inst.mesh];
-                    if (mesh.node_colored()) continue;  // unlit: no shadow rays
-                    const uint32_t triangle = rh.hit.primID[lane];
-                    const Imath::V3d dir(rh.ray.dir_x[lane], rh.ray.dir_y[lane], rh.ray.dir_z[lane]);
-                    const double t = rh.ray.tfar[lane];
-                    const Imath::V3d position = eye + dir * t;
-                    const Imath::V3d to_eye = -dir.normalized();
-                    const Imath::V3d gn =
-                        (Imath::V3d(mesh.triangle_normal[triangle]) * inst.normal_to_world).normalized();
-                    if (!(gn.dot(to_eye) > 0)) continue;
-                    const Imath::V3d v = lights[l].position - position;
-                    const double dist = v.length();
-                    if (dist <= 0) continue;
-                    if (gn.dot(v / dist) <= 0) continue;
-                    const double eps = 1e-5 * std::max(1.0, max_abs(position));
-                    const Imath::V3d o = position + gn * eps;
-                    const Imath::V3d ov = lights[l].position - o;
-                    const double od = ov.length();
-                    ShadowRay r;
-                    r.org = Imath::V3f(static_cast<float>(o.x), static_cast<float>(o.y), static_cast<float>(o.z));
-                    r.dir = Imath::V3f(static_cast<float>(ov.x / od), static_cast<float>(ov.y / od),
-                                       static_cast<float>(ov.z / od));
-                    r.tfar = static_cast<float>(od * (1 - 1e-6));
-                    r.packet = static_cast<uint16_t>(p);
-                    r.light = static_cast<uint8_t>(l);
-                    r.lane = static_cast<uint8_t>(lane);
-                    per_tile[tile].push_back(r);
-                }
-        }
-    });
-    ShadowRays out;
-    out.first.push_back(0);
-    for (const std::vector<ShadowRay>& tile : per_tile) {
-        out.rays.insert(out.rays.end(), tile.begin(), tile.end());
-        out.first.push_back(out.rays.size());
+// The rays of one render, from its log.
+void rays_from_log(RayLog& log, PrimaryRays& primary, ShadowRays& shadow) {
+    primary.tiles.clear();
+    shadow = ShadowRays{};
+    shadow.first.push_back(0);
+    for (RayLog::Tile& tile : log.tiles) {
+        primary.tiles.push_back(std::move(tile.primary));
+        for (const RayLog::Shadow& p : tile.shadow)
+            for (int k = 0; k < kPacketWidth; ++k)
+                if (p.valid[k]) shadow.rays.push_back({lane_org(p.rays, k), lane_dir(p.rays, k), p.rays.tfar[k], p.scene});
+        shadow.first.push_back(shadow.rays.size());
+        shadow.packets.push_back(std::move(tile.shadow));
     }
-    return out;
+    log.tiles.clear();
 }
 
 // ------------------------------------------------------------ the fixture
@@ -871,31 +804,31 @@ void bench_blas_build(benchmark::State& state) {
 
 const char* const kPrimaryVariants[] = {"raw_primary/intersect1", "raw_primary/intersect8", "raw_primary/intersect16",
                                         "raw_primary/intersect1M"};
-// Not among them: rtcOccluded16 with the coherent flag. In Debian's Embree
-// 3.13.5 (AVX-512 kernels) it never returns when it follows the incoherent
-// 16-wide pass in the same process (it runs at about the incoherent speed on
-// its own); see docs/benchmarks.md.
-const char* const kShadowVariants[] = {"raw_shadow/occluded1",          "raw_shadow/occluded8_renderer_packets",
-                                       "raw_shadow/occluded8",          "raw_shadow/occluded8_coherent",
-                                       "raw_shadow/occluded16",         "raw_shadow/occluded1M",
-                                       "raw_shadow/occluded1M_coherent"};
+// Not among them: occlusion with the coherent flag at 16 lanes or in
+// streams. In Debian's Embree 3.13.5 (AVX-512 kernels) its coherent 16-wide
+// occlusion kernel for instanced scenes can loop for ever
+// (docs/rendering.md "Embree's coherent occlusion bug"); the 8-wide one is
+// not affected.
+const char* const kShadowVariants[] = {"raw_shadow/occluded1", "raw_shadow/occluded16_renderer_packets",
+                                       "raw_shadow/occluded8", "raw_shadow/occluded8_coherent",
+                                       "raw_shadow/occluded16", "raw_shadow/occluded1M"};
 
 std::unique_ptr<RawPass> make_raw_pass(const std::string& name) {
     const EmbreeScene& s = *g->embree;
+    RTCScene top = s.device().raw_scene(0);
     const bool coherent = name.ends_with("_coherent");
-    if (name == "raw_primary/intersect1") return std::make_unique<PrimarySingle>(g->primary, s.scene(), false);
-    if (name == "raw_primary/intersect8") return std::make_unique<PrimaryPackets<8>>(g->primary, s.scene());
-    if (name == "raw_primary/intersect16") return std::make_unique<PrimaryPackets<16>>(g->primary, s.scene());
-    if (name == "raw_primary/intersect1M") return std::make_unique<PrimarySingle>(g->primary, s.scene(), true);
-    if (name == "raw_shadow/occluded1") return std::make_unique<ShadowSingle>(g->shadow, s, false, false);
-    // The renderer's shadow packets, with its context (incoherent, the default).
-    if (name == "raw_shadow/occluded8_renderer_packets")
-        return std::make_unique<ShadowPackets<8>>(g->shadow, s, true, false);
+    if (name == "raw_primary/intersect1") return std::make_unique<PrimarySingle>(g->primary, top, false);
+    if (name == "raw_primary/intersect8") return std::make_unique<PrimaryPackets<8>>(g->primary, top);
+    if (name == "raw_primary/intersect16") return std::make_unique<PrimaryPackets<16>>(g->primary, top);
+    if (name == "raw_primary/intersect1M") return std::make_unique<PrimarySingle>(g->primary, top, true);
+    if (name == "raw_shadow/occluded1") return std::make_unique<ShadowSingle>(g->shadow, s, false);
+    // The renderer's shadow packets, with its context (incoherent).
+    if (name == "raw_shadow/occluded16_renderer_packets")
+        return std::make_unique<ShadowPackets<16>>(g->shadow, s, true, false);
     if (name.starts_with("raw_shadow/occluded8"))
         return std::make_unique<ShadowPackets<8>>(g->shadow, s, false, coherent);
-    if (name.starts_with("raw_shadow/occluded16"))
-        return std::make_unique<ShadowPackets<16>>(g->shadow, s, false, coherent);
-    return std::make_unique<ShadowSingle>(g->shadow, s, true, coherent);
+    if (name == "raw_shadow/occluded16") return std::make_unique<ShadowPackets<16>>(g->shadow, s, false, false);
+    return std::make_unique<ShadowSingle>(g->shadow, s, true);
 }
 
 void register_benchmarks() {
@@ -934,10 +867,20 @@ std::pair<std::string, double> fastest(const std::map<std::string, double>& medi
 
 // A first render, before any raw ray exists (so the peak memory after it is
 // the renderer's): its ray counts and its primary hits (alpha is hits / spp).
+// A second one logs its rays for the raw passes.
 void first_render() {
     RenderStats stats;
     Film film = render_image(*g->embree, g->embree->lights(), g->camera, settings_with(AovSelection{}), &stats);
     g->rss_render_mb = peak_rss_mb();
+    RayLog log;
+    RenderSettings logged = settings_with(AovSelection{});
+    logged.ray_log = &log;
+    render_image(*g->embree, g->embree->lights(), g->camera, logged, film);
+    rays_from_log(log, g->primary, g->shadow);
+    PrimaryPackets<16> check(g->primary, g->embree->device().raw_scene(0));
+    check.reset();
+    check.trace();
+    g->primary_hits = check.hits();
     g->primary_rays = stats.primary_rays;
     g->shadow_rays = stats.shadow_rays;
     double coverage = 0;
@@ -949,6 +892,7 @@ void first_render() {
 // primary hits, as many shadow rays.
 bool same_rays_as_renderer() {
     const uint64_t raw_primary = static_cast<uint64_t>(kTiles) * kTileRays;
+    // The renderer finds the same hits when it traces the same rays again.
     if (g->primary_rays == raw_primary && g->renderer_hits == g->primary_hits &&
         g->shadow_rays == g->shadow.rays.size())
         return true;
@@ -993,15 +937,13 @@ void setup() {
     const Imath::Box3d figures = figure_bounds(*g->embree, g->posed);
     g->camera = close_up(frame_bounds(figures, kWidth, kHeight, 40 * kDegree), figures.center());
     first_render();
-    g->primary = make_primary_rays(g->camera);
-    g->shadow = make_shadow_rays(g->primary, *g->embree, g->camera, &g->primary_hits);
 }
 
 // Every raw variant traced the same rays, so each must find what the setup
 // pass found (primary hits) or what the renderer's own packets found
 // (occluded shadow rays); a variant that differs is named.
 void print_consistency(const std::map<std::string, double>& m) {
-    const auto reference = g->raw_hits.find("raw_shadow/occluded8_renderer_packets");
+    const auto reference = g->raw_hits.find("raw_shadow/occluded16_renderer_packets");
     int differing = 0;
     for (const auto& [name, hits] : g->raw_hits) {
         if (!m.count(name)) continue;
@@ -1070,9 +1012,9 @@ bool print_summary(const std::map<std::string, double>& m) {
                 rays / raw_s / 1e6);
     // The same packets the renderer makes: what is left of the gap is the
     // renderer's own work (ray generation, shading, accumulation).
-    if (m.count("raw_primary/intersect8") && m.count("raw_shadow/occluded8_renderer_packets"))
+    if (m.count("raw_primary/intersect16") && m.count("raw_shadow/occluded16_renderer_packets"))
         std::printf("renderer vs its own packets traced raw: %.3f\n",
-                    (m.at("raw_primary/intersect8") + m.at("raw_shadow/occluded8_renderer_packets")) / render_s);
+                    (m.at("raw_primary/intersect16") + m.at("raw_shadow/occluded16_renderer_packets")) / render_s);
     if (m.count("render/aovs_none"))
         std::printf("render (no AOVs) vs raw embree: %.3f\n", raw_s / m.at("render/aovs_none"));
     std::printf("blas_build_ms=%.1f (first, fresh process)", st.blas_build_ms);

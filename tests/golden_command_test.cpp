@@ -14,10 +14,9 @@
 #include <fstream>
 #include <regex>
 
-#include <embree3/rtcore.h>
 
 #include "core/version.h"
-#include "render/embree_build.h"
+#include "render/embree_device.h"
 #include "support/test_support.h"
 
 namespace fs = std::filesystem;
@@ -55,7 +54,7 @@ const char* kNudgedLight = "location = trans(-100.1cm,180cm,-60cm);";
 // version from Embree's headers (the library loaded is the same package).
 std::string exact_rule() {
     return fmt::format("rule: exact, every pixel the same (recorded with peabody {}, Embree {} ({} kernels), as here)\n",
-                       peabody::kVersion, RTC_VERSION_STRING, peabody::embree_build().isa);
+                       peabody::kVersion, peabody::embree_build().version, peabody::embree_build().isa);
 }
 
 struct Fixture {
@@ -128,7 +127,7 @@ TEST(GoldenRecord, WritesTheManifestAndTheFrames) {
   }}
 }}
 )",
-                                                       peabody::kVersion, RTC_VERSION_STRING, peabody::embree_build().isa));
+                                                       peabody::kVersion, peabody::embree_build().version, peabody::embree_build().isa));
     // Only the frame and the manifest: no scratch folder left behind.
     EXPECT_EQ(std::distance(fs::directory_iterator(f.golden), fs::directory_iterator()), 2);
 }
@@ -293,7 +292,7 @@ TEST(GoldenCheck, ExactWhereRecordedAlikeWithinThresholdsElsewhere) {
     EXPECT_NE(elsewhere.out.find(fmt::format(
                   "rule: within thresholds (recorded with peabody {0}, Embree {1} ({3} kernels); here peabody {0}, "
                   "Embree {1} ({2} kernels))\nthresholds: value 0.001, failing 0.1% (1 pixel of 1200), max error 0.251\n",
-                  peabody::kVersion, RTC_VERSION_STRING, isa, other_isa())),
+                  peabody::kVersion, peabody::embree_build().version, isa, other_isa())),
               std::string::npos)
         << elsewhere.out;
 

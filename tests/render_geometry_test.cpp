@@ -10,6 +10,7 @@
 
 #include "render/camera.h"
 #include "render/output_names.h"
+#include "render/render_kernels.h"
 #include "render/render_mesh.h"
 #include "render/sampling.h"
 #include "render/triangulate.h"
@@ -184,10 +185,10 @@ TEST(Sampling, CorrelatedMultiJitterIsStratified) {
     for (uint32_t n : {16u, 12u, 1u}) {
         const uint32_t m = static_cast<uint32_t>(std::sqrt(static_cast<double>(n)));
         const uint32_t rows = n / m;
-        for (uint32_t pattern : {0u, 1u, 0xdeadbeefu}) {
+        for (uint32_t pattern : {0u, 1u, 0xdeadbeefu, 0x12345678u}) {
             std::set<int> xs, ys, cells;
             for (uint32_t s = 0; s < n; ++s) {
-                const Imath::V2d u = cmj_sample(s, n, pattern);
+                const Imath::V2f u = cmj_sample(s, n, pattern);
                 ASSERT_GE(u.x, 0);
                 ASSERT_LT(u.x, 1);
                 ASSERT_GE(u.y, 0);
@@ -201,6 +202,64 @@ TEST(Sampling, CorrelatedMultiJitterIsStratified) {
             EXPECT_EQ(cells.size(), n);
         }
     }
+}
+
+// The renderer computes samples and camera rays across SIMD lanes
+// (render_kernels.h); each lane must equal the scalar code bit for bit,
+// whatever the vector width this CPU gives it.
+TEST(Sampling, TheSimdKernelPlacesEverySampleAsTheScalarCode) {
+    RenderCamera cam;
+    cam.camera_to_world = look_at({120, 80, 200}, {0, 30, 0});
+    cam.fov = 35 * M_PI / 180;
+    cam.width = 320;
+    cam.height = 180;
+    const CameraBasis basis = camera_basis(cam);
+    const PixelFilter filter;
+    for (uint32_t n : {1u, 2u, 4u, 9u, 12u, 16u, 33u}) {
+        SampleSetup setup;
+        setup.spp = n;
+        setup.columns = static_cast<uint32_t>(std::sqrt(static_cast<double>(n)));
+        setup.rows = (n + setup.columns - 1) / setup.columns;
+        setup.filter_inverse = filter.inverse_table().data();
+        PixelBlock block;
+        block.x0 = 36;
+        block.y0 = 100;
+        for (int lane = 0; lane < kPacketWidth; ++lane) {
+            block.valid[lane] = -1;
+            block.pattern[lane] = pixel_pattern(7, static_cast<uint32_t>(block.x0 + lane % 4),
+                                                static_cast<uint32_t>(block.y0 + lane / 4));
+        }
+        for (uint32_t s = 0; s < n; ++s) {
+            RayPacket rays;
+            alignas(64) float offset2[kPacketWidth];
+            camera_packet(basis, setup, block, s, rays, offset2);
+            for (int lane = 0; lane < kPacketWidth; ++lane) {
+                const Imath::V2f u = cmj_sample(s, n, block.pattern[lane]);
+                const float ox = filter.offset_f(u.x), oy = filter.offset_f(u.y);
+                ASSERT_EQ(offset2[lane], ox * ox + oy * oy) << "n " << n << " s " << s << " lane " << lane;
+                const float fx = (static_cast<float>(block.x0 + lane % 4) + 0.5f) + ox;
+                const float fy = (static_cast<float>(block.y0 + lane / 4) + 0.5f) + oy;
+                const float* dir[3] = {rays.dir_x, rays.dir_y, rays.dir_z};
+                for (int c = 0; c < 3; ++c)
+                    ASSERT_EQ(dir[c][lane], (basis.base[c] + fx * basis.dx[c]) + fy * basis.dy[c])
+                        << "n " << n << " s " << s << " lane " << lane << " axis " << c;
+                EXPECT_EQ(rays.id[lane], static_cast<uint32_t>(lane));
+                EXPECT_EQ(rays.inst[lane], kNoHit);
+            }
+        }
+    }
+}
+
+// The float table the renderer inverts the filter from stays within 1e-3
+// pixel of the exact inverse.
+TEST(Sampling, TheFilterTableIsCloseToTheExactInverse) {
+    const PixelFilter f;
+    double worst = 0;
+    for (int i = 0; i < 100000; ++i) {
+        const double u = (i + 0.5) / 100000;
+        worst = std::max(worst, std::abs(f.offset_f(static_cast<float>(u)) - f.offset({u, u}).x));
+    }
+    EXPECT_LT(worst, 1e-3);
 }
 
 TEST(Sampling, PatternsDependOnFrameAndPixelOnly) {

@@ -5,20 +5,45 @@
 
 namespace peabody {
 
-Imath::V3d RenderCamera::direction(double fx, double fy) const { return CameraRays(*this).direction(fx, fy); }
+namespace {
 
-CameraRays::CameraRays(const RenderCamera& camera)
-    : to_world_(camera.camera_to_world),
-      tan_half_(std::tan(camera.fov / 2)),
-      aspect_(static_cast<double>(camera.width) / camera.height),
-      width_(camera.width),
-      height_(camera.height) {}
+// The basis in double: the camera-space direction through (fx, fy) is
+// ((2 fx / W - 1) t a, (1 - 2 fy / H) t, -1), with t the tangent of half the
+// vertical field of view and a the aspect ratio, a linear function of fx and
+// fy; the camera's rows turn it into world space (row vectors).
+struct Basis {
+    Imath::V3d base, dx, dy;
+};
 
-Imath::V3d CameraRays::direction(double fx, double fy) const {
-    const Imath::V3d d((2 * fx / width_ - 1) * tan_half_ * aspect_, (1 - 2 * fy / height_) * tan_half_, -1);
-    Imath::V3d w;
-    to_world_.multDirMatrix(d, w);
-    return w.normalized();
+Basis basis_of(const RenderCamera& c) {
+    const double t = std::tan(c.fov / 2), a = static_cast<double>(c.width) / c.height;
+    const Imath::M44d& m = c.camera_to_world;
+    const Imath::V3d right(m[0][0], m[0][1], m[0][2]), up(m[1][0], m[1][1], m[1][2]), back(m[2][0], m[2][1], m[2][2]);
+    return Basis{right * (-t * a) + up * t - back, right * (2 * t * a / c.width), up * (-2 * t / c.height)};
+}
+
+}  // namespace
+
+Imath::V3d RenderCamera::direction(double fx, double fy) const {
+    const Basis b = basis_of(*this);
+    return (b.base + b.dx * fx + b.dy * fy).normalized();
+}
+
+CameraBasis camera_basis(const RenderCamera& camera) {
+    const Basis b = basis_of(camera);
+    const Imath::V3d o = camera.origin();
+    Imath::V3d forward;
+    camera.camera_to_world.multDirMatrix(Imath::V3d(0, 0, -1), forward);
+    forward.normalize();
+    CameraBasis cb;
+    for (int c = 0; c < 3; ++c) {
+        cb.origin[c] = static_cast<float>(o[c]);
+        cb.base[c] = static_cast<float>(b.base[c]);
+        cb.dx[c] = static_cast<float>(b.dx[c]);
+        cb.dy[c] = static_cast<float>(b.dy[c]);
+        cb.forward[c] = static_cast<float>(forward[c]);
+    }
+    return cb;
 }
 
 Imath::M44d RenderCamera::world_to_camera_exr() const {

@@ -26,16 +26,16 @@ struct RenderCamera {
     Imath::M44d world_to_ndc() const;
 };
 
-// What generating a ray needs, worked out once per image rather than per ray.
-class CameraRays {
-public:
-    explicit CameraRays(const RenderCamera& camera);
-    Imath::V3d direction(double fx, double fy) const;
-
-private:
-    Imath::M44d to_world_;
-    double tan_half_, aspect_, width_, height_;
+// A camera's rays as a float basis, worked out once per image: the world
+// direction (not unit length) through film position (fx, fy) is
+// base + fx * dx + fy * dy, and a hit at distance t along it lies at depth
+// t * (direction . forward) in front of the camera.
+struct CameraBasis {
+    float origin[3];
+    float base[3], dx[3], dy[3];
+    float forward[3];  // unit view axis
 };
+CameraBasis camera_basis(const RenderCamera& camera);
 
 // A camera looking at `target` from `eye`, with world +y up (docs/conventions.md
 // "World axes").

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <limits>
 #include <map>
 #include <stdexcept>
 
@@ -15,11 +16,6 @@ double ms_since(std::chrono::steady_clock::time_point start) {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 }
 
-void on_embree_error(void* user, RTCError code, const char* message) {
-    auto* error = static_cast<std::string*>(user);
-    if (error->empty()) *error = fmt::format("Embree error {}: {}", static_cast<int>(code), message ? message : "");
-}
-
 Imath::M33d normal_matrix(const Imath::M44d& m) {
     Imath::M33d linear(m[0][0], m[0][1], m[0][2], m[1][0], m[1][1], m[1][2], m[2][0], m[2][1], m[2][2]);
     // Normals transform by the inverse transpose; a singular (zero-scale)
@@ -30,16 +26,22 @@ Imath::M33d normal_matrix(const Imath::M44d& m) {
 
 }  // namespace
 
-EmbreeScene::EmbreeScene(const PosedScene& posed) : error_(std::make_unique<std::string>()) {
-    // The default device picks the widest ISA this CPU has (embree_build.h) and runs
-    // its builds in the TBB arena of the caller.
-    device_ = rtcNewDevice(nullptr);
-    if (!device_) throw std::runtime_error(fmt::format("cannot create an Embree device (error {})", static_cast<int>(rtcGetDeviceError(nullptr))));
-    rtcSetDeviceErrorFunction(device_, on_embree_error, error_.get());
-    native8_ = rtcGetDeviceProperty(device_, RTC_DEVICE_PROPERTY_NATIVE_RAY8_SUPPORTED) != 0;
+ShadingMaterial shading_material(const Material& m) {
+    ShadingMaterial s;
+    for (int c = 0; c < 3; ++c) {
+        s.ambient[c] = static_cast<float>(m.ambient[c]);
+        s.diffuse[c] = static_cast<float>(m.diffuse[c]);
+        s.specular[c] = static_cast<float>(m.specular[c]);
+    }
+    // A glossiness beyond float's range gives the same mirror-sharp highlight
+    // as the largest float.
+    s.glossiness = static_cast<float>(std::min(m.glossiness, static_cast<double>(std::numeric_limits<float>::max())));
+    return s;
+}
 
-    auto start = std::chrono::steady_clock::now();
+EmbreeScene::EmbreeScene(const PosedScene& posed) {
     std::map<const Psurf*, uint32_t> mesh_of;
+    materials_.push_back(shading_material(material_of(Attribute{})));
     for (size_t f = 0; f < posed.figures.size(); ++f) {
         const PosedFigure& fig = posed.figures[f];
         for (size_t s = 0; s < fig.segments.size(); ++s) {
@@ -52,7 +54,9 @@ EmbreeScene::EmbreeScene(const PosedScene& posed) : error_(std::make_unique<std:
             inst.figure = static_cast<uint32_t>(f);
             inst.segment = static_cast<uint32_t>(s);
             inst.mesh = it->second;
-            inst.materials = seg.materials;
+            inst.material_base = static_cast<uint32_t>(materials_.size());
+            inst.material_count = static_cast<uint32_t>(seg.materials.size());
+            for (const Material& m : seg.materials) materials_.push_back(shading_material(m));
             instances_.push_back(std::move(inst));
         }
     }
@@ -67,30 +71,14 @@ EmbreeScene::EmbreeScene(const PosedScene& posed) : error_(std::make_unique<std:
             }
         }
 
+    // The meshes are complete (and will not move) before Embree shares
+    // their buffers.
+    auto start = std::chrono::steady_clock::now();
     for (const RenderMesh& mesh : meshes_) {
-        RTCScene blas = rtcNewScene(device_);
-        // Robust traversal keeps rays from slipping through the shared edge
-        // of two triangles of a fan; psurf meshes are closed and this matters
-        // more than the few percent it costs.
-        rtcSetSceneFlags(blas, RTC_SCENE_FLAG_ROBUST);
-        rtcSetSceneBuildQuality(blas, RTC_BUILD_QUALITY_HIGH);
-        if (mesh.triangle_count() > 0) {
-            RTCGeometry geom = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
-            rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, mesh.positions.data(), 0,
-                                       3 * sizeof(float), (mesh.positions.size() - 1) / 3);
-            rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, mesh.indices.data(), 0,
-                                       3 * sizeof(uint32_t), mesh.triangle_count());
-            rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_HIGH);
-            rtcCommitGeometry(geom);
-            rtcAttachGeometryByID(blas, geom, 0);
-            rtcReleaseGeometry(geom);
-            stats_.triangles += mesh.triangle_count();
-        }
-        rtcCommitScene(blas);
-        blas_.push_back(blas);
+        device_.add_mesh(mesh);
+        stats_.triangles += mesh.triangle_count();
     }
     stats_.blas_build_ms = ms_since(start);
-    if (!error_->empty()) throw std::runtime_error(*error_);
 
     for (const PosedLight& l : posed.lights) {
         RenderLight light;
@@ -115,42 +103,17 @@ EmbreeScene::EmbreeScene(const PosedScene& posed) : error_(std::make_unique<std:
         lights_.push_back(std::move(light));
     }
 
-    top_ = rtcNewScene(device_);
-    // Rebuilt every frame. Medium quality (the binned SAH builder), though
-    // "low" sounds faster: with Embree 3.13.5 a medium build of an instance
-    // level is 2.5 times faster than a low (Morton) one at 21, 102, 1,000 and
-    // 10,000 instances, and gives the better tree (docs/benchmarks.md).
-    rtcSetSceneFlags(top_, RTC_SCENE_FLAG_DYNAMIC);
-    rtcSetSceneBuildQuality(top_, RTC_BUILD_QUALITY_MEDIUM);
-    shadow_.assign(lights_.size(), nullptr);
-    for (size_t l = 0; l < lights_.size(); ++l) {
-        if (lights_[l].instance < 0) continue;
-        shadow_[l] = rtcNewScene(device_);
-        rtcSetSceneFlags(shadow_[l], RTC_SCENE_FLAG_DYNAMIC);
-        rtcSetSceneBuildQuality(shadow_[l], RTC_BUILD_QUALITY_MEDIUM);
-    }
+    shadow_.assign(lights_.size(), 0);
+    for (size_t l = 0; l < lights_.size(); ++l)
+        if (lights_[l].instance >= 0) shadow_[l] = device_.add_scene();
     for (size_t i = 0; i < instances_.size(); ++i) {
-        RTCGeometry inst = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_INSTANCE);
-        rtcSetGeometryInstancedScene(inst, blas_[instances_[i].mesh]);
-        instance_geoms_.push_back(inst);
-        // The instance's id is its index, so hits map straight back to it.
-        rtcAttachGeometryByID(top_, inst, static_cast<unsigned>(i));
+        std::vector<uint32_t> scenes{0};
         for (size_t l = 0; l < lights_.size(); ++l)
-            if (shadow_[l] && lights_[l].instance != static_cast<int>(i))
-                rtcAttachGeometryByID(shadow_[l], inst, static_cast<unsigned>(i));
+            if (shadow_[l] != 0 && lights_[l].instance != static_cast<int>(i)) scenes.push_back(shadow_[l]);
+        device_.add_instance(instances_[i].mesh, scenes);
         stats_.instanced_triangles += meshes_[instances_[i].mesh].triangle_count();
     }
-    place_instances(posed);
-    commit_top();
-}
-
-EmbreeScene::~EmbreeScene() {
-    for (RTCScene s : shadow_)
-        if (s) rtcReleaseScene(s);
-    if (top_) rtcReleaseScene(top_);
-    for (RTCGeometry g : instance_geoms_) rtcReleaseGeometry(g);
-    for (RTCScene s : blas_) rtcReleaseScene(s);
-    if (device_) rtcReleaseDevice(device_);
+    update(posed);
 }
 
 void EmbreeScene::place_instances(const PosedScene& posed) {
@@ -160,13 +123,7 @@ void EmbreeScene::place_instances(const PosedScene& posed) {
             throw std::runtime_error("the posed scene no longer has the segments the Embree scene was built for");
         inst.object_to_world = posed.figures[inst.figure].segments[inst.segment].global;
         inst.normal_to_world = normal_matrix(inst.object_to_world);
-        // Imath's row-vector matrix, stored row by row, is exactly the
-        // column-major layout of the column-vector matrix Embree expects.
-        float xfm[16];
-        for (int r = 0; r < 4; ++r)
-            for (int c = 0; c < 4; ++c) xfm[r * 4 + c] = static_cast<float>(inst.object_to_world[r][c]);
-        rtcSetGeometryTransform(instance_geoms_[i], 0, RTC_FORMAT_FLOAT4X4_COLUMN_MAJOR, xfm);
-        rtcCommitGeometry(instance_geoms_[i]);
+        device_.move_instance(static_cast<uint32_t>(i), inst.object_to_world);
     }
     // Lights are the posed scene's, in its order (the same figures as at
     // construction, so the same lights).
@@ -179,18 +136,9 @@ void EmbreeScene::place_instances(const PosedScene& posed) {
     }
 }
 
-void EmbreeScene::commit_top() {
-    auto start = std::chrono::steady_clock::now();
-    rtcCommitScene(top_);
-    for (RTCScene s : shadow_)
-        if (s) rtcCommitScene(s);
-    stats_.top_commit_ms = ms_since(start);
-    if (!error_->empty()) throw std::runtime_error(*error_);
-}
-
 void EmbreeScene::update(const PosedScene& posed) {
     place_instances(posed);
-    commit_top();
+    stats_.top_commit_ms = device_.commit_scenes();
 }
 
 Imath::Box3d EmbreeScene::world_bounds() const {

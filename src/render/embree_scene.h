@@ -1,11 +1,10 @@
-// The posed scene as Embree sees it: the only file that talks to Embree.
+// The posed scene as the renderer sees it: meshes, instances, lights and one
+// table of materials, with the Embree scenes built from them
+// (render/embree_device.h, the only code that talks to Embree).
 //
-// One triangle geometry (a bottom-level scene, BLAS) per distinct psurf, built
-// once with high quality since it never changes; one instance per segment
-// with geometry, placed by the segment's global transform. The top level
-// holds instances only and is marked dynamic, so a new pose only moves
-// instances and re-commits the top level (tens of microseconds for tens of
-// instances) instead of rebuilding anything.
+// One mesh per distinct psurf, one instance per segment with geometry, placed
+// by the segment's global transform; a new pose moves the instances and
+// re-commits the top levels.
 //
 // Shadows: a light's own segment never shadows it (its bulb surrounds it).
 // Instead of a filter callback on every shadow-ray hit, each such light gets
@@ -13,8 +12,6 @@
 // share the instances and BLAS, cost a few hundred bytes each, and keep the
 // shadow rays on Embree's fastest path.
 #pragma once
-
-#include <embree3/rtcore.h>
 
 #include <Imath/ImathBox.h>
 #include <Imath/ImathMatrix.h>
@@ -24,6 +21,7 @@
 #include <vector>
 
 #include "core/posing.h"
+#include "render/embree_device.h"
 #include "render/render_mesh.h"
 
 namespace peabody {
@@ -35,8 +33,21 @@ struct RenderInstance {
     uint32_t segment_id = 0;           // 1-based across the scene (0 is no segment)
     Imath::M44d object_to_world;
     Imath::M33d normal_to_world;  // inverse transpose of the linear part
-    std::vector<Material> materials;
+    // The segment's materials are entries [material_base, material_base +
+    // material_count) of EmbreeScene::materials(), by attribute index.
+    uint32_t material_base = 0, material_count = 0;
+    // Index into EmbreeScene::materials() of attribute `a` of this segment's
+    // psurf: a face whose attribute index the segment lacks is drawn with the
+    // default material, entry 0 (resolve warns about the mismatch).
+    uint32_t material(uint32_t a) const { return a < material_count ? material_base + a : 0; }
 };
+
+// A material as shading reads it, in float: ambient, diffuse and specular
+// colours and the glossiness exponent.
+struct ShadingMaterial {
+    float ambient[3], diffuse[3], specular[3], glossiness;
+};
+ShadingMaterial shading_material(const Material& m);
 
 struct RenderLight {
     std::string name;  // <figure>_<segment>, the name of its EXR layer
@@ -57,7 +68,6 @@ public:
     // Builds the meshes and bottom-level scenes of every distinct psurf in
     // `posed`, then the top level. Throws std::runtime_error on Embree errors.
     explicit EmbreeScene(const PosedScene& posed);
-    ~EmbreeScene();
     EmbreeScene(const EmbreeScene&) = delete;
     EmbreeScene& operator=(const EmbreeScene&) = delete;
 
@@ -65,34 +75,32 @@ public:
     // figures and segments as at construction) and re-commits the top level.
     void update(const PosedScene& posed);
 
-    RTCScene scene() const { return top_; }
-    // The scene shadow rays towards light `l` of lights() are traced in; the
-    // whole scene for any other light (such as a default light).
-    RTCScene shadow_scene(size_t l) const { return l < shadow_.size() && shadow_[l] ? shadow_[l] : top_; }
+    const EmbreeDevice& device() const { return device_; }
+    // The device scene shadow rays towards light `l` of lights() are traced
+    // in; the whole scene (0) for any other light (such as a default light).
+    uint32_t shadow_scene(size_t l) const { return l < shadow_.size() ? shadow_[l] : 0; }
 
     const std::vector<RenderMesh>& meshes() const { return meshes_; }
     const std::vector<RenderInstance>& instances() const { return instances_; }
     const std::vector<RenderLight>& lights() const { return lights_; }
+    // Entry 0 is the default material; then each instance's, in order.
+    const std::vector<ShadingMaterial>& materials() const { return materials_; }
     // World-space bounds of all instanced geometry (empty when there is none).
     Imath::Box3d world_bounds() const;
     const EmbreeStats& stats() const { return stats_; }
-    bool native_packets8() const { return native8_; }
 
 private:
     void place_instances(const PosedScene& posed);
-    void commit_top();
 
-    RTCDevice device_ = nullptr;
+    // Declared before the device, so destroyed after it: the device's
+    // bottom-level scenes share the meshes' buffers.
     std::vector<RenderMesh> meshes_;
-    std::vector<RTCScene> blas_;
-    std::vector<RTCGeometry> instance_geoms_;
+    EmbreeDevice device_;
     std::vector<RenderInstance> instances_;
     std::vector<RenderLight> lights_;
-    RTCScene top_ = nullptr;
-    std::vector<RTCScene> shadow_;  // per light; null when the top level serves
+    std::vector<ShadingMaterial> materials_;
+    std::vector<uint32_t> shadow_;  // device scene per light; 0 when the whole scene serves
     EmbreeStats stats_;
-    bool native8_ = false;
-    std::unique_ptr<std::string> error_;  // written by Embree's error callback
 };
 
 }  // namespace peabody

@@ -43,7 +43,11 @@ struct Film {
     std::vector<float> unlit;       // 3 per pixel
     std::vector<float> lights;      // 3 per light per pixel: pixel-major, then light
 
+    Film() = default;
     Film(int w, int h, AovSelection a, std::vector<std::string> names);
+    // Sizes the film for another image; what it held is overwritten by the
+    // next render, not cleared.
+    void reset(int w, int h, AovSelection a, std::vector<std::string> names);
     size_t pixels() const { return static_cast<size_t>(width) * height; }
 };
 

@@ -5,57 +5,58 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include <fmt/format.h>
 #include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
+#include "render/render_kernels.h"
 #include "render/sampling.h"
 
 namespace peabody {
 
 namespace {
 
-constexpr int kTile = 16;  // pixels; a multiple of the 4x2 packet block
-constexpr int kBlockW = 4, kBlockH = 2, kLanes = kBlockW * kBlockH;
+constexpr int kTile = 16;  // pixels; a multiple of the 4x4 packet block
+constexpr int kBlock = 4;
+constexpr int kBlocksPerTile = (kTile / kBlock) * (kTile / kBlock);
+constexpr int kTilePixels = kTile * kTile;
 
 double max_abs(const Imath::V3d& v) { return std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)}); }
 
-// What one lane of a primary packet hit, ready for shading.
-struct Hit {
-    bool valid = false;
-    const RenderInstance* instance = nullptr;
-    const RenderMesh* mesh = nullptr;
-    uint32_t triangle = 0;
-    Imath::V3d position, geometric_normal, shading_normal, to_eye;
-    Imath::V3d local_position;  // in the instance's (segment's) own frame
-    double depth = 0;  // camera-space, along the view axis
-    bool front = false;
-};
-
-// Per-pixel sums of one tile, accumulated in double in sample order.
-struct TileAccumulator {
+// Per-pixel sums of one tile, accumulated in double in sample order; only
+// the selected layers are kept.
+struct TileSums {
     int x0 = 0, y0 = 0, w = 0, h = 0;
     size_t lights = 0;
     std::vector<double> rgb, coverage, normal, albedo, ambient, unlit, light;
-    std::vector<double> nearest;  // squared distance of the data sample from the pixel centre
-    std::vector<float> z, segment_id, figure_id;
+    // The data layers' sample: the one nearest the pixel centre (its squared
+    // distance in `nearest`).
+    std::vector<float> nearest, z, segment_id, figure_id;
 
-    TileAccumulator(int x, int y, int tw, int th, size_t light_count)
-        : x0(x), y0(y), w(tw), h(th), lights(light_count) {
+    void reset(int x, int y, int tw, int th, size_t light_count, const AovSelection& aovs) {
+        x0 = x;
+        y0 = y;
+        w = tw;
+        h = th;
+        lights = light_count;
         const size_t n = static_cast<size_t>(tw) * th;
-        rgb.assign(3 * n, 0);
-        coverage.assign(n, 0);
-        normal.assign(3 * n, 0);
-        albedo.assign(3 * n, 0);
-        ambient.assign(3 * n, 0);
-        unlit.assign(3 * n, 0);
-        light.assign(3 * n * lights, 0);
-        nearest.assign(n, std::numeric_limits<double>::infinity());
-        z.assign(n, std::numeric_limits<float>::infinity());
-        segment_id.assign(n, 0);
-        figure_id.assign(n, 0);
+        auto clear = [n](std::vector<double>& v, size_t per_pixel, bool used) { v.assign(used ? per_pixel * n : 0, 0.0); };
+        clear(rgb, 3, true);
+        clear(coverage, 1, true);
+        clear(normal, 3, aovs.normal);
+        clear(albedo, 3, aovs.albedo);
+        clear(ambient, 3, aovs.ambient);
+        clear(unlit, 3, aovs.unlit);
+        clear(light, 3 * lights, aovs.lights);
+        const bool data = aovs.z || aovs.ids;
+        nearest.assign(data ? n : 0, std::numeric_limits<float>::infinity());
+        z.assign(data ? n : 0, std::numeric_limits<float>::infinity());
+        segment_id.assign(data ? n : 0, 0);
+        figure_id.assign(data ? n : 0, 0);
     }
 };
 
@@ -65,195 +66,244 @@ void add3(std::vector<double>& v, size_t i, const Imath::V3d& c) {
     v[3 * i + 2] += c.z;
 }
 
+// One thread's working memory, reused from tile to tile.
+struct Scratch {
+    TileSums sums;
+    std::array<PixelBlock, kBlocksPerTile> blocks;
+    RayPacket packet;
+    alignas(64) float offset2[kPacketWidth];
+    HitBatch hits;                   // the lit hits of one sample pass over the tile
+    std::vector<uint16_t> hit_pixel;  // each one's pixel in the tile
+    ShadowStream shadow;
+    LaneMask shadow_valid;
+
+    Scratch() {
+        hits.reserve(kTilePixels);
+        hit_pixel.resize(kTilePixels);
+        shadow.reserve(kTilePixels);
+    }
+};
+
+// What a lane's primary ray hit, in double.
+struct Hit {
+    const RenderInstance* instance = nullptr;
+    const RenderMesh* mesh = nullptr;
+    uint32_t triangle = 0;
+    double u = 0, v = 0;
+    Imath::V3d geometric_normal;  // unit, world space
+    bool front = false;           // the camera sees the side the normal points to
+    Imath::V3d shading_normal;    // shade_normal()
+    Imath::V3d position, local_position, to_eye;  // place()
+};
+
 class TileRenderer {
 public:
     TileRenderer(const EmbreeScene& scene, const std::vector<RenderLight>& lights, const RenderCamera& camera,
                  const RenderSettings& settings, const PixelFilter& filter)
-        : scene_(scene), lights_(lights), camera_(camera), rays_(camera), settings_(settings), filter_(filter) {
-        camera_.camera_to_world.multDirMatrix(Imath::V3d(0, 0, -1), forward_);
-        forward_.normalize();
+        : scene_(scene), lights_(lights), camera_(camera), settings_(settings), basis_(camera_basis(camera)) {
+        samples_.spp = static_cast<uint32_t>(settings.spp);
+        samples_.columns = std::max<uint32_t>(1, static_cast<uint32_t>(std::sqrt(static_cast<double>(settings.spp))));
+        samples_.rows = (samples_.spp + samples_.columns - 1) / samples_.columns;
+        samples_.filter_inverse = filter.inverse_table().data();
+        forward_ = Imath::V3d(basis_.forward[0], basis_.forward[1], basis_.forward[2]);
         ambient_sum_ = Imath::V3d(0, 0, 0);
-        for (const RenderLight& l : lights_) ambient_sum_ += l.ambient;
+        for (const RenderLight& l : lights_) {
+            ambient_sum_ += l.ambient;
+            LightSample ls;
+            for (int c = 0; c < 3; ++c) ls.position[c] = static_cast<float>(l.position[c]);
+            ls.inverse_square = settings.falloff == Falloff::InverseSquare;
+            light_samples_.push_back(ls);
+        }
     }
 
-    void render(TileAccumulator& acc, uint64_t& primary, uint64_t& shadow) const {
-        for (int by = 0; by < acc.h; by += kBlockH)
-            for (int bx = 0; bx < acc.w; bx += kBlockW)
-                for (int s = 0; s < settings_.spp; ++s) trace_block(acc, bx, by, static_cast<uint32_t>(s), primary, shadow);
+    void render(Scratch& sc, RayLog::Tile* log, uint64_t& primary, uint64_t& shadow) const {
+        TileSums& acc = sc.sums;
+        for (int b = 0; b < kBlocksPerTile; ++b) {
+            PixelBlock& block = sc.blocks[b];
+            block.x0 = acc.x0 + (b % (kTile / kBlock)) * kBlock;
+            block.y0 = acc.y0 + (b / (kTile / kBlock)) * kBlock;
+            for (int lane = 0; lane < kPacketWidth; ++lane) {
+                const int x = block.x0 + lane % kBlock, y = block.y0 + lane / kBlock;
+                const bool inside = x < acc.x0 + acc.w && y < acc.y0 + acc.h;
+                block.valid[lane] = inside ? -1 : 0;
+                block.pattern[lane] =
+                    inside ? pixel_pattern(settings_.frame, static_cast<uint32_t>(x), static_cast<uint32_t>(y)) : 0;
+            }
+        }
+        for (uint32_t s = 0; s < samples_.spp; ++s) {
+            sc.hits.count = 0;
+            for (const PixelBlock& block : sc.blocks) {
+                if (block.x0 >= acc.x0 + acc.w || block.y0 >= acc.y0 + acc.h) continue;
+                trace_block(sc, block, s, log, primary);
+            }
+            for (size_t l = 0; l < lights_.size(); ++l) shadow += light_hits(sc, l, log);
+        }
     }
 
 private:
-    void trace_block(TileAccumulator& acc, int bx, int by, uint32_t s, uint64_t& primary, uint64_t& shadow) const {
-        alignas(32) int valid[kLanes];
-        alignas(32) RTCRayHit8 rh;
-        std::array<size_t, kLanes> local{};
-        std::array<double, kLanes> offset2{};
-        const Imath::V3d org = camera_.origin();
-        for (int lane = 0; lane < kLanes; ++lane) {
-            const int lx = bx + lane % kBlockW, ly = by + lane / kBlockW;
-            valid[lane] = lx < acc.w && ly < acc.h ? -1 : 0;
-            rh.ray.org_x[lane] = static_cast<float>(org.x);
-            rh.ray.org_y[lane] = static_cast<float>(org.y);
-            rh.ray.org_z[lane] = static_cast<float>(org.z);
-            rh.ray.tnear[lane] = 0;
-            rh.ray.tfar[lane] = std::numeric_limits<float>::infinity();
-            rh.ray.time[lane] = 0;
-            rh.ray.mask[lane] = 0xffffffffu;
-            rh.ray.id[lane] = static_cast<unsigned>(lane);
-            rh.ray.flags[lane] = 0;
-            rh.hit.geomID[lane] = RTC_INVALID_GEOMETRY_ID;
-            rh.hit.instID[0][lane] = RTC_INVALID_GEOMETRY_ID;
-            if (!valid[lane]) {
-                rh.ray.dir_x[lane] = 0;
-                rh.ray.dir_y[lane] = 0;
-                rh.ray.dir_z[lane] = -1;
-                continue;
-            }
-            const int px = acc.x0 + lx, py = acc.y0 + ly;
-            local[lane] = static_cast<size_t>(ly) * acc.w + lx;
-            const uint32_t pattern = pixel_pattern(settings_.frame, static_cast<uint32_t>(px), static_cast<uint32_t>(py));
-            const Imath::V2d off = filter_.offset(cmj_sample(s, static_cast<uint32_t>(settings_.spp), pattern));
-            offset2[lane] = off.length2();
-            const Imath::V3d d = rays_.direction(px + 0.5 + off.x, py + 0.5 + off.y);
-            rh.ray.dir_x[lane] = static_cast<float>(d.x);
-            rh.ray.dir_y[lane] = static_cast<float>(d.y);
-            rh.ray.dir_z[lane] = static_cast<float>(d.z);
+    // Traces sample s of one block and adds what needs no light; the lit
+    // hits go to sc.hits for the lights.
+    void trace_block(Scratch& sc, const PixelBlock& block, uint32_t s, RayLog::Tile* log, uint64_t& primary) const {
+        RayPacket& rays = sc.packet;
+        camera_packet(basis_, samples_, block, s, rays, sc.offset2);
+        if (log) log->primary.push_back({rays, block.valid});
+        scene_.device().intersect(block.valid, rays);
+        TileSums& acc = sc.sums;
+        const bool data = settings_.aovs.z || settings_.aovs.ids;
+        Hit h;
+        for (int lane = 0; lane < kPacketWidth; ++lane) {
+            if (!block.valid[lane]) continue;
             ++primary;
-        }
-        RTCIntersectContext ctx;
-        rtcInitIntersectContext(&ctx);
-        ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-        rtcIntersect8(valid, scene_.scene(), &ctx, &rh);
-
-        std::array<Hit, kLanes> hits;
-        for (int lane = 0; lane < kLanes; ++lane) {
-            if (!valid[lane] || rh.hit.instID[0][lane] == RTC_INVALID_GEOMETRY_ID) continue;
-            hits[lane] = make_hit(rh, lane);
-            const Hit& h = hits[lane];
-            const size_t i = local[lane];
+            const size_t i = static_cast<size_t>(block.y0 - acc.y0 + lane / kBlock) * acc.w +
+                             static_cast<size_t>(block.x0 - acc.x0 + lane % kBlock);
+            const bool hit = rays.inst[lane] != kNoHit;
+            if (hit) find_hit(rays, lane, h);
+            if (data && sc.offset2[lane] < acc.nearest[i]) {
+                acc.nearest[i] = sc.offset2[lane];
+                acc.z[i] = hit ? static_cast<float>(depth(h, rays, lane)) : std::numeric_limits<float>::infinity();
+                acc.segment_id[i] = hit ? static_cast<float>(h.instance->segment_id) : 0;
+                acc.figure_id[i] = hit ? static_cast<float>(h.instance->figure + 1) : 0;
+            }
+            if (!hit) continue;
             acc.coverage[i] += 1;
-            if (offset2[lane] < acc.nearest[i]) {
-                acc.nearest[i] = offset2[lane];
-                acc.z[i] = static_cast<float>(h.depth);
-                acc.segment_id[i] = static_cast<float>(h.instance->segment_id);
-                acc.figure_id[i] = static_cast<float>(h.instance->figure + 1);
-            }
-            add3(acc.normal, i, h.shading_normal);
-        }
-        // Lanes missing everything still count for the data AOVs' nearest sample.
-        for (int lane = 0; lane < kLanes; ++lane)
-            if (valid[lane] && !hits[lane].valid && offset2[lane] < acc.nearest[local[lane]]) {
-                acc.nearest[local[lane]] = offset2[lane];
-                acc.z[local[lane]] = std::numeric_limits<float>::infinity();
-                acc.segment_id[local[lane]] = 0;
-                acc.figure_id[local[lane]] = 0;
-            }
-
-        // Unlit and ambient terms, and which lanes need which shadow rays.
-        std::array<const Material*, kLanes> material{};
-        static const Material kDefaultMaterial = material_of(Attribute{});
-        for (int lane = 0; lane < kLanes; ++lane) {
-            const Hit& h = hits[lane];
-            if (!h.valid) continue;
-            const size_t i = local[lane];
+            const bool lit = h.front && !lights_.empty() && !h.mesh->node_colored();
+            if (lit || settings_.aovs.normal) shade_normal(h);
+            if (settings_.aovs.normal) add3(acc.normal, i, h.shading_normal);
             if (h.mesh->node_colored()) {
-                const Imath::V3d c = node_color(h, rh, lane);
+                const Imath::V3d c = node_color(h);
                 // Their own layer, not the ambient one: scaling the lights'
                 // ambient colours then scales the ambient layer exactly.
                 add3(acc.rgb, i, c);
-                add3(acc.unlit, i, c);
-                add3(acc.albedo, i, c);
+                if (settings_.aovs.unlit) add3(acc.unlit, i, c);
+                if (settings_.aovs.albedo) add3(acc.albedo, i, c);
                 continue;
             }
-            const uint32_t attr = h.mesh->triangle_attribute[h.triangle];
-            // A face whose attribute index the segment lacks is drawn with the
-            // default material (resolve warns about the mismatch).
-            material[lane] = attr < h.instance->materials.size() ? &h.instance->materials[attr] : &kDefaultMaterial;
-            const Imath::V3d amb = mul(material[lane]->ambient, ambient_sum_);
+            const ShadingMaterial& m =
+                scene_.materials()[h.instance->material(h.mesh->triangle_attribute[h.triangle])];
+            const Imath::V3d amb(m.ambient[0] * ambient_sum_.x, m.ambient[1] * ambient_sum_.y, m.ambient[2] * ambient_sum_.z);
             add3(acc.rgb, i, amb);
-            add3(acc.ambient, i, amb);
-            add3(acc.albedo, i, material[lane]->diffuse);
-        }
-
-        for (size_t l = 0; l < lights_.size(); ++l) {
-            const RenderLight& light = lights_[l];
-            alignas(32) int shadow_valid[kLanes];
-            alignas(32) RTCRay8 ray;
-            std::array<Imath::V3d, kLanes> to_light;
-            std::array<double, kLanes> distance{};
-            bool any = false;
-            for (int lane = 0; lane < kLanes; ++lane) {
-                shadow_valid[lane] = 0;
-                ray.org_x[lane] = ray.org_y[lane] = ray.org_z[lane] = 0;
-                ray.dir_x[lane] = ray.dir_y[lane] = 0;
-                ray.dir_z[lane] = 1;
-                ray.tnear[lane] = 0;
-                ray.tfar[lane] = 0;
-                ray.time[lane] = 0;
-                ray.mask[lane] = 0xffffffffu;
-                ray.id[lane] = static_cast<unsigned>(lane);
-                ray.flags[lane] = 0;
-                const Hit& h = hits[lane];
-                if (!material[lane] || !h.front) continue;
-                const Imath::V3d v = light.position - h.position;
-                const double dist = v.length();
-                if (dist <= 0) continue;
-                const Imath::V3d dir = v / dist;
-                // The light must be on the front side of the face itself.
-                if (h.geometric_normal.dot(dir) <= 0) continue;
-                // Shadow ray origin: the hit point pushed off the surface along
-                // the geometric normal, on the light's side. The hit point is
-                // known to a few ulps of the triangle's coordinates (make_hit),
-                // and Embree works in float and moves the shadow ray into the
-                // instance's frame, which costs a few ulps of the coordinates
-                // in both frames; an offset of 1e-5 of the larger (about 100
-                // ulps) clears the surface, so no acne, and skips no wall
-                // thicker than that (0.05 mm at 5 m from the origin), so no
-                // leaks through thin parts. It grows neither with the distance
-                // to the light, so a distant "sun" shadows as well as a near
-                // lamp, nor with the camera's. The ray stops just short of the
-                // light; the light's own segment is not in its shadow scene.
-                const double eps = 1e-5 * std::max({1.0, max_abs(h.position), max_abs(h.local_position)});
-                const Imath::V3d o = h.position + h.geometric_normal * eps;
-                const Imath::V3d ov = light.position - o;
-                const double od = ov.length();
-                to_light[lane] = dir;
-                distance[lane] = dist;
-                ray.org_x[lane] = static_cast<float>(o.x);
-                ray.org_y[lane] = static_cast<float>(o.y);
-                ray.org_z[lane] = static_cast<float>(o.z);
-                ray.dir_x[lane] = static_cast<float>(ov.x / od);
-                ray.dir_y[lane] = static_cast<float>(ov.y / od);
-                ray.dir_z[lane] = static_cast<float>(ov.z / od);
-                ray.tfar[lane] = static_cast<float>(od * (1 - 1e-6));
-                shadow_valid[lane] = -1;
-                any = true;
-                ++shadow;
-            }
-            if (!any) continue;
-            RTCIntersectContext sctx;
-            rtcInitIntersectContext(&sctx);
-            rtcOccluded8(shadow_valid, scene_.shadow_scene(l), &sctx, &ray);
-            for (int lane = 0; lane < kLanes; ++lane) {
-                if (!shadow_valid[lane] || ray.tfar[lane] < 0) continue;  // occluded: tfar is -inf
-                const Hit& h = hits[lane];
-                const Imath::V3d c = phong_direct(*material[lane], h.shading_normal, to_light[lane], h.to_eye, light.color) *
-                                     falloff_scale(settings_.falloff, distance[lane]);
-                add3(acc.rgb, local[lane], c);
-                add3(acc.light, local[lane] * acc.lights + l, c);
+            if (settings_.aovs.ambient) add3(acc.ambient, i, amb);
+            if (settings_.aovs.albedo) add3(acc.albedo, i, Imath::V3d(m.diffuse[0], m.diffuse[1], m.diffuse[2]));
+            if (lit) {
+                place(h, rays, lane);
+                add_lit_hit(sc, h, m, i);
             }
         }
     }
 
-    Hit make_hit(const RTCRayHit8& rh, int lane) const {
-        Hit h;
-        h.valid = true;
-        h.instance = &scene_.instances()[rh.hit.instID[0][lane]];
+    void add_lit_hit(Scratch& sc, const Hit& h, const ShadingMaterial& m, size_t pixel) const {
+        HitBatch& b = sc.hits;
+        const size_t k = b.count++;
+        sc.hit_pixel[k] = static_cast<uint16_t>(pixel);
+        auto put = [k](PaddedFloats& x, PaddedFloats& y, PaddedFloats& z, const Imath::V3d& v) {
+            x.data()[k] = static_cast<float>(v.x);
+            y.data()[k] = static_cast<float>(v.y);
+            z.data()[k] = static_cast<float>(v.z);
+        };
+        put(b.px, b.py, b.pz, h.position);
+        // Shadow ray origin: the hit point pushed off the surface along the
+        // geometric normal, on the front side (the only side lights reach).
+        // The hit point is known to a few ulps of the triangle's coordinates
+        // (make_hit), and Embree works in float and moves the shadow ray
+        // into the instance's frame, which costs a few ulps of the
+        // coordinates in both frames; an offset of 1e-5 of the larger (about
+        // 100 ulps) clears the surface, so no acne, and skips no wall
+        // thicker than that (0.05 mm at 5 m from the origin), so no leaks
+        // through thin parts. It grows neither with the distance to the
+        // light, so a distant "sun" shadows as well as a near lamp, nor with
+        // the camera's.
+        const double eps = 1e-5 * std::max({1.0, max_abs(h.position), max_abs(h.local_position)});
+        put(b.ox, b.oy, b.oz, h.position + h.geometric_normal * eps);
+        put(b.gx, b.gy, b.gz, h.geometric_normal);
+        put(b.nx, b.ny, b.nz, h.shading_normal);
+        put(b.vx, b.vy, b.vz, h.to_eye);
+        b.kd_r.data()[k] = m.diffuse[0];
+        b.kd_g.data()[k] = m.diffuse[1];
+        b.kd_b.data()[k] = m.diffuse[2];
+        b.ks_r.data()[k] = m.specular[0];
+        b.ks_g.data()[k] = m.specular[1];
+        b.ks_b.data()[k] = m.specular[2];
+        b.glossiness.data()[k] = m.glossiness;
+        b.lit.data()[k] = 1;
+    }
+
+    // Shades light l at the pass's lit hits, traces their shadow rays in
+    // full packets, and adds what each unshadowed hit receives. Returns the
+    // shadow rays traced.
+    uint64_t light_hits(Scratch& sc, size_t l, RayLog::Tile* log) const {
+        ShadowStream& st = sc.shadow;
+        st.count = 0;
+        if (lights_[l].color == Imath::V3d(0, 0, 0)) return 0;  // a light switched off brightens nothing
+        shade_light(sc.hits, light_samples_[l], st);
+        TileSums& acc = sc.sums;
+        const uint32_t scene = scene_.shadow_scene(l);
+        const Imath::V3d& color = lights_[l].color;
+        RayPacket& rays = sc.packet;
+        for (size_t j0 = 0; j0 < st.count; j0 += kPacketWidth) {
+            const size_t n = std::min<size_t>(kPacketWidth, st.count - j0);
+            // The stream's arrays hold the packet's lanes side by side; a
+            // last, partial packet repeats its first ray in the idle lanes.
+            auto copy = [&](float* to, const PaddedFloats& from) {
+                std::memcpy(to, from.data() + j0, n * sizeof(float));
+                std::fill(to + n, to + kPacketWidth, from.data()[j0]);
+            };
+            copy(rays.org_x, st.ox);
+            copy(rays.org_y, st.oy);
+            copy(rays.org_z, st.oz);
+            copy(rays.dir_x, st.dx);
+            copy(rays.dir_y, st.dy);
+            copy(rays.dir_z, st.dz);
+            copy(rays.tfar, st.tfar);
+            for (size_t k = 0; k < static_cast<size_t>(kPacketWidth); ++k) {
+                sc.shadow_valid[k] = k < n ? -1 : 0;
+                // What camera_packet also writes: the same for every ray.
+                rays.tnear[k] = 0;
+                rays.time[k] = 0;
+                rays.mask[k] = 0xffffffffu;
+                rays.id[k] = static_cast<uint32_t>(k);
+                rays.flags[k] = 0;
+            }
+            if (log) log->shadow.push_back({rays, sc.shadow_valid, scene});
+            scene_.device().occluded(sc.shadow_valid, scene, rays);
+            for (size_t k = 0; k < n; ++k) {
+                if (rays.tfar[k] < 0) continue;  // occluded: tfar is -inf
+                const size_t j = j0 + k;
+                const size_t i = sc.hit_pixel[st.hit[j]];
+                const Imath::V3d c(color.x * st.r.data()[j], color.y * st.g.data()[j], color.z * st.b.data()[j]);
+                add3(acc.rgb, i, c);
+                if (settings_.aovs.lights) add3(acc.light, i * acc.lights + l, c);
+            }
+        }
+        return st.count;
+    }
+
+    // The unit vector along v: one division, not three.
+    static Imath::V3d unit(const Imath::V3d& v) { return v * (1.0 / v.length()); }
+
+    // What every hit needs: which triangle, where on it, and which side of
+    // it the camera sees. The rest (hit point, shading normal, depth) only
+    // where it is used.
+    void find_hit(const RayPacket& rays, int lane, Hit& h) const {
+        h.instance = &scene_.instances()[rays.inst[lane]];
         h.mesh = &scene_.meshes()[h.instance->mesh];
-        h.triangle = rh.hit.primID[lane];
-        const Imath::V3d dir(rh.ray.dir_x[lane], rh.ray.dir_y[lane], rh.ray.dir_z[lane]);
-        const double t = rh.ray.tfar[lane];
-        const double u = rh.hit.u[lane], v = rh.hit.v[lane];
+        h.triangle = rays.prim[lane];
+        h.u = rays.u[lane];
+        h.v = rays.v[lane];
+        h.geometric_normal = unit(Imath::V3d(h.mesh->triangle_normal[h.triangle]) * h.instance->normal_to_world);
+        h.front = h.geometric_normal.x * rays.dir_x[lane] + h.geometric_normal.y * rays.dir_y[lane] +
+                      h.geometric_normal.z * rays.dir_z[lane] <
+                  0;
+    }
+
+    void shade_normal(Hit& h) const {
+        const Imath::V3f* cn = &h.mesh->corner_normal[3 * static_cast<size_t>(h.triangle)];
+        const double w = 1 - h.u - h.v;
+        const Imath::V3d ns = Imath::V3d(cn[0]) * w + Imath::V3d(cn[1]) * h.u + Imath::V3d(cn[2]) * h.v;
+        h.shading_normal = ns.length2() > 0 ? unit(ns * h.instance->normal_to_world) : h.geometric_normal;
+    }
+
+    // The hit point and the direction to the eye.
+    void place(Hit& h, const RayPacket& rays, int lane) const {
         // The hit point from the triangle's corners and the hit's barycentric
         // coordinates, not as the camera's origin plus t times the ray's
         // direction: Embree's t is a float, so that point's error grows with
@@ -267,62 +317,68 @@ private:
             const float* c = pos + 3 * static_cast<size_t>(idx[k]);
             return Imath::V3d(c[0], c[1], c[2]);
         };
-        h.local_position = corner(0) * (1 - u - v) + corner(1) * u + corner(2) * v;
+        h.local_position = corner(0) * (1 - h.u - h.v) + corner(1) * h.u + corner(2) * h.v;
         h.position = h.local_position * h.instance->object_to_world;
-        // Embree's t is a float quotient whose numerator is a product of
-        // three coordinates: for large triangles far out (1e14 cm across,
-        // seen from 3e14 cm) it overflows and a real hit comes back at
-        // t = +inf. The depth is then measured to the hit point instead.
-        h.depth = std::isfinite(t) ? t * dir.dot(forward_) : (h.position - camera_.origin()).dot(forward_);
-        h.to_eye = -dir.normalized();
-        const Imath::M33d& nm = h.instance->normal_to_world;
-        h.geometric_normal = (Imath::V3d(h.mesh->triangle_normal[h.triangle]) * nm).normalized();
-        h.front = h.geometric_normal.dot(h.to_eye) > 0;
-        const Imath::V3f* cn = &h.mesh->corner_normal[3 * static_cast<size_t>(h.triangle)];
-        const Imath::V3d ns = Imath::V3d(cn[0]) * (1 - u - v) + Imath::V3d(cn[1]) * u + Imath::V3d(cn[2]) * v;
-        h.shading_normal = ns.length() > 0 ? (ns * nm).normalized() : h.geometric_normal;
-        return h;
+        h.to_eye = -unit(Imath::V3d(rays.dir_x[lane], rays.dir_y[lane], rays.dir_z[lane]));
     }
 
-    Imath::V3d node_color(const Hit& h, const RTCRayHit8& rh, int lane) const {
-        const double u = rh.hit.u[lane], v = rh.hit.v[lane];
+    // Camera-space depth along the view axis. Embree's t is a float quotient
+    // whose numerator is a product of three coordinates: for large triangles
+    // far out (1e14 cm across, seen from 3e14 cm) it overflows and a real
+    // hit comes back at t = +inf. The depth is then measured to the hit
+    // point instead.
+    double depth(Hit& h, const RayPacket& rays, int lane) const {
+        const double t = rays.tfar[lane];
+        const Imath::V3d dir(rays.dir_x[lane], rays.dir_y[lane], rays.dir_z[lane]);
+        if (std::isfinite(t)) return t * dir.dot(forward_);
+        place(h, rays, lane);
+        return (h.position - camera_.origin()).dot(forward_);
+    }
+
+    Imath::V3d node_color(const Hit& h) const {
         const uint32_t* idx = &h.mesh->indices[3 * static_cast<size_t>(h.triangle)];
-        return Imath::V3d(h.mesh->node_color[idx[0]]) * (1 - u - v) + Imath::V3d(h.mesh->node_color[idx[1]]) * u +
-               Imath::V3d(h.mesh->node_color[idx[2]]) * v;
+        return Imath::V3d(h.mesh->node_color[idx[0]]) * (1 - h.u - h.v) + Imath::V3d(h.mesh->node_color[idx[1]]) * h.u +
+               Imath::V3d(h.mesh->node_color[idx[2]]) * h.v;
     }
 
     const EmbreeScene& scene_;
     const std::vector<RenderLight>& lights_;
     const RenderCamera& camera_;
-    const CameraRays rays_;
     const RenderSettings& settings_;
-    const PixelFilter& filter_;
+    const CameraBasis basis_;
+    SampleSetup samples_;
+    std::vector<LightSample> light_samples_;
     Imath::V3d forward_, ambient_sum_;
 };
 
-void store(Film& film, const TileAccumulator& acc, int spp) {
+// Copies a tile's sums into the film, divided by the sample count.
+void store(Film& film, const TileSums& acc, int spp) {
     const double inv = 1.0 / spp;
     const size_t lights = film.light_names.size();
+    const AovSelection& a = film.aovs;
     for (int y = 0; y < acc.h; ++y)
         for (int x = 0; x < acc.w; ++x) {
             const size_t i = static_cast<size_t>(y) * acc.w + x;
             const size_t p = static_cast<size_t>(acc.y0 + y) * film.width + acc.x0 + x;
             for (int c = 0; c < 3; ++c) film.rgba[4 * p + c] = static_cast<float>(acc.rgb[3 * i + c] * inv);
             film.rgba[4 * p + 3] = static_cast<float>(acc.coverage[i] * inv);
-            if (film.aovs.z) film.z[p] = acc.z[i];
-            if (film.aovs.ids) {
+            if (a.z) film.z[p] = acc.z[i];
+            if (a.ids) {
                 film.segment_id[p] = acc.segment_id[i];
                 film.figure_id[p] = acc.figure_id[i];
             }
-            for (int c = 0; c < 3; ++c) {
-                if (film.aovs.normal) film.normal[3 * p + c] = static_cast<float>(acc.normal[3 * i + c] * inv);
-                if (film.aovs.albedo) film.albedo[3 * p + c] = static_cast<float>(acc.albedo[3 * i + c] * inv);
-                if (film.aovs.ambient) film.ambient[3 * p + c] = static_cast<float>(acc.ambient[3 * i + c] * inv);
-                if (film.aovs.unlit) film.unlit[3 * p + c] = static_cast<float>(acc.unlit[3 * i + c] * inv);
-                if (film.aovs.lights)
-                    for (size_t l = 0; l < lights; ++l)
+            auto copy3 = [&](bool on, std::vector<float>& out, const std::vector<double>& in) {
+                if (!on) return;
+                for (int c = 0; c < 3; ++c) out[3 * p + c] = static_cast<float>(in[3 * i + c] * inv);
+            };
+            copy3(a.normal, film.normal, acc.normal);
+            copy3(a.albedo, film.albedo, acc.albedo);
+            copy3(a.ambient, film.ambient, acc.ambient);
+            copy3(a.unlit, film.unlit, acc.unlit);
+            if (a.lights)
+                for (size_t l = 0; l < lights; ++l)
+                    for (int c = 0; c < 3; ++c)
                         film.lights[3 * (p * lights + l) + c] = static_cast<float>(acc.light[3 * (i * lights + l) + c] * inv);
-            }
         }
 }
 
@@ -357,27 +413,30 @@ RenderLight default_light(const RenderCamera& camera) {
     return l;
 }
 
-Film render_image(const EmbreeScene& scene, const std::vector<RenderLight>& lights, const RenderCamera& camera,
-                  const RenderSettings& settings, RenderStats* stats) {
+void render_image(const EmbreeScene& scene, const std::vector<RenderLight>& lights, const RenderCamera& camera,
+                  const RenderSettings& settings, Film& film, RenderStats* stats) {
     auto start = std::chrono::steady_clock::now();
     std::vector<std::string> names;
     for (const RenderLight& l : lights) names.push_back(l.name);
-    Film film(camera.width, camera.height, settings.aovs, names);
+    film.reset(camera.width, camera.height, settings.aovs, std::move(names));
     const PixelFilter filter;
     const TileRenderer tiles(scene, lights, camera, settings, filter);
     const int tiles_x = (camera.width + kTile - 1) / kTile, tiles_y = (camera.height + kTile - 1) / kTile;
+    if (settings.ray_log) settings.ray_log->tiles.assign(static_cast<size_t>(tiles_x) * tiles_y, {});
     std::atomic<uint64_t> primary{0}, shadow{0};
+    tbb::enumerable_thread_specific<Scratch> scratch;
     tbb::parallel_for(
         tbb::blocked_range<int>(0, tiles_x * tiles_y, 1),
         [&](const tbb::blocked_range<int>& range) {
+            Scratch& sc = scratch.local();
             uint64_t p = 0, s = 0;
             for (int t = range.begin(); t != range.end(); ++t) {
                 if (settings.cancel && settings.cancel->load(std::memory_order_relaxed)) break;
                 const int x0 = (t % tiles_x) * kTile, y0 = (t / tiles_x) * kTile;
-                TileAccumulator acc(x0, y0, std::min(kTile, camera.width - x0), std::min(kTile, camera.height - y0),
-                                    lights.size());
-                tiles.render(acc, p, s);
-                store(film, acc, settings.spp);
+                sc.sums.reset(x0, y0, std::min(kTile, camera.width - x0), std::min(kTile, camera.height - y0),
+                              lights.size(), settings.aovs);
+                tiles.render(sc, settings.ray_log ? &settings.ray_log->tiles[t] : nullptr, p, s);
+                store(film, sc.sums, settings.spp);
             }
             primary += p;
             shadow += s;
@@ -388,6 +447,12 @@ Film render_image(const EmbreeScene& scene, const std::vector<RenderLight>& ligh
         stats->shadow_rays = shadow;
         stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     }
+}
+
+Film render_image(const EmbreeScene& scene, const std::vector<RenderLight>& lights, const RenderCamera& camera,
+                  const RenderSettings& settings, RenderStats* stats) {
+    Film film;
+    render_image(scene, lights, camera, settings, film, stats);
     return film;
 }
 

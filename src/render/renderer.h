@@ -1,8 +1,11 @@
-// Tracing and shading one image of an Embree scene: primary rays in coherent
-// 8-wide packets over 4x2-pixel blocks, one shadow packet per light, tiles in
-// parallel with oneTBB. Each pixel's value depends only on (frame, pixel,
-// sample) and the scene, so the image is bit-identical whatever the thread
-// count or tile order.
+// Tracing and shading one image of an Embree scene, tiles of 16x16 pixels in
+// parallel with oneTBB. Each tile is rendered in waves, one per sample index:
+// camera rays for each 4x4-pixel block as a coherent 16-wide packet (samples
+// and rays computed across SIMD lanes, render_kernels.h), then the hits'
+// Phong terms for each light across lanes, with the shadow rays of each
+// light compacted into full 16-wide packets. Each pixel's value depends only
+// on (frame, pixel, sample) and the scene, so the image is bit-identical
+// whatever the thread count or tile order.
 #pragma once
 
 #include <atomic>
@@ -26,6 +29,28 @@ struct RenderSettings {
     // Checked between tiles: when it becomes true the render stops early and
     // its film is incomplete (the caller writes nothing). Not owned.
     const std::atomic<bool>* cancel = nullptr;
+    // When set, every packet traced is copied here, by tile (benchmarks).
+    struct RayLog* ray_log = nullptr;
+};
+
+// Every ray packet a render traced, by tile in the film's tile order, as it
+// went to Embree: for benchmarks that trace the very same rays with Embree's
+// own calls.
+struct RayLog {
+    struct Primary {
+        RayPacket rays;
+        LaneMask valid;
+    };
+    struct Shadow {
+        RayPacket rays;
+        LaneMask valid;
+        uint32_t scene = 0;  // EmbreeDevice scene
+    };
+    struct Tile {
+        std::vector<Primary> primary;
+        std::vector<Shadow> shadow;
+    };
+    std::vector<Tile> tiles;
 };
 
 struct RenderStats {
@@ -49,7 +74,11 @@ std::string check_render_extent(const EmbreeScene& scene, const std::vector<Rend
                                 const RenderCamera& camera);
 
 // Renders `lights` (normally scene.lights(), or the default light) as seen by
-// `camera`. Threads come from the caller's oneTBB arena.
+// `camera` into `film`, whose memory is reused when its size and layers
+// stay the same (a sequence's frames). Threads come from the caller's oneTBB
+// arena.
+void render_image(const EmbreeScene& scene, const std::vector<RenderLight>& lights, const RenderCamera& camera,
+                  const RenderSettings& settings, Film& film, RenderStats* stats = nullptr);
 Film render_image(const EmbreeScene& scene, const std::vector<RenderLight>& lights, const RenderCamera& camera,
                   const RenderSettings& settings, RenderStats* stats = nullptr);
 

@@ -10,7 +10,9 @@ namespace {
 constexpr int kTable = 1024;
 constexpr int kGuide = 4096;  // a power of two: u * kGuide is exact
 
-// Kensler's hashed permutation of [0, l) keyed on p.
+// Kensler's hashed permutation of [0, l) keyed on p. Its last step, a
+// rotation by p modulo l in the paper, is a rotation by ((p >> 16) * l) >> 16
+// here: as good a key and, without a division, cheap across SIMD lanes.
 uint32_t permute(uint32_t i, uint32_t l, uint32_t p) {
     uint32_t w = l - 1;
     w |= w >> 1;
@@ -38,10 +40,12 @@ uint32_t permute(uint32_t i, uint32_t l, uint32_t p) {
         i &= w;
         i ^= i >> 5;
     } while (i >= l);
-    return (i + p) % l;
+    const uint32_t x = i + (((p >> 16) * l) >> 16);
+    return x >= l ? x - l : x;
 }
 
-double rand_unit(uint32_t i, uint32_t p) {
+// 24 hashed bits as a float in [0, 1), exact.
+float rand_unit(uint32_t i, uint32_t p) {
     i ^= p;
     i ^= i >> 17;
     i ^= i >> 10;
@@ -52,7 +56,7 @@ double rand_unit(uint32_t i, uint32_t p) {
     i ^= 0xdf6e307f;
     i ^= i >> 17;
     i *= 1 | p >> 18;
-    return i * (1.0 / 4294967296.0);
+    return static_cast<float>(i >> 8) * (1.0f / 16777216.0f);
 }
 
 uint32_t mix(uint32_t h) {  // the finaliser of MurmurHash3
@@ -72,18 +76,21 @@ uint32_t pixel_pattern(uint32_t frame, uint32_t x, uint32_t y) {
     return mix(mix(mix(frame * 0x9e3779b9u + 0x7f4a7c15u) ^ x) + y * 0x632be5abu);
 }
 
-Imath::V2d cmj_sample(uint32_t s, uint32_t n, uint32_t p) {
+Imath::V2f cmj_sample(uint32_t s, uint32_t n, uint32_t p) {
     const uint32_t m = std::max<uint32_t>(1, static_cast<uint32_t>(std::sqrt(static_cast<double>(n))));
     const uint32_t rows = (n + m - 1) / m;
     s = permute(s, n, p * 0x51633e2d);
-    const uint32_t sx = permute(s % m, m, p * 0x68bc21eb);
-    const uint32_t sy = permute(s / m, rows, p * 0x02e5be93);
-    const double jx = rand_unit(s, p * 0x967a889b), jy = rand_unit(s, p * 0x368cc8b7);
-    Imath::V2d u((s % m + (sy + jx) / rows) / m, (s / m + (sx + jy) / m) / rows);
-    // Keep both in [0,1) against rounding at the top end.
-    u.x = std::min(u.x, 0x1.fffffffffffffp-1);
-    u.y = std::min(u.y, 0x1.fffffffffffffp-1);
-    return u;
+    // s / m and s % m as the kernel computes them, through float.
+    const uint32_t sd = static_cast<uint32_t>(std::floor((static_cast<float>(s) + 0.5f) / static_cast<float>(m)));
+    const uint32_t sm = s - sd * m;
+    const uint32_t sx = permute(sm, m, p * 0x68bc21eb);
+    const uint32_t sy = permute(sd, rows, p * 0x02e5be93);
+    const float jx = rand_unit(s, p * 0x967a889b), jy = rand_unit(s, p * 0x368cc8b7);
+    const float fm = static_cast<float>(m), frows = static_cast<float>(rows);
+    // Both below 1 against rounding at the top end.
+    constexpr float kBelowOne = 0x1.fffffep-1f;
+    return Imath::V2f(std::min((static_cast<float>(sm) + (static_cast<float>(sy) + jx) / frows) / fm, kBelowOne),
+                      std::min((static_cast<float>(sd) + (static_cast<float>(sx) + jy) / fm) / frows, kBelowOne));
 }
 
 PixelFilter::PixelFilter() : cdf_(kTable + 1) {
@@ -106,6 +113,25 @@ PixelFilter::PixelFilter() : cdf_(kTable + 1) {
         while (i < kTable - 1 && cdf_[i + 1] <= static_cast<double>(k) / kGuide) ++i;
         guide_[k] = static_cast<uint16_t>(i);
     }
+    // Near the filter's edges the inverse has a square-root shape (the
+    // density falls linearly to zero there), which a table uniform in u
+    // would follow badly; uniform in w = sqrt(2 min(u, 1 - u)) it is smooth.
+    inverse_.resize(kInverseSteps + 1);
+    for (int k = 0; k <= kInverseSteps; ++k) {
+        const double w = static_cast<double>(k) / kInverseSteps;
+        inverse_[k] = k == 0 ? static_cast<float>(-kRadius) : static_cast<float>(invert(w * w / 2));
+    }
+}
+
+float PixelFilter::offset_f(float u) const {
+    const bool upper = u > 0.5f;
+    const float v = upper ? 1.0f - u : u;  // exact
+    const float t = std::sqrt(v + v) * static_cast<float>(kInverseSteps);
+    const int k = std::min(static_cast<int>(t), kInverseSteps - 1);
+    const float f = t - static_cast<float>(k);
+    const float a = inverse_[k], b = inverse_[k + 1];
+    const float x = a + f * (b - a);
+    return upper ? -x : x;
 }
 
 double PixelFilter::invert(double u) const {

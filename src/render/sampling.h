@@ -15,8 +15,10 @@ uint32_t pixel_pattern(uint32_t frame, uint32_t x, uint32_t y);
 
 // Sample `s` of `n` of pattern `p` in [0,1)^2: correlated multi-jittered
 // sampling (Kensler, "Correlated Multi-Jittered Sampling", Pixar 2013). The n
-// points are stratified in both 1D projections and in 2D for any n.
-Imath::V2d cmj_sample(uint32_t s, uint32_t n, uint32_t p);
+// points are stratified in both 1D projections and in 2D for any n. In
+// float, as the renderer's SIMD kernel (render_kernels.h) computes it, bit
+// for bit; n at most 65536.
+Imath::V2f cmj_sample(uint32_t s, uint32_t n, uint32_t p);
 
 // The reconstruction filter, applied by importance sampling it (as pbrt-v4
 // does): each sample is placed about the pixel centre with the filter's
@@ -28,12 +30,24 @@ Imath::V2d cmj_sample(uint32_t s, uint32_t n, uint32_t p);
 class PixelFilter {
 public:
     static constexpr double kRadius = 1.5, kSigma = 0.5;
+    // The renderer inverts the filter from a float table of the inverse
+    // cumulative distribution at kInverseSteps + 1 points, evenly spaced in
+    // w = sqrt(2 min(u, 1 - u)), linearly between them: off by less than
+    // 1e-3 pixel from the exact inverse, monotone (so it keeps the samples'
+    // stratification) and exactly symmetric.
+    static constexpr int kInverseSteps = 2048;
     PixelFilter();
-    // Offset from the pixel centre, in pixels, for u in [0,1)^2.
+    // Offset from the pixel centre, in pixels, for u in [0,1)^2: the exact
+    // inverse, in double.
     Imath::V2d offset(const Imath::V2d& u) const { return Imath::V2d(invert(u.x), invert(u.y)); }
+    // The renderer's offset for u in [0,1), from the table, bit for bit as
+    // its SIMD kernel computes it.
+    float offset_f(float u) const;
+    const std::vector<float>& inverse_table() const { return inverse_; }
 
 private:
     double invert(double u) const;
+    std::vector<float> inverse_;  // kInverseSteps + 1 entries
     std::vector<double> cdf_;  // at kTable + 1 evenly spaced points over [-r, r]
     std::vector<uint16_t> guide_;  // per 1/kGuide step of u: the last interval starting at or below it
 };

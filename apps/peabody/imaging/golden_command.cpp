@@ -20,7 +20,7 @@
 #include "motion/frame_list.h"
 #include "render/atomic_file.h"
 #include "render/contact_sheet.h"
-#include "render/embree_build.h"
+#include "render/embree_device.h"
 #include "render/image_compare.h"
 #include "render/output_names.h"
 #include "render_command.h"

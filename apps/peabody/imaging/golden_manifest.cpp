@@ -9,7 +9,7 @@
 #include "core/file_io.h"
 #include "core/suggest.h"
 #include "motion/frame_list.h"
-#include "render/embree_build.h"
+#include "render/embree_device.h"
 
 namespace peabody::cli {
 
