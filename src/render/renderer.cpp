@@ -150,6 +150,17 @@ private:
         scene_.device().intersect(block.valid, rays);
         TileSums& acc = sc.sums;
         const bool data = settings_.aovs.z || settings_.aovs.ids;
+        // The hits' triangle data are scattered over the meshes: asking for
+        // all of them first lets their cache misses overlap.
+        for (int lane = 0; lane < kPacketWidth; ++lane) {
+            if (!block.valid[lane] || rays.inst[lane] == kNoHit) continue;
+            const RenderMesh& mesh = scene_.meshes()[scene_.instances()[rays.inst[lane]].mesh];
+            const size_t t = rays.prim[lane];
+            __builtin_prefetch(&mesh.triangle_normal[t]);
+            __builtin_prefetch(&mesh.corner_normal[3 * t]);
+            __builtin_prefetch(&mesh.triangle_attribute[t]);
+            __builtin_prefetch(&mesh.indices[3 * t]);
+        }
         Hit h;
         for (int lane = 0; lane < kPacketWidth; ++lane) {
             if (!block.valid[lane]) continue;
