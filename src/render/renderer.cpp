@@ -300,10 +300,11 @@ private:
         h.triangle = rays.prim[lane];
         h.u = rays.u[lane];
         h.v = rays.v[lane];
-        h.geometric_normal = unit(Imath::V3d(h.mesh->triangle_normal[h.triangle]) * h.instance->normal_to_world);
-        h.front = h.geometric_normal.x * rays.dir_x[lane] + h.geometric_normal.y * rays.dir_y[lane] +
-                      h.geometric_normal.z * rays.dir_z[lane] <
-                  0;
+        // The side is decided before the normal is made unit length, so the
+        // branches on it need not wait for a square root and a division.
+        const Imath::V3d n = Imath::V3d(h.mesh->triangle_normal[h.triangle]) * h.instance->normal_to_world;
+        h.front = n.x * rays.dir_x[lane] + n.y * rays.dir_y[lane] + n.z * rays.dir_z[lane] < 0;
+        h.geometric_normal = unit(n);
     }
 
     void shade_normal(Hit& h) const {
