@@ -4,8 +4,10 @@
 // expected value is worked out here by hand.
 #include <gtest/gtest.h>
 
+#include <fmt/format.h>
 #include <tbb/task_arena.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "render/camera.h"
@@ -511,4 +513,168 @@ TEST(Film, AHitFarOutHasAFiniteDepth) {
     ASSERT_EQ(f.segment_id[static_cast<size_t>(kMid) * kSize + kMid], 1.0f);
     for (size_t p = 0; p < f.pixels(); ++p)
         if (f.segment_id[p] != 0) ASSERT_NEAR(f.z[p], 3e14, 3e14 * 1e-6) << "pixel " << p;
+}
+
+// Shadow-ray origins (docs/rendering.md "Shadow rays"). A floor through the
+// world origin, 20 m across as a Jack floor is, under a lamp 2.5 m straight
+// above the origin, seen obliquely from 1.5 to 12 m away through a view about
+// 16 cm tall: every pixel whose floor point lies within 10 cm of the origin is
+// lit, and equals kd * colour * N.L + ka * ambient at that point, with
+// N.L = 250 / |lamp - point|. A sample whose shadow ray starts too close to
+// the floor meets the floor itself again and loses the lamp: 1 sample of the
+// 16 takes 0.7 / 16 = 0.04 off the red channel, 40 times the tolerance.
+namespace {
+
+struct FloorCase {
+    std::string name;
+    std::shared_ptr<Psurf> psurf;
+    Imath::M44d global;  // the floor segment's transform
+    Imath::V3d normal;   // the floor's unit world normal
+};
+
+// A basis (a, n, b) of a floor with unit normal n: a and b span the floor.
+void floor_basis(const Imath::V3d& n, Imath::V3d& a, Imath::V3d& b) {
+    a = (std::abs(n.x) < 0.9 ? Imath::V3d(1, 0, 0) : Imath::V3d(0, 0, 1)).cross(n).normalized();
+    b = a.cross(n);
+}
+
+// An n x n grid of square faces 2 * half wide in all, centred on the origin
+// of the plane with unit normal `normal`, facing it, its nodes mapped by
+// `to_local` (the inverse of the segment's transform).
+std::shared_ptr<Psurf> floor_grid(double half, int n, const Imath::V3d& normal, const Imath::M44d& to_local = Imath::M44d()) {
+    Imath::V3d a, b;
+    floor_basis(normal, a, b);
+    std::vector<Imath::V3d> nodes;
+    for (int j = 0; j <= n; ++j)
+        for (int i = 0; i <= n; ++i) {
+            const double s = -half + 2 * half * i / n, t = -half + 2 * half * j / n;
+            nodes.push_back((a * s + b * t) * to_local);
+        }
+    std::vector<std::vector<uint32_t>> faces;
+    auto id = [&](int i, int j) { return static_cast<uint32_t>(j * (n + 1) + i); };
+    for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) faces.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
+    // Counter-clockwise seen from the normal's side: (a x b) . n > 0.
+    if (a.cross(b).dot(normal) < 0)
+        for (auto& f : faces) std::reverse(f.begin(), f.end());
+    return polygon_psurf(nodes, faces);
+}
+
+Imath::M44d rotation(double x_deg, double y_deg, double z_deg) {
+    Imath::M44d m;
+    m.setEulerAngles(Imath::V3d(x_deg, y_deg, z_deg) * (M_PI / 180));
+    return m;
+}
+
+std::vector<FloorCase> floors_through_the_origin() {
+    std::vector<FloorCase> cases;
+    const Imath::V3d up(0, 1, 0);
+    // Jack's floor: level, in the segment's own y = 0 plane.
+    cases.push_back({"a level floor", floor_grid(1000, 1, up), Imath::M44d(), up});
+    // The same floor as a segment turned every way: level in the world, but
+    // tilted in its own frame, whose origin is the world's.
+    const Imath::M44d turned = rotation(37, -61, 23);
+    cases.push_back({"a level floor turned in its own frame", floor_grid(1000, 1, up, turned.inverse()), turned, up});
+    // ... and moved, so that the world origin is 30 cm from the segment's.
+    const Imath::M44d moved = turned * Imath::M44d().setTranslation(Imath::V3d(-20, 0, 22));
+    cases.push_back({"a level floor turned and moved", floor_grid(1000, 1, up, moved.inverse()), moved, up});
+    // A sloping floor, in the world frame.
+    const Imath::V3d slope = (up * rotation(17, 0, -11)).normalized();
+    cases.push_back({"a sloping floor", floor_grid(1000, 1, slope), Imath::M44d(), slope});
+    // Four faces of 10 m meeting at the origin.
+    cases.push_back({"a sloping floor of four faces", floor_grid(1000, 2, slope), Imath::M44d(), slope});
+    return cases;
+}
+
+}  // namespace
+
+TEST(ShadowOrigin, AFloorThroughTheOriginKeepsItsLightNearTheOrigin) {
+    const Imath::V3d kd(0.7, 0.6, 0.5), ka(0.2, 0.2, 0.2), color(1, 0.9, 0.8), ambient(0.3, 0.3, 0.3);
+    const double lamp_height = 250;
+    for (const FloorCase& floor : floors_through_the_origin()) {
+        for (double distance : {150.0, 300.0, 600.0, 1200.0}) {
+            SceneBuilder b;
+            b.add("floor", floor.psurf, material(ka, kd), floor.global);
+            const Imath::V3d lamp = floor.normal * lamp_height;
+            b.light("lamp", lamp, color, ambient);
+            // 30 degrees above the floor, from a direction 35 degrees round.
+            Imath::V3d a, c;
+            floor_basis(floor.normal, a, c);
+            const double el = 30 * M_PI / 180, az = 35 * M_PI / 180;
+            const Imath::V3d eye =
+                (a * (std::cos(el) * std::sin(az)) + c * (std::cos(el) * std::cos(az)) + floor.normal * std::sin(el)) * distance;
+            RenderCamera cam;
+            cam.camera_to_world = look_at(eye, {0, 0, 0});
+            cam.fov = 2 * std::atan(8 / distance);
+            cam.width = cam.height = 64;
+            const Film f = render(b.posed, cam);
+            int checked = 0, wrong = 0;
+            std::string first;
+            for (int y = 0; y < cam.height; ++y)
+                for (int x = 0; x < cam.width; ++x) {
+                    const Imath::V3d d = cam.direction(x + 0.5, y + 0.5);
+                    const Imath::V3d o = cam.origin();
+                    const Imath::V3d p = o + d * (-o.dot(floor.normal) / d.dot(floor.normal));
+                    if (p.length() > 10) continue;
+                    ++checked;
+                    const Imath::V3d l = lamp - p;
+                    const double n_dot_l = l.dot(floor.normal) / l.length();
+                    const Imath::V3d want = mul(kd, color) * n_dot_l + mul(ka, ambient);
+                    const Imath::V3d got = pixel(f, x, y);
+                    if (std::abs(got.x - want.x) > 1e-3 || std::abs(got.y - want.y) > 1e-3 ||
+                        std::abs(got.z - want.z) > 1e-3 || alpha(f, x, y) != 1.0f) {
+                        if (wrong++ == 0)
+                            first = fmt::format("pixel ({}, {}) at {:.2f} cm from the origin: ({:.5f}, {:.5f}, {:.5f}), want "
+                                                "({:.5f}, {:.5f}, {:.5f})",
+                                                x, y, p.length(), got.x, got.y, got.z, want.x, want.y, want.z);
+                    }
+                }
+            EXPECT_GT(checked, 1000) << floor.name << " from " << distance << " cm";
+            EXPECT_EQ(wrong, 0) << floor.name << " from " << distance << " cm: " << wrong << " of " << checked
+                                << " pixels near the origin wrong; first " << first;
+        }
+    }
+}
+
+TEST(ShadowOrigin, ABoardHalfAMillimetreAboveAFloorFiveMetresOutShadowsIt) {
+    // The shadow ray's offset must stay thinner than any wall worth
+    // modelling. A board 0.5 mm (0.05 cm) above a floor, 5 m from the world
+    // origin, under a lamp straight above, seen from a camera in the gap
+    // between them looking down: every pixel is floor in the board's shadow,
+    // ambient only, ka * ambient = 0.06, and its light layer is 0. The floor
+    // is a patch 1 m across there, or the 20 m floor through the origin (its
+    // offset is the larger), or either turned in its own frame. A board of
+    // zero thickness 0.5 mm above the floor is the harder case of a wall
+    // 0.5 mm thick: a ray starting inside a closed wall still meets its far
+    // side.
+    const Imath::V3d centre(500, 0, 0), up(0, 1, 0);
+    const Imath::M44d turned = rotation(37, -61, 23);
+    struct Case {
+        std::string name;
+        std::shared_ptr<Psurf> psurf;
+        Imath::M44d global;
+    };
+    const Imath::M44d patch = Imath::M44d().setTranslation(centre);
+    const std::vector<Case> cases{
+        {"a 1 m patch", floor_grid(50, 1, up), patch},
+        {"a 1 m patch turned in its own frame", floor_grid(50, 1, up, patch * (turned * patch).inverse()), turned * patch},
+        {"the 20 m floor", floor_grid(1000, 1, up), Imath::M44d()},
+        {"the 20 m floor turned in its own frame", floor_grid(1000, 1, up, turned.inverse()), turned},
+    };
+    for (const Case& c : cases) {
+        SceneBuilder b;
+        b.add("floor", c.psurf, material({0.2, 0.2, 0.2}, {1, 1, 1}), c.global);
+        b.add("board", square(10, 0.05), material({1, 1, 1}, {1, 1, 1}), patch);
+        b.light("lamp", centre + Imath::V3d(0, 250, 0), {1, 1, 1}, {0.3, 0.3, 0.3});
+        RenderCamera cam = top_camera(40);
+        cam.camera_to_world = look_at(centre + Imath::V3d(0, 0.025, 0), centre + Imath::V3d(0.02, 0, 0.01));
+        const Film f = render(b.posed, cam);
+        ASSERT_EQ(f.light_names.size(), 1u);
+        int lit = 0;
+        for (int p = 0; p < kSize * kSize; ++p) {
+            ASSERT_EQ(f.segment_id[p], 1.0f) << c.name << ": pixel " << p << " does not see the floor";
+            if (f.lights[3 * p] != 0.0f || std::abs(f.rgba[4 * p] - 0.06f) > 1e-6f) ++lit;
+        }
+        EXPECT_EQ(lit, 0) << c.name << ": pixels lit through the board";
+    }
 }

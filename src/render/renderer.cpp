@@ -11,6 +11,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include "render/ray_offset.h"
 #include "render/sampling.h"
 
 namespace peabody {
@@ -19,8 +20,6 @@ namespace {
 
 constexpr int kTile = 16;  // pixels; a multiple of the 4x2 packet block
 constexpr int kBlockW = 4, kBlockH = 2, kLanes = kBlockW * kBlockH;
-
-double max_abs(const Imath::V3d& v) { return std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)}); }
 
 // What one lane of a primary packet hit, ready for shading.
 struct Hit {
@@ -32,6 +31,7 @@ struct Hit {
     Imath::V3d local_position;  // in the instance's (segment's) own frame
     double depth = 0;  // camera-space, along the view axis
     bool front = false;
+    double shadow_offset = 0;  // cm along geometric_normal: where shadow rays start (render/ray_offset.h)
 };
 
 // Per-pixel sums of one tile, accumulated in double in sample order.
@@ -202,18 +202,14 @@ private:
                 // The light must be on the front side of the face itself.
                 if (h.geometric_normal.dot(dir) <= 0) continue;
                 // Shadow ray origin: the hit point pushed off the surface along
-                // the geometric normal, on the light's side. The hit point is
-                // known to a few ulps of the triangle's coordinates (make_hit),
-                // and Embree works in float and moves the shadow ray into the
-                // instance's frame, which costs a few ulps of the coordinates
-                // in both frames; an offset of 1e-5 of the larger (about 100
-                // ulps) clears the surface, so no acne, and skips no wall
-                // thicker than that (0.05 mm at 5 m from the origin), so no
-                // leaks through thin parts. It grows neither with the distance
-                // to the light, so a distant "sun" shadows as well as a near
-                // lamp, nor with the camera's. The ray stops just short of the
+                // the geometric normal, on the light's side, by a bound on
+                // how far Embree, in float, may find the ray's own triangle in
+                // front of it (make_hit, render/ray_offset.h): no acne, and no
+                // thin wall skipped. It grows neither with the distance to the
+                // light, so a distant "sun" shadows as well as a near lamp,
+                // nor with the camera's. The ray stops just short of the
                 // light; the light's own segment is not in its shadow scene.
-                const double eps = 1e-5 * std::max({1.0, max_abs(h.position), max_abs(h.local_position)});
+                const double eps = h.shadow_offset;
                 const Imath::V3d o = h.position + h.geometric_normal * eps;
                 const Imath::V3d ov = light.position - o;
                 const double od = ov.length();
@@ -259,15 +255,17 @@ private:
         // direction: Embree's t is a float, so that point's error grows with
         // the distance from the camera (6e-5 cm at 6 m) and, seen from far
         // enough, passes the shadow ray's offset and lets surfaces shadow
-        // themselves (acne). From the corners the error is a few ulps of the
-        // triangle's own coordinates, wherever the camera is.
+        // themselves (acne). From the corners, in double, it lies on the
+        // triangle's plane but for double's rounding, wherever the camera
+        // is: the float barycentrics only move it along the triangle.
         const uint32_t* idx = &h.mesh->indices[3 * static_cast<size_t>(h.triangle)];
         const float* pos = h.mesh->positions.data();
         auto corner = [&](int k) {
             const float* c = pos + 3 * static_cast<size_t>(idx[k]);
             return Imath::V3d(c[0], c[1], c[2]);
         };
-        h.local_position = corner(0) * (1 - u - v) + corner(1) * u + corner(2) * v;
+        const Imath::V3d c[3] = {corner(0), corner(1), corner(2)};
+        h.local_position = c[0] * (1 - u - v) + c[1] * u + c[2] * v;
         h.position = h.local_position * h.instance->object_to_world;
         // Embree's t is a float quotient whose numerator is a product of
         // three coordinates: for large triangles far out (1e14 cm across,
@@ -278,6 +276,8 @@ private:
         const Imath::M33d& nm = h.instance->normal_to_world;
         h.geometric_normal = (Imath::V3d(h.mesh->triangle_normal[h.triangle]) * nm).normalized();
         h.front = h.geometric_normal.dot(h.to_eye) > 0;
+        h.shadow_offset = shadow_ray_offset(shadow_ray_offset_input<double>(
+            c[0], c[1], c[2], h.local_position, h.position, h.instance->object_to_world, nm));
         const Imath::V3f* cn = &h.mesh->corner_normal[3 * static_cast<size_t>(h.triangle)];
         const Imath::V3d ns = Imath::V3d(cn[0]) * (1 - u - v) + Imath::V3d(cn[1]) * u + Imath::V3d(cn[2]) * v;
         h.shading_normal = ns.length() > 0 ? (ns * nm).normalized() : h.geometric_normal;
