@@ -8,6 +8,8 @@
 
 #include <fmt/format.h>
 
+#include "render/ray_offset.h"
+
 namespace peabody {
 
 namespace {
@@ -123,6 +125,8 @@ void EmbreeScene::place_instances(const PosedScene& posed) {
             throw std::runtime_error("the posed scene no longer has the segments the Embree scene was built for");
         inst.object_to_world = posed.figures[inst.figure].segments[inst.segment].global;
         inst.normal_to_world = normal_matrix(inst.object_to_world);
+        inst.stretch = stretch_bound<double>(inst.object_to_world);
+        inst.inverse_stretch = stretch_bound<double>(inst.normal_to_world);
         device_.move_instance(static_cast<uint32_t>(i), inst.object_to_world);
     }
     // Lights are the posed scene's, in its order (the same figures as at

@@ -33,6 +33,9 @@ struct RenderInstance {
     uint32_t segment_id = 0;           // 1-based across the scene (0 is no segment)
     Imath::M44d object_to_world;
     Imath::M33d normal_to_world;  // inverse transpose of the linear part
+    // Bounds on how much the linear part and its inverse lengthen a vector
+    // (render/ray_offset.h): 1 and 1 for a rigid segment.
+    double stretch = 1, inverse_stretch = 1;
     // The segment's materials are entries [material_base, material_base +
     // material_count) of EmbreeScene::materials(), by attribute index.
     uint32_t material_base = 0, material_count = 0;

@@ -13,6 +13,7 @@
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
+#include "render/ray_offset.h"
 #include "render/render_kernels.h"
 #include "render/sampling.h"
 
@@ -24,8 +25,6 @@ constexpr int kTile = 16;  // pixels; a multiple of the 4x4 packet block
 constexpr int kBlock = 4;
 constexpr int kBlocksPerTile = (kTile / kBlock) * (kTile / kBlock);
 constexpr int kTilePixels = kTile * kTile;
-
-double max_abs(const Imath::V3d& v) { return std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)}); }
 
 // Per-pixel sums of one tile, accumulated in double in sample order; only
 // the selected layers are kept.
@@ -94,6 +93,7 @@ struct Hit {
     bool front = false;           // the camera sees the side the normal points to
     Imath::V3d shading_normal;    // shade_normal()
     Imath::V3d position, local_position, to_eye;  // place()
+    double shadow_offset = 0;                     // place(): cm along geometric_normal
 };
 
 class TileRenderer {
@@ -212,19 +212,9 @@ private:
             z.data()[k] = static_cast<float>(v.z);
         };
         put(b.px, b.py, b.pz, h.position);
-        // Shadow ray origin: the hit point pushed off the surface along the
-        // geometric normal, on the front side (the only side lights reach).
-        // The hit point is known to a few ulps of the triangle's coordinates
-        // (make_hit), and Embree works in float and moves the shadow ray
-        // into the instance's frame, which costs a few ulps of the
-        // coordinates in both frames; an offset of 1e-5 of the larger (about
-        // 100 ulps) clears the surface, so no acne, and skips no wall
-        // thicker than that (0.05 mm at 5 m from the origin), so no leaks
-        // through thin parts. It grows neither with the distance to the
-        // light, so a distant "sun" shadows as well as a near lamp, nor with
-        // the camera's.
-        const double eps = 1e-5 * std::max({1.0, max_abs(h.position), max_abs(h.local_position)});
-        put(b.ox, b.oy, b.oz, h.position + h.geometric_normal * eps);
+        // Shadow rays start pushed off the surface, on the front side (the
+        // only side lights reach): place().
+        put(b.ox, b.oy, b.oz, h.position + h.geometric_normal * h.shadow_offset);
         put(b.gx, b.gy, b.gz, h.geometric_normal);
         put(b.nx, b.ny, b.nz, h.shading_normal);
         put(b.vx, b.vy, b.vz, h.to_eye);
@@ -329,9 +319,18 @@ private:
             const float* c = pos + 3 * static_cast<size_t>(idx[k]);
             return Imath::V3d(c[0], c[1], c[2]);
         };
-        h.local_position = corner(0) * (1 - h.u - h.v) + corner(1) * h.u + corner(2) * h.v;
+        const Imath::V3d c[3] = {corner(0), corner(1), corner(2)};
+        h.local_position = c[0] * (1 - h.u - h.v) + c[1] * h.u + c[2] * h.v;
         h.position = h.local_position * h.instance->object_to_world;
         h.to_eye = -unit(Imath::V3d(rays.dir_x[lane], rays.dir_y[lane], rays.dir_z[lane]));
+        // Where shadow rays start: pushed off the surface along the geometric
+        // normal by a bound on how far Embree, in float, may find the ray's
+        // own triangle in front of it (render/ray_offset.h): no acne, and no
+        // thin wall skipped. It grows neither with the distance to the
+        // light, so a distant "sun" shadows as well as a near lamp, nor with
+        // the camera's.
+        h.shadow_offset = shadow_ray_offset(shadow_ray_offset_input<double>(
+            c[0], c[1], c[2], h.local_position, h.position, h.instance->stretch, h.instance->inverse_stretch));
     }
 
     // Camera-space depth along the view axis. Embree's t is a float quotient
