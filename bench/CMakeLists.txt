@@ -19,3 +19,12 @@ foreach(source ${PEABODY_BENCH_SOURCES})
   add_dependencies(${name} peabody)
   add_dependencies(bench ${name})
 endforeach()
+
+# The shot benchmark (scripts/bench shot) also has the scene it generates and
+# the minimal Embree renderer it is measured against, which links Embree
+# directly, and reads peabody's PNGs back through OpenImageIO. It runs the
+# peabody executable, which loads the imaging module for `render`: both are
+# built with it.
+target_sources(shot_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/shot_scene.cpp ${CMAKE_CURRENT_SOURCE_DIR}/minimal_embree.cpp)
+target_link_libraries(shot_bench PRIVATE embree OpenImageIO::OpenImageIO)
+add_dependencies(shot_bench peabody peabody_imaging)
