@@ -22,7 +22,6 @@
 //   shot: vs_minimal_embree=R fps=F peak_rss_mb=P
 // R = peabody's median time / the minimal renderer's, F = 48 / peabody's
 // median time, P = peabody's median peak RSS in MB (from wait4). Target: R <= 1.
-#include <OpenImageIO/imageio.h>
 #include <fcntl.h>
 #include <fmt/format.h>
 #include <spawn.h>
@@ -45,6 +44,7 @@
 #include <vector>
 
 #include "minimal_embree.h"
+#include "png_read.h"
 #include "shot_scene.h"
 
 extern char** environ;
@@ -62,11 +62,12 @@ const char* const kMinimalFlag = "--minimal-render";
 
 // How close the minimal renderer's frames must be to peabody's to count as
 // the same work. Coverage: the filters differ (peabody's Gaussian reaches
-// 1.5 px, the box 0.5 px), which moves edge pixels only: a few tenths of a
-// percent of the image at most here. Brightness: the samples, the filter and
-// the 8-bit rounding differ, the lighting must not.
-constexpr double kCoverageTolerance = 0.01;   // absolute, per frame
-constexpr double kBrightnessTolerance = 0.1;  // relative, per frame
+// 1.5 px, the box 0.5 px), which moves edge pixels only; 0.0001 of the image
+// apart at most when first measured. Brightness (mean linear luminance over
+// black): the samples, the filter and the 8-bit rounding differ, the
+// lighting must not; 0.1 % apart at most when first measured.
+constexpr double kCoverageTolerance = 0.005;  // absolute, per frame
+constexpr double kBrightnessTolerance = 0.05;  // relative, per frame
 
 struct Options {
     size_t triangles = 1000000;
@@ -257,14 +258,16 @@ struct FrameLook {
 // One of peabody's PNGs: it must be 640x480 with alpha; colours are
 // un-premultiplied sRGB.
 FrameLook look_at_png(const std::string& path) {
-    auto in = OIIO::ImageInput::open(path);
-    if (!in) fail("cannot read " + path + ": " + OIIO::geterror());
-    const OIIO::ImageSpec spec = in->spec();
-    if (spec.width != kWidth || spec.height != kHeight || spec.nchannels != 4)
-        fail(fmt::format("{} is {}x{} with {} channels, not {}x{} RGBA", path, spec.width, spec.height,
-                         spec.nchannels, kWidth, kHeight));
-    std::vector<uint8_t> pixels(static_cast<size_t>(kWidth) * kHeight * 4);
-    if (!in->read_image(0, 0, 0, 4, OIIO::TypeDesc::UINT8, pixels.data())) fail("cannot decode " + path);
+    PngImage png;
+    try {
+        png = read_png(path);
+    } catch (const std::exception& e) {
+        fail(e.what());
+    }
+    if (png.width != kWidth || png.height != kHeight || png.channels != 4)
+        fail(fmt::format("{} is {}x{} with {} channels, not {}x{} RGBA", path, png.width, png.height, png.channels,
+                         kWidth, kHeight));
+    const std::vector<uint8_t>& pixels = png.pixels;
     FrameLook look;
     for (size_t p = 0; p < pixels.size(); p += 4) {
         const double a = pixels[p + 3] / 255.0;
