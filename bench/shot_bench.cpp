@@ -130,6 +130,7 @@ private:
 struct Process {
     int exit_status = -1;  // -1: killed by a signal
     double seconds = 0;    // wall clock, spawn to exit
+    double cpu_seconds = 0;  // user + system, all its threads: what another process's load does not change much
     double peak_rss_mb = 0;
 };
 
@@ -155,6 +156,8 @@ Process run_process(const std::vector<std::string>& args, const fs::path& out, c
     p.seconds = std::chrono::duration<double>(Clock::now() - start).count();
     p.exit_status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
     p.peak_rss_mb = usage.ru_maxrss / 1024.0;  // kilobytes on Linux
+    auto seconds = [](const timeval& t) { return t.tv_sec + t.tv_usec / 1e6; };
+    p.cpu_seconds = seconds(usage.ru_utime) + seconds(usage.ru_stime);
     return p;
 }
 
@@ -404,7 +407,7 @@ int main(int argc, char** argv) {
 
     std::printf("peabody: %s\n", joined(shot.peabody_command).c_str());
     std::printf("minimal: shot_bench %s %s %s\n", kMinimalFlag, shot.env.c_str(), shot.minimal_out.c_str());
-    std::vector<double> peabody_s, minimal_s, peabody_rss, minimal_rss;
+    std::vector<double> peabody_s, minimal_s, peabody_cpu, minimal_cpu, peabody_rss, minimal_rss;
     for (int run = 0; run < options.runs; ++run) {
         // Alternating which goes first spreads the machine's drift over both.
         Process p, m;
@@ -415,12 +418,15 @@ int main(int argc, char** argv) {
             m = run_minimal(shot);
             p = run_peabody(shot);
         }
-        std::printf("run %d: peabody %.3f s (peak RSS %.0f MB), minimal %.3f s (peak RSS %.0f MB), ratio %.3f, load %s\n",
-                    run + 1, p.seconds, p.peak_rss_mb, m.seconds, m.peak_rss_mb, p.seconds / m.seconds,
-                    load_average().c_str());
+        std::printf("run %d: peabody %.3f s (CPU %.2f s, peak RSS %.0f MB), minimal %.3f s (CPU %.2f s, peak RSS %.0f "
+                    "MB), ratio %.3f (CPU %.3f), load %s\n",
+                    run + 1, p.seconds, p.cpu_seconds, p.peak_rss_mb, m.seconds, m.cpu_seconds, m.peak_rss_mb,
+                    p.seconds / m.seconds, p.cpu_seconds / m.cpu_seconds, load_average().c_str());
         std::fflush(stdout);
         peabody_s.push_back(p.seconds);
         minimal_s.push_back(m.seconds);
+        peabody_cpu.push_back(p.cpu_seconds);
+        minimal_cpu.push_back(m.cpu_seconds);
         peabody_rss.push_back(p.peak_rss_mb);
         minimal_rss.push_back(m.peak_rss_mb);
     }
@@ -436,6 +442,10 @@ int main(int argc, char** argv) {
                 "MB), minimal Embree %.3f s (%.2f fps, peak RSS %.0f MB)\n",
                 kFrames, kWidth, kHeight, kSpp, scene.triangles, options.runs, p, kFrames / p, median(peabody_rss), m,
                 kFrames / m, median(minimal_rss));
+    // On a loaded machine wall time also counts waiting for a core; CPU time
+    // mostly does not, so this ratio says whether the wall ratio is the work's.
+    std::printf("CPU time, medians: peabody %.2f s, minimal Embree %.2f s, ratio %.3f\n", median(peabody_cpu),
+                median(minimal_cpu), median(peabody_cpu) / median(minimal_cpu));
     std::printf("machine: %s, load average at the end %s\n", cpu_model().c_str(), load_average().c_str());
     if (options.keep) std::printf("kept: %s\n", folder.path().c_str());
     std::printf("shot: vs_minimal_embree=%.3f fps=%.2f peak_rss_mb=%.0f\n", p / m, kFrames / p, median(peabody_rss));
