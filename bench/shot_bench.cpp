@@ -75,10 +75,9 @@ struct Options {
     bool keep = false;
 };
 
-[[noreturn]] void fail(const std::string& message) {
-    std::fprintf(stderr, "shot bench: %s\n", message.c_str());
-    std::exit(1);
-}
+// Stops the bench: main prints the message and exits 1, after the temporary
+// folder is removed (unless --keep).
+[[noreturn]] void fail(const std::string& message) { throw std::runtime_error(message); }
 
 Options parse_options(int argc, char** argv) {
     Options o;
@@ -261,12 +260,7 @@ struct FrameLook {
 // One of peabody's PNGs: it must be 640x480 with alpha; colours are
 // un-premultiplied sRGB.
 FrameLook look_at_png(const std::string& path) {
-    PngImage png;
-    try {
-        png = read_png(path);
-    } catch (const std::exception& e) {
-        fail(e.what());
-    }
+    const PngImage png = read_png(path);
     if (png.width != kWidth || png.height != kHeight || png.channels != 4)
         fail(fmt::format("{} is {}x{} with {} channels, not {}x{} RGBA", path, png.width, png.height, png.channels,
                          kWidth, kHeight));
@@ -374,11 +368,8 @@ std::string joined(const std::vector<std::string>& words) {
     return s;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-    if (argc >= 2 && std::string(argv[1]) == kMinimalFlag) return minimal_main(argc, argv);
-    const Options options = parse_options(argc, argv);
+// Everything but the minimal renderer's side; throws on any failure.
+void run_bench(const Options& options) {
     std::printf("machine: %s, %d threads, load average at the start %s\n", cpu_model().c_str(),
                 tbb::info::default_concurrency(), load_average().c_str());
 
@@ -438,9 +429,9 @@ int main(int argc, char** argv) {
     require_same_work(shot, report);
 
     const double p = median(peabody_s), m = median(minimal_s);
-    std::printf("%d frames, %dx%d, %d spp, %zu triangles; medians of %d runs: peabody %.3f s (%.2f fps, peak RSS %.0f "
+    std::printf("%d frames, %dx%d, %d spp, %zu triangles; medians of %d run%s: peabody %.3f s (%.2f fps, peak RSS %.0f "
                 "MB), minimal Embree %.3f s (%.2f fps, peak RSS %.0f MB)\n",
-                kFrames, kWidth, kHeight, kSpp, scene.triangles, options.runs, p, kFrames / p, median(peabody_rss), m,
+                kFrames, kWidth, kHeight, kSpp, scene.triangles, options.runs, options.runs == 1 ? "" : "s", p, kFrames / p, median(peabody_rss), m,
                 kFrames / m, median(minimal_rss));
     // On a loaded machine wall time also counts waiting for a core; CPU time
     // mostly does not, so this ratio says whether the wall ratio is the work's.
@@ -449,5 +440,18 @@ int main(int argc, char** argv) {
     std::printf("machine: %s, load average at the end %s\n", cpu_model().c_str(), load_average().c_str());
     if (options.keep) std::printf("kept: %s\n", folder.path().c_str());
     std::printf("shot: vs_minimal_embree=%.3f fps=%.2f peak_rss_mb=%.0f\n", p / m, kFrames / p, median(peabody_rss));
-    return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    if (argc >= 2 && std::string(argv[1]) == kMinimalFlag) return minimal_main(argc, argv);
+    try {
+        run_bench(parse_options(argc, argv));
+        return 0;
+    } catch (const std::exception& e) {
+        std::fflush(stdout);
+        std::fprintf(stderr, "shot bench: %s\n", e.what());
+        return 1;
+    }
 }
