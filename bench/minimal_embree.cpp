@@ -49,7 +49,7 @@ Phong phong_of(const Material& m) {
 // shading), and what shading needs per triangle and per node.
 struct Mesh {
     RTCScene blas = nullptr;
-    const float* positions = nullptr;  // 3 per node, Embree's vertex buffer
+    const float* positions = nullptr;   // 3 per node, Embree's vertex buffer
     const uint32_t* indices = nullptr;  // 3 per triangle, Embree's index buffer
     std::vector<uint32_t> attribute;    // per triangle: the face's attribute index
     std::vector<uint8_t> smooth;        // per triangle: the face is [smooth]
@@ -95,10 +95,10 @@ Mesh build_mesh(RTCDevice device, const Psurf& p) {
         return m;
     }
     RTCGeometry geometry = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
-    auto* positions = static_cast<float*>(
-        rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), p.nodes.size()));
-    auto* indices = static_cast<uint32_t*>(
-        rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), m.triangles));
+    auto* positions = static_cast<float*>(rtcSetNewGeometryBuffer(
+        geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), p.nodes.size()));
+    auto* indices = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                                   3 * sizeof(uint32_t), m.triangles));
     for (size_t i = 0; i < p.nodes.size(); ++i)
         for (int c = 0; c < 3; ++c) positions[3 * i + c] = static_cast<float>(p.nodes[i][c]);
     std::vector<Imath::V3d> normal_sum(p.nodes.size(), Imath::V3d(0, 0, 0));
@@ -168,8 +168,7 @@ void check_embree(const std::string& error) {
 void load(Minimal& r, const MinimalOptions& o) {
     DiagnosticSink sink;
     r.scene = load_scene(o.scene, LoadOptions{}, r.sources, sink);
-    if (sink.has_errors())
-        throw std::runtime_error(format_diagnostics(sink, r.sources) + o.scene + " does not load");
+    if (sink.has_errors()) throw std::runtime_error(format_diagnostics(sink, r.sources) + o.scene + " does not load");
     r.animation = std::make_unique<Animation>(r.scene);
     const PosedScene posed = pose_scene(r.scene, r.animation->state_at(o.first_frame / o.fps));
     r.device = rtcNewDevice(nullptr);
@@ -261,13 +260,15 @@ struct FrameCounts {
 
 // The colour of one primary hit: ambient from every light, and on the front
 // of a face the direct term of each light on that side that nothing hides.
-V3f shade(const Minimal& r, const RTCRayHit& rh, const V3f& dir, const std::vector<Light>& lights,
-          const V3f& ambient, RTCIntersectContext& context, uint64_t& shadow_rays) {
+V3f shade(const Minimal& r, const RTCRayHit& rh, const V3f& dir, const std::vector<Light>& lights, const V3f& ambient,
+          RTCIntersectContext& context, uint64_t& shadow_rays) {
     const Instance& inst = r.instances[rh.hit.instID[0]];
     const Mesh& mesh = r.meshes[inst.mesh];
     const uint32_t prim = rh.hit.primID;
     const uint32_t* tri = mesh.indices + 3 * prim;
-    auto position = [&](uint32_t n) { return V3f(mesh.positions[3 * n], mesh.positions[3 * n + 1], mesh.positions[3 * n + 2]); };
+    auto position = [&](uint32_t n) {
+        return V3f(mesh.positions[3 * n], mesh.positions[3 * n + 1], mesh.positions[3 * n + 2]);
+    };
     const V3f p0 = position(tri[0]);
     const V3f ng = ((position(tri[1]) - p0).cross(position(tri[2]) - p0) * inst.normal_to_world).normalized();
     const uint32_t a = mesh.attribute[prim];
@@ -277,7 +278,8 @@ V3f shade(const Minimal& r, const RTCRayHit& rh, const V3f& dir, const std::vect
     V3f n = ng;
     if (mesh.smooth[prim]) {
         const float u = rh.hit.u, v = rh.hit.v;
-        const V3f s = mesh.node_normal[tri[0]] * (1 - u - v) + mesh.node_normal[tri[1]] * u + mesh.node_normal[tri[2]] * v;
+        const V3f s =
+            mesh.node_normal[tri[0]] * (1 - u - v) + mesh.node_normal[tri[1]] * u + mesh.node_normal[tri[2]] * v;
         if (s.length2() > 0) n = (s * inst.normal_to_world).normalized();
     }
     const V3f p = V3f(rh.ray.org_x, rh.ray.org_y, rh.ray.org_z) + dir * rh.ray.tfar;
@@ -401,10 +403,11 @@ int run_minimal_embree(const MinimalOptions& o) {
         }
         size_t triangles = 0;
         for (const Instance& i : r.instances) triangles += r.meshes[i.mesh].triangles;
-        std::printf("minimal: triangles=%zu instances=%zu load_s=%.3f frames_s=%.3f write_s=%.3f primary_rays=%llu "
-                    "shadow_rays=%llu\n",
-                    triangles, r.instances.size(), load_s, frames_s, write_s, static_cast<unsigned long long>(primary),
-                    static_cast<unsigned long long>(shadow));
+        std::printf(
+            "minimal: triangles=%zu instances=%zu load_s=%.3f frames_s=%.3f write_s=%.3f primary_rays=%llu "
+            "shadow_rays=%llu\n",
+            triangles, r.instances.size(), load_s, frames_s, write_s, static_cast<unsigned long long>(primary),
+            static_cast<unsigned long long>(shadow));
         for (const auto& [frame, c] : coverage) std::printf("coverage %d %.6f\n", frame, c);
         return 0;
     } catch (const std::exception& e) {

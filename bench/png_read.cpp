@@ -13,7 +13,8 @@ namespace peabody::bench {
 namespace {
 
 uint32_t big_endian(const uint8_t* p) {
-    return static_cast<uint32_t>(p[0]) << 24 | static_cast<uint32_t>(p[1]) << 16 | static_cast<uint32_t>(p[2]) << 8 | p[3];
+    return static_cast<uint32_t>(p[0]) << 24 | static_cast<uint32_t>(p[1]) << 16 | static_cast<uint32_t>(p[2]) << 8 |
+           p[3];
 }
 
 // The Paeth predictor of the PNG specification (filter type 4).
@@ -36,12 +37,22 @@ void unfilter(std::vector<uint8_t>& rows, std::vector<uint8_t>& out, size_t row_
             const int a = i >= bpp ? row[i - bpp] : 0, b = up ? up[i] : 0, c = up && i >= bpp ? up[i - bpp] : 0;
             int v = in[i];
             switch (type) {
-                case 0: break;
-                case 1: v += a; break;
-                case 2: v += b; break;
-                case 3: v += (a + b) / 2; break;
-                case 4: v += paeth(a, b, c); break;
-                default: throw std::runtime_error("unknown PNG row filter " + std::to_string(type));
+                case 0:
+                    break;
+                case 1:
+                    v += a;
+                    break;
+                case 2:
+                    v += b;
+                    break;
+                case 3:
+                    v += (a + b) / 2;
+                    break;
+                case 4:
+                    v += paeth(a, b, c);
+                    break;
+                default:
+                    throw std::runtime_error("unknown PNG row filter " + std::to_string(type));
             }
             row[i] = static_cast<uint8_t>(v);
         }

@@ -66,7 +66,7 @@ const char* const kMinimalFlag = "--minimal-render";
 // apart at most when first measured. Brightness (mean linear luminance over
 // black): the samples, the filter and the 8-bit rounding differ, the
 // lighting must not; 0.1 % apart at most when first measured.
-constexpr double kCoverageTolerance = 0.005;  // absolute, per frame
+constexpr double kCoverageTolerance = 0.005;   // absolute, per frame
 constexpr double kBrightnessTolerance = 0.05;  // relative, per frame
 
 struct Options {
@@ -127,8 +127,8 @@ private:
 // ------------------------------------------------------------ processes
 
 struct Process {
-    int exit_status = -1;  // -1: killed by a signal
-    double seconds = 0;    // wall clock, spawn to exit
+    int exit_status = -1;    // -1: killed by a signal
+    double seconds = 0;      // wall clock, spawn to exit
     double cpu_seconds = 0;  // user + system, all its threads: what another process's load does not change much
     double peak_rss_mb = 0;
 };
@@ -202,7 +202,8 @@ void fresh_folder(const fs::path& folder) {
 // Every frame was written, and nothing else.
 void require_frames(const fs::path& folder, const char* extension, const std::string& who) {
     size_t files = 0;
-    for (const auto& entry : fs::directory_iterator(folder)) files += entry.path().extension() == std::string(".") + extension;
+    for (const auto& entry : fs::directory_iterator(folder))
+        files += entry.path().extension() == std::string(".") + extension;
     for (int f = kShotFirstFrame; f <= kShotLastFrame; ++f)
         if (!fs::is_regular_file(frame_path(folder, f, extension)))
             fail(fmt::format("{} did not write {}", who, frame_path(folder, f, extension)));
@@ -221,8 +222,8 @@ Process run_peabody(const Shot& shot) {
 Process run_minimal(const Shot& shot) {
     fresh_folder(shot.minimal_out);
     const fs::path out = shot.folder / "minimal.stdout", err = shot.folder / "minimal.stderr";
-    const std::vector<std::string> args = {fs::read_symlink("/proc/self/exe").string(), kMinimalFlag,
-                                           shot.env.string(), shot.minimal_out.string()};
+    const std::vector<std::string> args = {fs::read_symlink("/proc/self/exe").string(), kMinimalFlag, shot.env.string(),
+                                           shot.minimal_out.string()};
     const Process p = run_process(args, out, err);
     require_success(p, "the minimal renderer", out, err);
     require_frames(shot.minimal_out, "ppm", "the minimal renderer");
@@ -325,20 +326,23 @@ void require_same_work(const Shot& shot, const MinimalReport& report) {
         const FrameLook p = look_at_png(frame_path(shot.peabody_out, f, "png"));
         const double coverage = report.coverage[f - kShotFirstFrame];
         const double brightness = brightness_of_ppm(frame_path(shot.minimal_out, f, "ppm"));
-        if (coverage < 0.01) fail(fmt::format("the minimal renderer's frame {} is empty (coverage {:.4f})", f, coverage));
+        if (coverage < 0.01)
+            fail(fmt::format("the minimal renderer's frame {} is empty (coverage {:.4f})", f, coverage));
         const double dc = std::abs(coverage - p.coverage);
         const double db = std::abs(brightness - p.brightness) / std::max(p.brightness, 1e-9);
         worst_coverage = std::max(worst_coverage, dc);
         worst_brightness = std::max(worst_brightness, db);
         coverage_sum += p.coverage;
         if (dc > kCoverageTolerance || db > kBrightnessTolerance)
-            fail(fmt::format("frame {}: peabody covers {:.4f} of the image at brightness {:.5f}, the minimal renderer "
-                             "{:.4f} at {:.5f}: not the same work",
-                             f, p.coverage, p.brightness, coverage, brightness));
+            fail(
+                fmt::format("frame {}: peabody covers {:.4f} of the image at brightness {:.5f}, the minimal renderer "
+                            "{:.4f} at {:.5f}: not the same work",
+                            f, p.coverage, p.brightness, coverage, brightness));
     }
-    std::printf("same work: %d PNGs of %dx%d RGBA and %d PPMs; peabody covers %.1f%% of the image on average; "
-                "per frame at most %.4f coverage and %.1f%% brightness apart\n",
-                kFrames, kWidth, kHeight, kFrames, 100 * coverage_sum / kFrames, worst_coverage, 100 * worst_brightness);
+    std::printf(
+        "same work: %d PNGs of %dx%d RGBA and %d PPMs; peabody covers %.1f%% of the image on average; "
+        "per frame at most %.4f coverage and %.1f%% brightness apart\n",
+        kFrames, kWidth, kHeight, kFrames, 100 * coverage_sum / kFrames, worst_coverage, 100 * worst_brightness);
 }
 
 // ------------------------------------------------------------ reporting
@@ -380,10 +384,17 @@ void run_bench(const Options& options) {
     shot.env = scene.env;
     shot.peabody_out = folder.path() / "peabody";
     shot.minimal_out = folder.path() / "minimal";
-    shot.peabody_command = {PEABODY_EXE, "render", shot.env.string(), "-o",
-                            (shot.peabody_out / "frame.####.png").string(), "--frames",
-                            fmt::format("{}-{}", kShotFirstFrame, kShotLastFrame), "--spp", std::to_string(kSpp),
-                            "--res", fmt::format("{}x{}", kWidth, kHeight)};
+    shot.peabody_command = {PEABODY_EXE,
+                            "render",
+                            shot.env.string(),
+                            "-o",
+                            (shot.peabody_out / "frame.####.png").string(),
+                            "--frames",
+                            fmt::format("{}-{}", kShotFirstFrame, kShotLastFrame),
+                            "--spp",
+                            std::to_string(kSpp),
+                            "--res",
+                            fmt::format("{}x{}", kWidth, kHeight)};
     std::printf("scene: %s: %d segments, %d joints, %d lights, %d motions, %zu triangles in %.1f MB of psurf text\n",
                 scene.env.c_str(), scene.segments, scene.joints, scene.lights, scene.motions, scene.triangles,
                 scene.psurf_bytes / 1e6);
@@ -409,10 +420,11 @@ void run_bench(const Options& options) {
             m = run_minimal(shot);
             p = run_peabody(shot);
         }
-        std::printf("run %d: peabody %.3f s (CPU %.2f s, peak RSS %.0f MB), minimal %.3f s (CPU %.2f s, peak RSS %.0f "
-                    "MB), ratio %.3f (CPU %.3f), load %s\n",
-                    run + 1, p.seconds, p.cpu_seconds, p.peak_rss_mb, m.seconds, m.cpu_seconds, m.peak_rss_mb,
-                    p.seconds / m.seconds, p.cpu_seconds / m.cpu_seconds, load_average().c_str());
+        std::printf(
+            "run %d: peabody %.3f s (CPU %.2f s, peak RSS %.0f MB), minimal %.3f s (CPU %.2f s, peak RSS %.0f "
+            "MB), ratio %.3f (CPU %.3f), load %s\n",
+            run + 1, p.seconds, p.cpu_seconds, p.peak_rss_mb, m.seconds, m.cpu_seconds, m.peak_rss_mb,
+            p.seconds / m.seconds, p.cpu_seconds / m.cpu_seconds, load_average().c_str());
         std::fflush(stdout);
         peabody_s.push_back(p.seconds);
         minimal_s.push_back(m.seconds);
@@ -429,10 +441,11 @@ void run_bench(const Options& options) {
     require_same_work(shot, report);
 
     const double p = median(peabody_s), m = median(minimal_s);
-    std::printf("%d frames, %dx%d, %d spp, %zu triangles; medians of %d run%s: peabody %.3f s (%.2f fps, peak RSS %.0f "
-                "MB), minimal Embree %.3f s (%.2f fps, peak RSS %.0f MB)\n",
-                kFrames, kWidth, kHeight, kSpp, scene.triangles, options.runs, options.runs == 1 ? "" : "s", p, kFrames / p, median(peabody_rss), m,
-                kFrames / m, median(minimal_rss));
+    std::printf(
+        "%d frames, %dx%d, %d spp, %zu triangles; medians of %d run%s: peabody %.3f s (%.2f fps, peak RSS %.0f "
+        "MB), minimal Embree %.3f s (%.2f fps, peak RSS %.0f MB)\n",
+        kFrames, kWidth, kHeight, kSpp, scene.triangles, options.runs, options.runs == 1 ? "" : "s", p, kFrames / p,
+        median(peabody_rss), m, kFrames / m, median(minimal_rss));
     // On a loaded machine wall time also counts waiting for a core; CPU time
     // mostly does not, so this ratio says whether the wall ratio is the work's.
     std::printf("CPU time, medians: peabody %.2f s, minimal Embree %.2f s, ratio %.3f\n", median(peabody_cpu),
