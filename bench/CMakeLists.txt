@@ -22,19 +22,25 @@ foreach(source ${PEABODY_BENCH_SOURCES})
   add_dependencies(bench ${name})
 endforeach()
 
-# The shot benchmark (scripts/bench shot), with the scene it generates and the
-# minimal Embree renderer it measures peabody against, which links Embree
-# directly. That renderer runs as a process of this executable, so it links
-# only what the renderer needs: the language and motion libraries for the
-# scene and its poses, Embree and TBB; not peabody_render, whose OpenImageIO
-# and OpenColorIO bring 260 shared libraries that take about half a second to
-# load at every start. zlib (for reading peabody's PNGs back) comes with
-# OpenEXR's development package. It runs the peabody executable, which loads
-# the imaging module for `render`: both are built with it.
-find_package(ZLIB REQUIRED)
-add_executable(shot_bench ${CMAKE_CURRENT_SOURCE_DIR}/shot_bench.cpp ${CMAKE_CURRENT_SOURCE_DIR}/shot_scene.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/minimal_embree.cpp ${CMAKE_CURRENT_SOURCE_DIR}/png_read.cpp)
-target_link_libraries(shot_bench PRIVATE peabody_core peabody_motion embree TBB::tbb ZLIB::ZLIB peabody_warnings)
-target_compile_definitions(shot_bench PRIVATE PEABODY_EXE="$<TARGET_FILE:peabody>")
-add_dependencies(shot_bench peabody peabody_imaging)
+# The shot benchmark (scripts/bench shot), in two executables. The minimal
+# Embree renderer it measures peabody against, `minimal_embree`, runs as a
+# process of its own, so it links only what such a renderer needs: the
+# language and motion libraries for the scene and its poses, Embree and TBB;
+# not OpenImageIO and OpenColorIO, whose 260 shared libraries took about 1.1 s
+# to load at every start here. Not a benchmark itself (no *_bench.cpp), it is
+# built as shot_bench's dependency. shot_bench generates the scene, runs and
+# times both renderers, and reads their frames back with OpenImageIO to
+# check them. It runs the peabody executable, which loads the imaging module
+# for `render`: both are built with it.
+add_executable(minimal_embree ${CMAKE_CURRENT_SOURCE_DIR}/minimal_embree_main.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/minimal_embree.cpp)
+target_link_libraries(minimal_embree PRIVATE peabody_core peabody_motion embree TBB::tbb peabody_warnings)
+add_executable(shot_bench ${CMAKE_CURRENT_SOURCE_DIR}/shot_bench.cpp ${CMAKE_CURRENT_SOURCE_DIR}/shot_scene.cpp)
+target_link_libraries(shot_bench PRIVATE fmt::fmt OpenImageIO::OpenImageIO TBB::tbb peabody_warnings)
+# GNU time measures each renderer's peak RSS (shot_bench.cpp says why);
+# without it shot_bench still builds and stops at once when run.
+find_program(PEABODY_GNU_TIME time)
+target_compile_definitions(shot_bench PRIVATE PEABODY_EXE="$<TARGET_FILE:peabody>"
+  MINIMAL_EMBREE_EXE="$<TARGET_FILE:minimal_embree>" PEABODY_GNU_TIME="${PEABODY_GNU_TIME}")
+add_dependencies(shot_bench minimal_embree peabody peabody_imaging)
 add_dependencies(bench shot_bench)

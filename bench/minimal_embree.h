@@ -17,10 +17,10 @@
 //             from the face's attribute, smooth faces interpolating node
 //             normals); a box filter; an 8-bit sRGB PPM written per frame
 //
-// It is a whole run of its own, as `peabody render` is: the bench runs it
-// as a child process (shot_bench --minimal-render ...) and times it from
-// spawn to exit. Node-coloured psurfs, inverse-square falloff and lights
-// with geometry are not handled: the bench's scene has none.
+// It is a whole run of its own, as `peabody render` is: an executable of its
+// own (bench/minimal_embree_main.cpp, `minimal_embree SCENE OUT_DIR`), which
+// the bench runs as a child process and times from spawn to exit. Node-coloured psurfs, inverse-square falloff and
+// lights with geometry are not handled: the bench's scene has none.
 #pragma once
 
 #include <string>

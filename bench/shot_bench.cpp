@@ -2,9 +2,10 @@
 // 20-segment figure of about a million triangles (bench/shot_scene.h), 2
 // lights, 640x480, 4 spp, PNG out, one process for every frame, against the
 // least an Embree renderer has to do for the same frames
-// (bench/minimal_embree.h), run as a process of its own in the same bench
-// run. Both are timed wall-clock from spawn to exit, each `--runs` times (3
-// by default), alternating which goes first; the medians are compared.
+// (bench/minimal_embree.h), the `minimal_embree` executable, run in the
+// same bench run. Both are timed wall-clock from spawn to exit, each
+// `--runs` times (3 by default), alternating which goes first; the medians
+// are compared.
 //
 //   scripts/bench shot [--triangles N] [--runs N] [--keep]
 //
@@ -16,12 +17,15 @@
 // timing, the outputs must be the same work: 48 PNGs of 640x480 from
 // peabody, 48 PPMs from the minimal renderer, and per frame the minimal
 // renderer's coverage and brightness close to peabody's (its alpha, its
-// pixels). Any failure exits 1 with no summary line.
+// pixels), both read with OpenImageIO. Any failure exits 1 with no summary
+// line.
 //
 // The last line printed is the summary scripts/bench promises:
 //   shot: vs_minimal_embree=R fps=F peak_rss_mb=P
 // R = peabody's median time / the minimal renderer's, F = 48 / peabody's
-// median time, P = peabody's median peak RSS in MB (from wait4). Target: R <= 1.
+// median time, P = peabody's median peak RSS in MB (GNU time's %M). Target:
+// R <= 1.
+#include <OpenImageIO/imageio.h>
 #include <fcntl.h>
 #include <fmt/format.h>
 #include <spawn.h>
@@ -33,6 +37,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -43,8 +48,6 @@
 #include <string>
 #include <vector>
 
-#include "minimal_embree.h"
-#include "png_read.h"
 #include "shot_scene.h"
 
 extern char** environ;
@@ -55,10 +58,9 @@ using namespace peabody::bench;
 using Clock = std::chrono::steady_clock;
 namespace fs = std::filesystem;
 
-constexpr int kWidth = 640, kHeight = 480, kSpp = 4;
+constexpr int kWidth = kShotWidth, kHeight = kShotHeight, kSpp = kShotSpp;
 constexpr int kFrames = kShotLastFrame - kShotFirstFrame + 1;
 static_assert(kFrames == 48);
-const char* const kMinimalFlag = "--minimal-render";
 
 // How close the minimal renderer's frames must be to peabody's to count as
 // the same work. Coverage: the filters differ (peabody's Gaussian reaches
@@ -127,38 +129,11 @@ private:
 // ------------------------------------------------------------ processes
 
 struct Process {
-    int exit_status = -1;    // -1: killed by a signal
+    int exit_status = -1;    // -1: GNU time was killed by a signal
     double seconds = 0;      // wall clock, spawn to exit
     double cpu_seconds = 0;  // user + system, all its threads: what another process's load does not change much
     double peak_rss_mb = 0;
 };
-
-// Runs `args` to completion with stdout and stderr into files; the time is
-// the whole process's, and the peak RSS its own (wait4), as `time -v` gives.
-Process run_process(const std::vector<std::string>& args, const fs::path& out, const fs::path& err) {
-    std::vector<char*> argv;
-    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_addopen(&actions, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    pid_t pid = 0;
-    const auto start = Clock::now();
-    const int error = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
-    posix_spawn_file_actions_destroy(&actions);
-    if (error != 0) fail(fmt::format("cannot start {}: {}", args[0], std::strerror(error)));
-    int status = 0;
-    rusage usage{};
-    if (wait4(pid, &status, 0, &usage) != pid) fail("wait4 failed for " + args[0]);
-    Process p;
-    p.seconds = std::chrono::duration<double>(Clock::now() - start).count();
-    p.exit_status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    p.peak_rss_mb = usage.ru_maxrss / 1024.0;  // kilobytes on Linux
-    auto seconds = [](const timeval& t) { return t.tv_sec + t.tv_usec / 1e6; };
-    p.cpu_seconds = seconds(usage.ru_utime) + seconds(usage.ru_stime);
-    return p;
-}
 
 std::string read_text(const fs::path& path) {
     std::ifstream in(path, std::ios::binary);
@@ -172,6 +147,56 @@ std::string last_line(const std::string& text) {
     while (!t.empty() && t.back() == '\n') t.pop_back();
     const size_t nl = t.rfind('\n');
     return nl == std::string::npos ? t : t.substr(nl + 1);
+}
+
+// Runs `args` to completion with stdout and stderr into files. The wall time
+// is the whole process's, spawn to exit; the CPU time comes with it from
+// wait4. The peak RSS does not: a child's ru_maxrss on Linux is at least its
+// parent's RSS when it was spawned (exec records the high-water mark of the
+// memory it leaves, which for a spawned child is the parent's), and this
+// process, with OpenImageIO's libraries loaded, is about 130 MB. So `args`
+// runs under GNU time (about 1 MB), whose own child's peak is its own, and
+// GNU time writes it to a file beside `out`. Its start (about 1 ms) is in
+// the wall and CPU times, the same on both sides.
+Process run_process(const std::vector<std::string>& args, const fs::path& out, const fs::path& err) {
+    const std::string time_exe = PEABODY_GNU_TIME;
+    if (time_exe.ends_with("-NOTFOUND"))
+        fail("the shot bench needs GNU time (Debian package time, in scripts/install-deps) to measure peak RSS");
+    const fs::path rss_file = fs::path(out).replace_extension(".peak_rss");
+    std::vector<std::string> timed = {time_exe, "-f", "%M", "-o", rss_file.string()};
+    timed.insert(timed.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (const std::string& a : timed) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_addopen(&actions, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    pid_t pid = 0;
+    const auto start = Clock::now();
+    const int error = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&actions);
+    if (error != 0) fail(fmt::format("cannot start {}: {}", time_exe, std::strerror(error)));
+    int status = 0;
+    rusage usage{};
+    if (wait4(pid, &status, 0, &usage) != pid) fail("wait4 failed for " + args[0]);
+    Process p;
+    p.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    // GNU time exits with its child's status (128 + the signal's number
+    // after a signal).
+    p.exit_status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    auto seconds = [](const timeval& t) { return t.tv_sec + t.tv_usec / 1e6; };
+    // GNU time's own, and its child's, which it waited for.
+    p.cpu_seconds = seconds(usage.ru_utime) + seconds(usage.ru_stime);
+    // Kilobytes, on the file's last line: a line saying the command failed
+    // may come first.
+    const std::string kilobytes = last_line(read_text(rss_file));
+    char* end = nullptr;
+    const double kb = std::strtod(kilobytes.c_str(), &end);
+    if (p.exit_status == 0 && (kilobytes.empty() || *end != '\0'))
+        fail(fmt::format("GNU time gave no peak RSS for {} in {}", args[0], rss_file.string()));
+    p.peak_rss_mb = kb / 1024.0;
+    return p;
 }
 
 // A process that failed stops the bench, with what it printed.
@@ -222,30 +247,11 @@ Process run_peabody(const Shot& shot) {
 Process run_minimal(const Shot& shot) {
     fresh_folder(shot.minimal_out);
     const fs::path out = shot.folder / "minimal.stdout", err = shot.folder / "minimal.stderr";
-    const std::vector<std::string> args = {fs::read_symlink("/proc/self/exe").string(), kMinimalFlag, shot.env.string(),
-                                           shot.minimal_out.string()};
+    const std::vector<std::string> args = {MINIMAL_EMBREE_EXE, shot.env.string(), shot.minimal_out.string()};
     const Process p = run_process(args, out, err);
     require_success(p, "the minimal renderer", out, err);
     require_frames(shot.minimal_out, "ppm", "the minimal renderer");
     return p;
-}
-
-// The child side of run_minimal: shot_bench --minimal-render SCENE OUT_DIR.
-int minimal_main(int argc, char** argv) {
-    if (argc != 4) {
-        std::fprintf(stderr, "usage: shot_bench %s SCENE OUT_DIR\n", kMinimalFlag);
-        return 2;
-    }
-    MinimalOptions o;
-    o.scene = argv[2];
-    o.out_dir = argv[3];
-    o.first_frame = kShotFirstFrame;
-    o.last_frame = kShotLastFrame;
-    o.fps = kShotFps;
-    o.width = kWidth;
-    o.height = kHeight;
-    o.spp = kSpp;
-    return run_minimal_embree(o);
 }
 
 // ------------------------------------------------------------ same work
@@ -258,14 +264,33 @@ struct FrameLook {
     double brightness = 0;  // mean linear luminance over black
 };
 
-// One of peabody's PNGs: it must be 640x480 with alpha; colours are
-// un-premultiplied sRGB.
+// An 8-bit image of the shot's size, read with OpenImageIO: row by row from
+// the top, `channels` bytes a pixel, the values as stored. `format` is
+// OpenImageIO's name for the file format it must be; `config` the hints to
+// read it with.
+std::vector<uint8_t> read_frame(const std::string& path, const char* format, int channels,
+                                const OIIO::ImageSpec& config) {
+    auto in = OIIO::ImageInput::open(path, &config);
+    if (!in) fail("cannot read " + path + ": " + OIIO::geterror());
+    const OIIO::ImageSpec& spec = in->spec();
+    if (std::string(in->format_name()) != format || spec.width != kWidth || spec.height != kHeight ||
+        spec.nchannels != channels)
+        fail(fmt::format("{} is a {}x{} {} image with {} channels, not a {}x{} {} one with {}", path, spec.width,
+                         spec.height, in->format_name(), spec.nchannels, kWidth, kHeight, format, channels));
+    std::vector<uint8_t> pixels(static_cast<size_t>(kWidth) * kHeight * channels);
+    if (!in->read_image(0, 0, 0, channels, OIIO::TypeDesc::UINT8, pixels.data()))
+        fail("cannot decode " + path + ": " + in->geterror());
+    return pixels;
+}
+
+// One of peabody's PNGs: it must be 640x480 with alpha. PNG stores colours
+// un-premultiplied in sRGB, and they are read as stored: by default
+// OpenImageIO would premultiply them by alpha, and the brightness below
+// would count alpha twice at the figure's edges.
 FrameLook look_at_png(const std::string& path) {
-    const PngImage png = read_png(path);
-    if (png.width != kWidth || png.height != kHeight || png.channels != 4)
-        fail(fmt::format("{} is {}x{} with {} channels, not {}x{} RGBA", path, png.width, png.height, png.channels,
-                         kWidth, kHeight));
-    const std::vector<uint8_t>& pixels = png.pixels;
+    OIIO::ImageSpec config;
+    config.attribute("oiio:UnassociatedAlpha", 1);
+    const std::vector<uint8_t> pixels = read_frame(path, "png", 4, config);
     FrameLook look;
     for (size_t p = 0; p < pixels.size(); p += 4) {
         const double a = pixels[p + 3] / 255.0;
@@ -280,14 +305,9 @@ FrameLook look_at_png(const std::string& path) {
 
 // One of the minimal renderer's PPMs: sRGB over black.
 double brightness_of_ppm(const std::string& path) {
-    const std::string data = read_text(path);
-    const std::string header = fmt::format("P6\n{} {}\n255\n", kWidth, kHeight);
-    const size_t size = static_cast<size_t>(kWidth) * kHeight * 3;
-    if (data.size() != header.size() + size || data.compare(0, header.size(), header) != 0)
-        fail(path + " is not a " + fmt::format("{}x{}", kWidth, kHeight) + " binary PPM");
-    const auto* rgb = reinterpret_cast<const unsigned char*>(data.data() + header.size());
+    const std::vector<uint8_t> rgb = read_frame(path, "pnm", 3, OIIO::ImageSpec());
     double sum = 0;
-    for (size_t p = 0; p < size; p += 3)
+    for (size_t p = 0; p < rgb.size(); p += 3)
         sum += luminance(srgb_to_linear(rgb[p] / 255.0), srgb_to_linear(rgb[p + 1] / 255.0),
                          srgb_to_linear(rgb[p + 2] / 255.0));
     return sum / (kWidth * kHeight);
@@ -372,7 +392,7 @@ std::string joined(const std::vector<std::string>& words) {
     return s;
 }
 
-// Everything but the minimal renderer's side; throws on any failure.
+// The whole bench; throws on any failure.
 void run_bench(const Options& options) {
     std::printf("machine: %s, %d threads, load average at the start %s\n", cpu_model().c_str(),
                 tbb::info::default_concurrency(), load_average().c_str());
@@ -408,7 +428,7 @@ void run_bench(const Options& options) {
     }
 
     std::printf("peabody: %s\n", joined(shot.peabody_command).c_str());
-    std::printf("minimal: shot_bench %s %s %s\n", kMinimalFlag, shot.env.c_str(), shot.minimal_out.c_str());
+    std::printf("minimal: %s %s %s\n", MINIMAL_EMBREE_EXE, shot.env.c_str(), shot.minimal_out.c_str());
     std::vector<double> peabody_s, minimal_s, peabody_cpu, minimal_cpu, peabody_rss, minimal_rss;
     for (int run = 0; run < options.runs; ++run) {
         // Alternating which goes first spreads the machine's drift over both.
@@ -458,7 +478,6 @@ void run_bench(const Options& options) {
 }  // namespace
 
 int main(int argc, char** argv) {
-    if (argc >= 2 && std::string(argv[1]) == kMinimalFlag) return minimal_main(argc, argv);
     try {
         run_bench(parse_options(argc, argv));
         return 0;

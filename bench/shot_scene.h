@@ -21,6 +21,8 @@ namespace peabody::bench {
 inline constexpr int kShotSegments = 20;
 inline constexpr int kShotFirstFrame = 0, kShotLastFrame = 47;  // 48 frames at 24 fps: 0 to 1.958 s
 inline constexpr double kShotFps = 24;
+// What both renderers render it at: 640x480, 4 samples per pixel.
+inline constexpr int kShotWidth = 640, kShotHeight = 480, kShotSpp = 4;
 
 struct ShotScene {
     std::filesystem::path env;  // the environment to render
