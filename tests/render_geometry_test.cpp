@@ -215,7 +215,10 @@ TEST(Sampling, TheSimdKernelPlacesEverySampleAsTheScalarCode) {
     cam.height = 180;
     const CameraBasis basis = camera_basis(cam);
     const PixelFilter filter;
-    for (uint32_t n : {1u, 2u, 4u, 9u, 12u, 16u, 33u}) {
+    // Every sample of small counts; for the largest count --limit allows
+    // (2^24), where s / m through float can be one off, samples around 2^23.
+    const uint32_t huge = 1u << 24;
+    for (uint32_t n : {1u, 2u, 4u, 9u, 12u, 16u, 33u, huge}) {
         SampleSetup setup;
         setup.spp = n;
         setup.columns = static_cast<uint32_t>(std::sqrt(static_cast<double>(n)));
@@ -229,12 +232,18 @@ TEST(Sampling, TheSimdKernelPlacesEverySampleAsTheScalarCode) {
             block.pattern[lane] = pixel_pattern(7, static_cast<uint32_t>(block.x0 + lane % 4),
                                                 static_cast<uint32_t>(block.y0 + lane / 4));
         }
-        for (uint32_t s = 0; s < n; ++s) {
+        std::vector<uint32_t> indices;
+        for (uint32_t s = 0; s < std::min(n, 64u); ++s) indices.push_back(s);
+        if (n == huge)
+            for (uint32_t s : {8388607u, 8388608u, 8388609u, 12582911u, 12582912u, huge - 4097, huge - 4096, huge - 1})
+                indices.push_back(s);
+        for (uint32_t s : indices) {
             RayPacket rays;
             alignas(64) float offset2[kPacketWidth];
             camera_packet(basis, setup, block, s, rays, offset2);
             for (int lane = 0; lane < kPacketWidth; ++lane) {
                 const Imath::V2f u = cmj_sample(s, n, block.pattern[lane]);
+                ASSERT_TRUE(u.x >= 0 && u.x < 1 && u.y >= 0 && u.y < 1) << "n " << n << " s " << s;
                 const float ox = filter.offset_f(u.x), oy = filter.offset_f(u.y);
                 ASSERT_EQ(offset2[lane], ox * ox + oy * oy) << "n " << n << " s " << s << " lane " << lane;
                 const float fx = (static_cast<float>(block.x0 + lane % 4) + 0.5f) + ox;

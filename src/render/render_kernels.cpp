@@ -114,8 +114,15 @@ void CameraPacket(const CameraBasis& cam, const SampleSetup& smp, const PixelBlo
                  p5 = hn::Mul(p, hn::Set(du, 0x368cc8b7u));
         const VU sp = permute(du, hn::Set(du, s), smp.spp, p1, rotation(du, p1, smp.spp));
         const VF spf = hn::ConvertTo(df, hn::BitCast(di, sp));
-        const VU sd = hn::BitCast(
+        VU sd = hn::BitCast(
             du, hn::ConvertTo(di, hn::Floor(hn::Div(hn::Add(spf, hn::Set(df, 0.5f)), hn::Set(df, static_cast<float>(m))))));
+        // Through float the quotient can be one off for s' above 2^23 (2^24
+        // samples at most); one step each way puts it right.
+        sd = hn::IfThenElse(hn::RebindMask(du, hn::Gt(hn::BitCast(di, hn::Mul(sd, hn::Set(du, m))), hn::BitCast(di, sp))),
+                            hn::Sub(sd, hn::Set(du, 1u)), sd);
+        sd = hn::IfThenElse(hn::RebindMask(du, hn::Gt(hn::BitCast(di, hn::Sub(sp, hn::Mul(sd, hn::Set(du, m)))),
+                                                      hn::Set(di, static_cast<int32_t>(m) - 1))),
+                            hn::Add(sd, hn::Set(du, 1u)), sd);
         const VU sm = hn::Sub(sp, hn::Mul(sd, hn::Set(du, m)));
         const VU sx = permute(du, sm, m, p2, rotation(du, p2, m));
         const VU sy = permute(du, sd, rows, p3, rotation(du, p3, rows));

@@ -81,7 +81,11 @@ Imath::V2f cmj_sample(uint32_t s, uint32_t n, uint32_t p) {
     const uint32_t rows = (n + m - 1) / m;
     s = permute(s, n, p * 0x51633e2d);
     // s / m and s % m as the kernel computes them, through float.
-    const uint32_t sd = static_cast<uint32_t>(std::floor((static_cast<float>(s) + 0.5f) / static_cast<float>(m)));
+    uint32_t sd = static_cast<uint32_t>(std::floor((static_cast<float>(s) + 0.5f) / static_cast<float>(m)));
+    // Through float the quotient can be one off for s above 2^23; one step
+    // each way puts it right.
+    if (sd * m > s) --sd;
+    if (s - sd * m > m - 1) ++sd;
     const uint32_t sm = s - sd * m;
     const uint32_t sx = permute(sm, m, p * 0x68bc21eb);
     const uint32_t sy = permute(sd, rows, p * 0x02e5be93);

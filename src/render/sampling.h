@@ -17,7 +17,9 @@ uint32_t pixel_pattern(uint32_t frame, uint32_t x, uint32_t y);
 // sampling (Kensler, "Correlated Multi-Jittered Sampling", Pixar 2013). The n
 // points are stratified in both 1D projections and in 2D for any n. In
 // float, as the renderer's SIMD kernel (render_kernels.h) computes it, bit
-// for bit; n at most 65536.
+// for bit; n up to 2^24. The rotation that ends each permutation (sampling.cpp)
+// draws from the first 65536 values when n is larger, which keeps it a
+// permutation.
 Imath::V2f cmj_sample(uint32_t s, uint32_t n, uint32_t p);
 
 // The reconstruction filter, applied by importance sampling it (as pbrt-v4
