@@ -87,9 +87,11 @@ file(GLOB PEABODY_MOTION_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/mot
 add_library(peabody_motion STATIC ${PEABODY_MOTION_SOURCES})
 target_link_libraries(peabody_motion PUBLIC peabody_core PRIVATE peabody_warnings)
 
-# The renderer: posed scene -> Embree scene -> pixels -> files. Knows nothing
-# of the language; the OpenColorIO config it falls back on is compiled in, so
-# a binary works wherever it is copied.
+# The renderer: a shot (a scene, its animation and the render settings,
+# shot_renderer.h) posed at each frame's time -> Embree scene -> pixels ->
+# files. It reads the scene description and the motions (peabody_motion) to
+# pose each frame, but no language text; the OpenColorIO config it falls back
+# on is compiled in, so a binary works wherever it is copied.
 file(GLOB PEABODY_RENDER_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/render/*.cpp)
 add_library(peabody_render STATIC ${PEABODY_RENDER_SOURCES})
 file(READ ${PROJECT_SOURCE_DIR}/src/render/ocio/config.ocio PEABODY_OCIO_CONFIG)
@@ -97,7 +99,7 @@ configure_file(${PROJECT_SOURCE_DIR}/src/render/builtin_ocio_config.h.in
   ${PROJECT_BINARY_DIR}/generated/render/builtin_ocio_config.h @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/render/ocio/config.ocio)
 target_link_libraries(peabody_render
-  PUBLIC peabody_core embree
+  PUBLIC peabody_core peabody_motion embree
   PRIVATE OpenImageIO::OpenImageIO OpenColorIO::OpenColorIO TBB::tbb peabody_warnings)
 
 # The fuzz tree (build-fuzz, scripts/fuzz) needs nothing beyond the three

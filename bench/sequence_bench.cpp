@@ -3,14 +3,13 @@
 // and re-committing the top level) rather than rendering. Target: posing
 // under 1 % of the frame.
 //
-// Two shots, each rendered frame by frame exactly as a sequence render does
-// it, frame f at time f / kFps:
+// Two shots, each rendered frame by frame through ShotRenderer exactly as
+// `peabody render` renders them (render/shot_renderer.h): its default frames
+// (every frame the motions span, frame f at time f / kFps), its camera (the
+// scene's first, else the automatic view of the whole shot), its lights.
 //
-//     SceneState s = animation.state_at(t);      pose
-//     PosedScene p = pose_scene(scene, s);       pose
-//     embree.update(p);                          pose (instances moved, top level re-committed)
-//     camera and lights                          (the scene's first camera, else a fixed framing)
-//     render_image(embree, lights, camera, ...)  render
+//     ShotRenderer::pose(f)     Animation::state_at, pose_scene, EmbreeScene::update   pose
+//     ShotRenderer::render(f)   pose(f), then camera, lights, render_image, metadata   render
 //
 // - figure100: generated here as peabody text (load_scene_text), its psurfs
 //   written to a temporary folder: a figure of 100 segments (a spine of 20
@@ -53,13 +52,10 @@
 
 #include "core/diagnostics.h"
 #include "core/loader.h"
-#include "core/posing.h"
 #include "core/units.h"
 #include "motion/animation.h"
 #include "motion/frame_list.h"
-#include "render/camera.h"
-#include "render/embree_scene.h"
-#include "render/renderer.h"
+#include "render/shot_renderer.h"
 #include "summary_reporter.h"
 
 namespace {
@@ -74,7 +70,6 @@ const std::string kDemoShot = PEABODY_SCENES "/shot/shot.env";
 
 constexpr int kWidth = 640, kHeight = 360, kSpp = 4;
 constexpr double kFps = 24;
-constexpr double kFov = 40 * kDegree;  // of the automatic framing
 constexpr int kRepetitions = 5;  // unless --benchmark_repetitions=N is given
 constexpr int kPoseOnlyPasses = 20;  // passes over the shot per pose-only repetition
 
@@ -307,10 +302,8 @@ struct Shot {
     SourceManager sources;
     Scene scene;
     std::unique_ptr<Animation> animation;
-    std::unique_ptr<EmbreeScene> embree;
+    std::unique_ptr<ShotRenderer> renderer;
     std::vector<int> frames;
-    std::optional<std::string> camera_name;  // the scene's first camera, if it has one
-    RenderCamera fixed_camera;               // otherwise: the framing of the whole shot
     size_t warnings = 0;
     double coverage = 0;  // share of the primary rays of the middle frame that hit
 };
@@ -333,37 +326,17 @@ void check_loaded(const Shot& shot, const DiagnosticSink& sink) {
     std::exit(1);
 }
 
-// Every frame the motions span, as `peabody render` renders by default.
-std::vector<int> frames_of(const Animation& a) {
-    const auto span = a.span().value_or(std::pair{0.0, 0.0});
-    return frames_spanning(span.first, span.second, kFps).frames;
-}
-
-// Without a scene camera, one framing for the whole shot (the automatic
-// framing of the bounds over every frame), so the view does not follow the
-// figures from frame to frame.
-RenderCamera shot_framing(Shot& shot) {
-    Imath::Box3d bounds;
-    for (int f : shot.frames) {
-        shot.embree->update(pose_scene(shot.scene, shot.animation->state_at(f / kFps)));
-        bounds.extendBy(shot.embree->world_bounds());
-    }
-    return frame_bounds(bounds, kWidth, kHeight, kFov);
-}
-
-void finish_shot(Shot& shot, const DiagnosticSink& sink) {
+void finish_shot(Shot& shot, DiagnosticSink& sink) {
     check_loaded(shot, sink);
-    shot.warnings = sink.warning_count();
     shot.animation = std::make_unique<Animation>(shot.scene);
-    shot.frames = frames_of(*shot.animation);
-    const SceneState first = shot.animation->state_at(shot.frames[0] / kFps);
-    shot.embree = std::make_unique<EmbreeScene>(pose_scene(shot.scene, first));
-    // As `peabody render` picks it: the first camera of the first frame's
-    // state (declared, or added by a camera motion).
-    if (!first.cameras.empty())
-        shot.camera_name = first.cameras.front().name;
-    else
-        shot.fixed_camera = shot_framing(shot);
+    shot.frames = default_frames(*shot.animation, kFps).frames;
+    ShotSettings settings;
+    settings.width = kWidth;
+    settings.height = kHeight;
+    settings.spp = kSpp;
+    settings.fps = kFps;
+    shot.renderer = std::make_unique<ShotRenderer>(shot.scene, *shot.animation, settings, sink);
+    shot.warnings = sink.warning_count();
 }
 
 std::unique_ptr<Shot> load_figure100(const fs::path& folder) {
@@ -385,103 +358,53 @@ std::unique_ptr<Shot> load_demo() {
     return shot;
 }
 
-// The camera of a frame: the scene's first camera as posed (camera motions
-// move it), else the shot's framing.
-RenderCamera frame_camera(const Shot& shot, const PosedScene& posed) {
-    RenderCamera camera = shot.fixed_camera;
-    if (shot.camera_name)
-        for (const PosedCamera& c : posed.cameras)
-            if (c.name == *shot.camera_name) {
-                camera.camera_to_world = c.global;
-                camera.fov = c.fov;
-            }
-    camera.width = kWidth;
-    camera.height = kHeight;
-    return camera;
-}
-
 // Seconds spent in each step of one frame.
-struct FrameTimes {
-    double state_at = 0, pose_scene = 0, update = 0, top_commit = 0, camera = 0, render = 0, frame = 0;
+struct FrameCost {
+    double state_at = 0, pose_scene = 0, update = 0, top_commit = 0, render = 0, frame = 0;
     uint64_t rays = 0;
     double pose() const { return state_at + pose_scene + update; }
 };
 
-// Poses `frame` into `posed`. Assigning to it frees the previous frame's
-// posed scene, and the state is freed before the update: a sequence pays
-// both every frame, so both are timed (as pose_scene).
-FrameTimes pose_frame(Shot& shot, int frame, PosedScene& posed) {
-    FrameTimes t;
-    const auto start = Clock::now();
-    Clock::time_point posing, updating;
-    {
-        SceneState state = shot.animation->state_at(frame / kFps);
-        posing = Clock::now();
-        posed = pose_scene(shot.scene, state);
-    }
-    updating = Clock::now();
-    shot.embree->update(posed);
-    const auto end = Clock::now();
-    t.state_at = std::chrono::duration<double>(posing - start).count();
-    t.pose_scene = std::chrono::duration<double>(updating - posing).count();
-    t.update = std::chrono::duration<double>(end - updating).count();
-    t.top_commit = shot.embree->stats().top_commit_ms / 1e3;
+FrameCost pose_times(const peabody::FrameTimes& shot) {
+    FrameCost t;
+    t.state_at = shot.state_at;
+    t.pose_scene = shot.pose_scene;
+    t.update = shot.update;
+    t.top_commit = shot.top_commit;
     return t;
 }
 
-// What a frame is rendered with once it is posed.
-struct FrameView {
-    RenderCamera camera;
-    std::vector<RenderLight> lights;
-    RenderSettings settings;
-};
+// Posing alone: what ShotRenderer::render does before it traces.
+FrameCost pose_frame(Shot& shot, int frame) { return pose_times(shot.renderer->pose(frame)); }
 
-FrameView frame_view(const Shot& shot, int frame, const PosedScene& posed) {
-    FrameView v;
-    v.camera = frame_camera(shot, posed);
-    v.lights = shot.embree->lights();
-    if (v.lights.empty()) v.lights.push_back(default_light(v.camera));
-    v.settings.spp = kSpp;
-    v.settings.frame = static_cast<uint32_t>(frame);
-    return v;
-}
-
-// One frame as a sequence render does it; the film is freed inside the
-// render's time, since a sequence pays that every frame too.
-FrameTimes render_frame(Shot& shot, int frame, PosedScene& posed) {
+// One frame as `peabody render` renders it, but for writing it; the film is
+// freed inside the frame's time, since a sequence pays that every frame too.
+// Render is the frame but for posing: camera, lights, tracing, metadata.
+FrameCost render_frame(Shot& shot, int frame) {
     const auto start = Clock::now();
-    FrameTimes t = pose_frame(shot, frame, posed);
-    const auto camera_start = Clock::now();
-    const FrameView view = frame_view(shot, frame, posed);
-    const auto render_start = Clock::now();
-    RenderStats stats;
+    FrameCost t;
     {
-        Film film = render_image(*shot.embree, view.lights, view.camera, view.settings, &stats);
-        benchmark::DoNotOptimize(film.rgba.data());
+        const ShotFrame f = shot.renderer->render(frame);
+        benchmark::DoNotOptimize(f.film.rgba.data());
+        t = pose_times(f.times);
+        t.rays = f.stats.primary_rays + f.stats.shadow_rays;
     }
-    const auto end = Clock::now();
-    t.camera = std::chrono::duration<double>(render_start - camera_start).count();
-    t.render = std::chrono::duration<double>(end - render_start).count();
-    t.frame = std::chrono::duration<double>(end - start).count();
-    t.rays = stats.primary_rays + stats.shadow_rays;
+    t.frame = seconds_since(start);
+    t.render = t.frame - t.pose();
     return t;
 }
 
 // How much of the image the shot covers: the mean alpha of one untimed
 // render of its middle frame.
 double coverage(Shot& shot) {
-    const int frame = shot.frames[shot.frames.size() / 2];
-    PosedScene posed;
-    pose_frame(shot, frame, posed);
-    const FrameView view = frame_view(shot, frame, posed);
-    const Film film = render_image(*shot.embree, view.lights, view.camera, view.settings);
+    const Film film = shot.renderer->render(shot.frames[shot.frames.size() / 2]).film;
     double alpha = 0;
     for (size_t p = 0; p < film.pixels(); ++p) alpha += film.rgba[4 * p + 3];
     return alpha / static_cast<double>(film.pixels());
 }
 
 // Each counter is a mean per frame (per iteration), in milliseconds.
-void set_counters(benchmark::State& state, const FrameTimes& sum) {
+void set_counters(benchmark::State& state, const FrameCost& sum) {
     auto per_frame_ms = [&](double seconds) { return benchmark::Counter(seconds * 1e3, benchmark::Counter::kAvgIterations); };
     state.counters["state_at_ms"] = per_frame_ms(sum.state_at);
     state.counters["pose_scene_ms"] = per_frame_ms(sum.pose_scene);
@@ -489,18 +412,16 @@ void set_counters(benchmark::State& state, const FrameTimes& sum) {
     state.counters["top_commit_ms"] = per_frame_ms(sum.top_commit);
     state.counters["pose_ms"] = per_frame_ms(sum.pose());
     if (sum.render > 0) {
-        state.counters["camera_ms"] = per_frame_ms(sum.camera);
         state.counters["render_ms"] = per_frame_ms(sum.render);
         state.counters["Mrays/s"] = benchmark::Counter(static_cast<double>(sum.rays) / 1e6 / sum.render);
     }
 }
 
-void add(FrameTimes& sum, const FrameTimes& t) {
+void add(FrameCost& sum, const FrameCost& t) {
     sum.state_at += t.state_at;
     sum.pose_scene += t.pose_scene;
     sum.update += t.update;
     sum.top_commit += t.top_commit;
-    sum.camera += t.camera;
     sum.render += t.render;
     sum.frame += t.frame;
     sum.rays += t.rays;
@@ -509,11 +430,10 @@ void add(FrameTimes& sum, const FrameTimes& t) {
 // One iteration = one frame; a repetition's iterations are the shot's frames
 // in order. The time is the whole frame's.
 void bench_sequence(benchmark::State& state, Shot* shot) {
-    FrameTimes sum;
-    PosedScene posed;
+    FrameCost sum;
     size_t next = 0;
     for (auto _ : state) {
-        const FrameTimes t = render_frame(*shot, shot->frames[next], posed);
+        const FrameCost t = render_frame(*shot, shot->frames[next]);
         next = (next + 1) % shot->frames.size();
         add(sum, t);
         state.SetIterationTime(t.frame);
@@ -524,11 +444,10 @@ void bench_sequence(benchmark::State& state, Shot* shot) {
 // Posing alone, frame after frame with nothing in between: the same work with
 // warm caches.
 void bench_pose_only(benchmark::State& state, Shot* shot) {
-    FrameTimes sum;
-    PosedScene posed;
+    FrameCost sum;
     size_t next = 0;
     for (auto _ : state) {
-        const FrameTimes t = pose_frame(*shot, shot->frames[next], posed);
+        const FrameCost t = pose_frame(*shot, shot->frames[next]);
         next = (next + 1) % shot->frames.size();
         add(sum, t);
         state.SetIterationTime(t.pose());
@@ -595,7 +514,8 @@ std::string significant(double x, int digits) {
 }
 
 void print_shot(const Shot& shot) {
-    const EmbreeStats& st = shot.embree->stats();
+    const EmbreeScene& embree = shot.renderer->embree();
+    const EmbreeStats& st = embree.stats();
     size_t segments = 0, joints = 0;
     for (const Figure& f : shot.scene.figures) {
         segments += f.segments.size();
@@ -605,12 +525,13 @@ void print_shot(const Shot& shot) {
     std::printf(
         "  %zu figures, %zu segments, %zu joints, %zu motions executed, %zu instances, %zu triangles (%zu instanced), "
         "%zu lights%s, %zu warnings\n",
-        shot.scene.figures.size(), segments, joints, shot.animation->executed_motions(), shot.embree->instances().size(),
-        st.triangles, st.instanced_triangles, shot.embree->lights().size(),
-        shot.embree->lights().empty() ? " (default headlight)" : "", shot.warnings);
+        shot.scene.figures.size(), segments, joints, shot.animation->executed_motions(), embree.instances().size(),
+        st.triangles, st.instanced_triangles, embree.lights().size(),
+        shot.renderer->default_lighting() ? " (default headlight)" : "", shot.warnings);
     std::printf("  frames %d-%d at %g fps (%zu frames), %dx%d, %d spp, camera %s, %.1f%% of the image covered\n",
                 shot.frames.front(), shot.frames.back(), kFps, shot.frames.size(), kWidth, kHeight, kSpp,
-                shot.camera_name ? shot.camera_name->c_str() : "auto (the framing of the whole shot)",
+                shot.renderer->camera().name == "auto" ? "auto (the framing of the whole shot)"
+                                                       : shot.renderer->camera().name.c_str(),
                 100 * shot.coverage);
 }
 
@@ -627,8 +548,8 @@ std::optional<ShotResult> print_results(const Shot& shot, const std::map<std::st
     std::map<std::string, double>& c = g->counters[seq];
     ShotResult r{medians.at(seq), c["pose_ms"], c["render_ms"]};
     print_shot(shot);
-    std::printf("  frame %.2f ms = %.2f fps: render %.2f ms (%.2f Mrays/s), pose %.4f ms, camera and lights %.4f ms\n",
-                r.frame_s * 1e3, r.fps(), r.render_ms, c["Mrays/s"], r.pose_ms, c["camera_ms"]);
+    std::printf("  frame %.2f ms = %.2f fps: render %.2f ms (%.2f Mrays/s), pose %.4f ms\n", r.frame_s * 1e3, r.fps(),
+                r.render_ms, c["Mrays/s"], r.pose_ms);
     std::printf("  pose in the sequence: state_at %.4f + pose_scene %.4f + update %.4f ms (top-level commit %.4f ms)\n",
                 c["state_at_ms"], c["pose_scene_ms"], c["update_ms"], c["top_commit_ms"]);
     if (g->counters.count(pose)) {

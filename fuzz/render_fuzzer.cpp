@@ -2,9 +2,11 @@
 // library. The input is the parser target's (fuzz/scene_input.h); when it
 // loads without errors and is small enough (kBudget), the scene is posed as
 // written and at two times across its motions, the Embree scene is built
-// from the first pose and moved to the others, a camera is chosen as the
-// app chooses it, and each pose is rendered to a tiny film with every AOV,
-// checked by render_checks.h.
+// from the first pose and moved to the others, the camera and the lights are
+// chosen as a shot chooses them (render/shot_renderer.h), and each pose is
+// rendered to a tiny film with every AOV, checked by render_checks.h. The
+// poses are the fuzzer's own, not a shot's frames: a shot's automatic view
+// poses up to 2000 frames, far more than one input may cost.
 #include <tbb/global_control.h>
 
 #include <cmath>
@@ -18,6 +20,7 @@
 #include <vector>
 
 #include "core/diagnostics.h"
+#include "core/error.h"
 #include "core/loader.h"
 #include "core/posing.h"
 #include "core/units.h"
@@ -27,6 +30,8 @@
 #include "render/embree_scene.h"
 #include "render/film.h"
 #include "render/renderer.h"
+#include "render/shot_camera.h"
+#include "render/shot_renderer.h"
 #include "render_checks.h"
 #include "scene_input.h"
 
@@ -106,38 +111,18 @@ std::vector<SceneState> states_to_render(const Scene& scene, const Animation& an
     return states;
 }
 
-// How `peabody render` sees every frame: the first camera of the first
-// state, posed at each frame, with its field of view; without one, the
-// automatic view (frame_bounds) of everything posed, held still.
-struct CameraChoice {
-    bool scene_camera = false;
-    Transform fixed;  // the automatic view
-    double fov = 40 * kDegree;
-
-    RenderCamera at(const PosedScene& posed) const {
-        RenderCamera camera;
-        if (scene_camera) {
-            PEABODY_FUZZ_CHECK(!posed.cameras.empty(), "a camera of the first state is gone at a later time");
-            camera.camera_to_world = posed.cameras.front().global;
-        } else {
-            camera.camera_to_world = fixed;
-        }
-        camera.fov = fov;
-        camera.width = kWidth;
-        camera.height = kHeight;
-        return camera;
-    }
-};
-
 // Renders one pose and checks the film; an extent error is the refusal
 // `peabody render` reports for such a frame, not a failure.
-void render_pose(const EmbreeScene& embree, const CameraChoice& choice, const PosedScene& posed,
+void render_pose(const EmbreeScene& embree, const ShotCamera& choice, const PosedScene& posed,
                  const RenderSettings& settings) {
-    const RenderCamera camera = choice.at(posed);
-    std::vector<RenderLight> lights = embree.lights();
-    if (lights.empty()) lights.push_back(default_light(camera));
-    if (std::string problem = check_render_extent(embree, lights, camera); !problem.empty()) {
-        if (g_verbose) std::fprintf(stderr, "render_fuzzer: refused: %s\n", problem.c_str());
+    if (choice.kind == ShotCamera::SceneCamera)
+        PEABODY_FUZZ_CHECK(choice.index < posed.cameras.size(), "a camera of the first state is gone at a later time");
+    const RenderCamera camera = choice.at(posed, kWidth, kHeight);
+    const std::vector<RenderLight> lights = frame_lights(embree, camera);
+    try {
+        check_frame_extent(embree, lights, camera);
+    } catch (const Error& e) {
+        if (g_verbose) std::fprintf(stderr, "render_fuzzer: refused: %s\n", e.what());
         return;
     }
     const Film film = render_image(embree, lights, camera, settings);
@@ -172,19 +157,20 @@ void render_scene(const Scene& scene) {
     EmbreeScene embree(poses.front());
     fuzz::check_embree_scene(embree, poses.front());
 
-    CameraChoice choice;
-    if (!states.front().cameras.empty()) {
-        choice.scene_camera = true;
-        choice.fov = states.front().cameras.front().fov;
-    } else {
-        // As the app frames it: the bounds of every pose rendered (the app
-        // also takes every frame of the motions' span, up to 2000).
+    // The camera as a shot chooses it (the settings name none: the first
+    // camera of the scene); without one, the automatic view of the poses
+    // rendered (a shot's takes every frame of the motions' span, up to 2000).
+    ShotSettings shot;
+    shot.width = kWidth;
+    shot.height = kHeight;
+    std::optional<ShotCamera> choice = choose_camera(shot, states.front().cameras, scene.path);
+    if (!choice) {
         Imath::Box3d bounds = embree.world_bounds();
         for (size_t i = 1; i < poses.size(); ++i) {
             embree.update(poses[i]);
             bounds.extendBy(embree.world_bounds());
         }
-        choice.fixed = frame_bounds(bounds, kWidth, kHeight, choice.fov).camera_to_world;
+        choice = view_of_bounds(bounds, shot);
     }
 
     for (size_t i = 0; i < poses.size(); ++i) {
@@ -198,7 +184,7 @@ void render_scene(const Scene& scene) {
         // that sums over samples and the falloff's scale are checked too.
         settings.spp = i == 1 ? 2 : 1;
         settings.falloff = i == 1 ? Falloff::InverseSquare : Falloff::None;
-        render_pose(embree, choice, poses[i], settings);
+        render_pose(embree, *choice, poses[i], settings);
     }
 }
 

@@ -2,7 +2,8 @@
 // (SIGKILL: no chance to clean up; SIGTERM: a clean stop), resumed with
 // --resume, must end byte-identical to a render never interrupted; the thread
 // count must not change a byte; a full disk or a read-only folder gives an
-// error per frame, a non-zero exit and no partial file under an output name.
+// error per frame, a non-zero exit and no partial file under an output name;
+// an exception in one frame's update fails that frame and no other.
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
@@ -156,7 +157,8 @@ TEST(FaultPoints, AMistypedStopIsAnError) {
     const std::string shown = "peabody render: error: PEABODY_TEST_STOP_AT=";
     const std::vector<std::pair<std::string, std::string>> cases = {
         {"mid-write", "mid-write is not POINT:FRAME (a test hook: docs/rendering.md, \"Test hooks\")"},
-        {"bogus:2", "bogus:2: unknown point 'bogus'; the points are before-frame, mid-write and before-rename"},
+        {"bogus:2",
+         "bogus:2: unknown point 'bogus'; the points are before-frame, mid-write, before-rename and update-throws"},
         {"before-frame:x", "before-frame:x: 'x' is not a frame number"},
         {"mid-write:99", "mid-write:99: frame 99 is not among the frames rendered, so it would never stop"},
     };
@@ -232,6 +234,36 @@ std::string point_name(const ::testing::TestParamInfo<const char*>& point) {
 }
 INSTANTIATE_TEST_SUITE_P(Points, KilledAt, ::testing::Values("before-frame", "mid-write", "before-rename"), point_name);
 INSTANTIATE_TEST_SUITE_P(Points, TerminatedAt, ::testing::Values("before-frame", "mid-write", "before-rename"), point_name);
+
+// An exception while a frame is posed (what an Embree error in its update
+// throws; the test hook throws one there) fails that frame only, as
+// frame_loop.h promises: the frames before and after it are written, the
+// error names the frame, the failed frame is listed, and the run exits 1.
+TEST(FaultPoints, AThrowInOneFramesUpdateFailsThatFrameOnly) {
+    TempDir dir;
+    const std::vector<std::string> args = {"render", kShot, "-o", (dir.path() / "f.####.png").string(), "--res",
+                                           "48x27", "--spp", "1", "--frames", "0-4", "-q"};
+    const RunResult r = run_peabody(args, {}, {"PEABODY_TEST_STOP_AT=update-throws:2"});
+    EXPECT_EQ(r.exit_code, 1) << r.err;
+    EXPECT_EQ(r.err,
+              "peabody render: error: frame 2: a test fault at update-throws:2 (PEABODY_TEST_STOP_AT)\n"
+              "peabody render: error: 1 frame failed: 2\n");
+    std::set<std::string> written;
+    for (const auto& [name, bytes] : files_in(dir.path())) written.insert(name);
+    EXPECT_EQ(written, (std::set<std::string>{"f.0000.png", "f.0001.png", "f.0003.png", "f.0004.png"}));
+
+    // Alone, the frame fails the same way (exit 1: not the input's fault),
+    // and the same frame renders when nothing throws.
+    TempDir one;
+    const std::vector<std::string> alone = {"render", kShot, "-o", (one.path() / "f.####.png").string(), "--res",
+                                            "48x27", "--spp", "1", "--frame", "2", "-q"};
+    const RunResult single = run_peabody(alone, {}, {"PEABODY_TEST_STOP_AT=update-throws:2"});
+    EXPECT_EQ(single.exit_code, 1) << single.err;
+    EXPECT_EQ(single.err, "peabody render: error: frame 2: a test fault at update-throws:2 (PEABODY_TEST_STOP_AT)\n");
+    EXPECT_TRUE(files_in(one.path()).empty());
+    ASSERT_EQ(run_peabody(alone).exit_code, 0);
+    EXPECT_EQ(names_of(files_in(one.path())), (std::set<std::string>{"f.0002.png"}));
+}
 
 // The thread count changes how tiles are shared out, never a byte: one
 // thread writes what the reference's two did.

@@ -161,13 +161,19 @@ void print_diagnostics(const DiagnosticSink& sink, const SourceManager& sources)
     std::fwrite(text.data(), 1, text.size(), stderr);
 }
 
+int report_error(const std::string& command, const Error& e) {
+    if (e.sources() && e.loc().valid()) {
+        DiagnosticSink sink;
+        sink.error(e.loc(), e.what());
+        print_diagnostics(sink, *e.sources());
+    } else {
+        std::fprintf(stderr, "%s: error: %s\n", command.c_str(), e.what());
+    }
+    return e.kind() == ErrorKind::Input ? kExitBadInput : kExitFailure;
+}
+
 void print_option_error(const std::string& option, const std::string& text, size_t offset, const std::string& message) {
-    SourceManager sources;
-    DiagnosticSink sink;
-    const uint32_t file = sources.add_file(option, text);
-    const uint32_t inclusion = sources.add_inclusion(file, InclusionKind::Root, SourceLoc{});
-    sink.error(SourceLoc{inclusion, static_cast<uint32_t>(offset)}, message);
-    print_diagnostics(sink, sources);
+    report_error(option, Error::in_option(option, text, offset, message));
 }
 
 }  // namespace peabody::cli

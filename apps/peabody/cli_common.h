@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/diagnostics.h"
+#include "core/error.h"
 #include "core/loader.h"
 #include "core/source.h"
 #include "limit_options.h"
@@ -71,8 +72,16 @@ LoadOptions load_options(const SceneOptions& opts);
 Limits limits_of(const SceneOptions& opts);
 void print_diagnostics(const DiagnosticSink& sink, const SourceManager& sources);
 
+// Prints `e` on stderr as an error of `command` ("peabody render"): like a
+// diagnostic in a file when it points into a text ("--frames:1:5: error:
+// MESSAGE", the text and a caret), else "COMMAND: error: MESSAGE". Returns
+// the exit status its kind stands for: kExitBadInput for ErrorKind::Input,
+// else kExitFailure. The one way the commands show an Error (core/error.h).
+int report_error(const std::string& command, const Error& e);
+
 // An error in the text of a command-line option, printed like one in a file:
-// "--frames:1:5: error: MESSAGE", the text, and a caret under byte `offset`.
+// "--frames:1:5: error: MESSAGE", the text, and a caret under byte `offset`
+// (report_error of Error::in_option).
 void print_option_error(const std::string& option, const std::string& text, size_t offset, const std::string& message);
 
 }  // namespace peabody::cli

@@ -33,12 +33,19 @@ std::string_view closest(std::string_view word, const std::vector<std::string_vi
     return best;
 }
 
-std::string or_list(const std::vector<std::string>& choices) {
+namespace {
+
+std::string joined_list(const std::vector<std::string>& items, std::string_view last_joint) {
     std::string out;
-    for (size_t i = 0; i < choices.size(); ++i)
-        out += (i == 0 ? "" : i + 1 == choices.size() ? " or " : ", ") + choices[i];
+    for (size_t i = 0; i < items.size(); ++i)
+        out += (i == 0 ? "" : i + 1 == items.size() ? std::string(last_joint) : std::string(", ")) + items[i];
     return out;
 }
+
+}  // namespace
+
+std::string or_list(const std::vector<std::string>& choices) { return joined_list(choices, " or "); }
+std::string and_list(const std::vector<std::string>& items) { return joined_list(items, " and "); }
 
 std::string did_you_mean(std::string_view word, const std::vector<std::string_view>& candidates) {
     const std::string_view best = closest(word, candidates);

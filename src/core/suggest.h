@@ -20,6 +20,8 @@ std::string did_you_mean(std::string_view word, const std::vector<std::string_vi
 
 // The choices as a sentence lists them: "a", "a or b", "a, b or c".
 std::string or_list(const std::vector<std::string>& choices);
+// The same with "and": "a, b and c".
+std::string and_list(const std::vector<std::string>& items);
 
 // did_you_mean among the names of a list of constructs (anything with `name`).
 template <typename List>

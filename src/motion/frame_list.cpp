@@ -8,6 +8,8 @@
 
 #include <fmt/format.h>
 
+#include "motion/animation.h"
+
 namespace peabody {
 
 namespace {
@@ -112,6 +114,15 @@ FrameList frames_spanning(double t0, double t1, double fps, size_t max_frames) {
     }
     for (double f = first; f <= last; ++f) out.frames.push_back(static_cast<int>(f));
     return out;
+}
+
+FrameList default_frames(const Animation& animation, double fps, size_t max_frames) {
+    if (!animation.span()) {
+        FrameList still;
+        still.frames = {1};
+        return still;
+    }
+    return frames_spanning(animation.span()->first, animation.span()->second, fps, max_frames);
 }
 
 }  // namespace peabody

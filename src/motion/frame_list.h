@@ -10,6 +10,8 @@
 
 namespace peabody {
 
+class Animation;
+
 // A sequence too long to be meant: 10 hours at 30 fps is about 1e6 frames.
 inline constexpr size_t kMaxFrames = 10'000'000;
 
@@ -30,5 +32,10 @@ inline double frame_time(int frame, double fps) { return frame / fps; }
 // Every frame whose time lies in [t0, t1], widened to whole frames: from
 // floor(t0 * fps) to ceil(t1 * fps), and never before frame 0.
 FrameList frames_spanning(double t0, double t1, double fps, size_t max_frames = kMaxFrames);
+
+// The frames a shot is rendered at unless others are asked for: every frame
+// its motions span at `fps` (frames_spanning), or frame 1 when it has no
+// motion.
+FrameList default_frames(const Animation& animation, double fps, size_t max_frames = kMaxFrames);
 
 }  // namespace peabody

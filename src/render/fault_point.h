@@ -1,6 +1,7 @@
 // A test hook, not a feature: stops the process at a named point of frame
 // writing, so that a test can signal it exactly there rather than after a
-// sleep that hopes to land mid-frame (docs/rendering.md "Test hooks").
+// sleep that hopes to land mid-frame, or makes a frame fail there as a
+// library error would (docs/rendering.md "Test hooks").
 //
 // With PEABODY_TEST_STOP_AT=POINT:FRAME in the environment, the process
 // raises SIGSTOP on itself when it reaches POINT of frame FRAME, once; the
@@ -11,20 +12,22 @@
 //                  yet (its header may still be in the writer's buffer)
 //   before-rename  an output's temporary file is whole and flushed, not yet
 //                  renamed to its name
+//   update-throws  does not stop: throws std::runtime_error where the
+//                  frame's Embree scene is updated, as an Embree error there
+//                  would (the frame fails, the others render)
 // Without the variable (every real run) each call is one getenv.
 #pragma once
 
 #include <span>
-#include <string>
 
 namespace peabody {
 
 void fault_point(const char* point, int frame);
 
-// An error message when PEABODY_TEST_STOP_AT is set but would never stop a
-// render of `frames`: not POINT:FRAME, an unknown point, or a frame not
-// rendered. A test with a typo in it must fail, not pass without stopping.
-// Empty when the variable is unset or fine.
-std::string fault_point_problem(std::span<const int> frames);
+// Throws an input Error when PEABODY_TEST_STOP_AT is set but would never
+// stop a render of `frames`: not POINT:FRAME, an unknown point, or a frame
+// not rendered. A test with a typo in it must fail, not pass without
+// stopping.
+void check_fault_points(std::span<const int> frames);
 
 }  // namespace peabody

@@ -7,9 +7,10 @@
 #include <chrono>
 #include <ctime>
 #include <cstdio>
+#include <optional>
 
 #include "cli_common.h"
-#include "core/posing.h"
+#include "core/error.h"
 #include "interrupt.h"
 #include "motion/frame_list.h"
 #include "render/fault_point.h"
@@ -25,15 +26,6 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 }  // namespace
 
-RenderCamera FrameCamera::at(const PosedScene& posed, int width, int height) const {
-    RenderCamera camera;
-    camera.camera_to_world = kind == SceneCamera ? posed.cameras[index].global : fixed;
-    camera.width = width;
-    camera.height = height;
-    camera.fov = fov;
-    return camera;
-}
-
 std::string frames_text(const std::vector<int>& frames) {
     std::string s;
     for (size_t i = 0; i < frames.size(); ++i) {
@@ -43,10 +35,10 @@ std::string frames_text(const std::vector<int>& frames) {
     return s;
 }
 
-int render_frames(FrameJob& job, const std::vector<int>& frames) {
+int render_frames(const FrameJob& job, const std::vector<int>& frames) {
     const bool sequence = frames.size() > 1;
+    const ShotSettings& settings = job.shot.settings();
     InterruptGuard interrupt;
-    job.settings.cancel = &interrupt.flag();
     Progress progress(job.progress, frames.size());
     // Frames with nothing on disk: not rendered, or no output written.
     std::vector<int> failed;
@@ -57,9 +49,10 @@ int render_frames(FrameJob& job, const std::vector<int>& frames) {
     double mrays_sum = 0;
     int exit_status = kExitOk;
     const auto run_start = std::chrono::steady_clock::now();
-    if (std::string problem = fault_point_problem(frames); !problem.empty()) {
-        std::fprintf(stderr, "peabody render: error: %s\n", problem.c_str());
-        return kExitBadInput;
+    try {
+        check_fault_points(frames);
+    } catch (const Error& e) {
+        return report_error(job.command, e);
     }
     if (job.resume) {
         // What a killed run on this host left half-written goes first.
@@ -73,10 +66,10 @@ int render_frames(FrameJob& job, const std::vector<int>& frames) {
         const auto frame_start = std::chrono::steady_clock::now();
         FrameReport report;
         report.frame = frame;
-        report.time = frame_time(frame, job.fps);
+        report.time = frame_time(frame, settings.fps);
         for (const std::string& pattern : job.outputs) report.outputs.push_back(expand_frame_pattern(pattern, frame));
         if (job.resume && std::all_of(report.outputs.begin(), report.outputs.end(), [&](const std::string& p) {
-                return image_complete(p, frame, job.width, job.height, job.meta.fingerprint);
+                return image_complete(p, frame, settings.width, settings.height, job.fingerprint);
             })) {
             report.status = "skipped";
             ++skipped;
@@ -88,49 +81,44 @@ int render_frames(FrameJob& job, const std::vector<int>& frames) {
             continue;
         }
         fault_point("before-frame", frame);
-        // The frame is posed directly at its time: never by stepping.
-        const PosedScene posed = pose_scene(job.scene, job.animation.state_at(report.time));
-        job.embree.update(posed);
-        const RenderCamera camera = job.camera.at(posed, job.width, job.height);
-        std::vector<RenderLight> lights = job.embree.lights();
-        if (job.default_lighting) lights.push_back(default_light(camera));
-        if (std::string problem = check_render_extent(job.embree, lights, camera); !problem.empty()) {
+        std::optional<ShotFrame> shot;
+        try {
+            shot.emplace(job.shot.render(frame, &interrupt.flag()));
+        } catch (const std::exception& e) {
+            // Whatever posing, Embree or tracing threw fails this frame only.
+            const Error error = as_error(e);
             progress.interrupt_line();
-            std::fprintf(stderr, "peabody render: error: frame %d: %s\n", frame, problem.c_str());
+            const int status = report_error(job.command, error.within(fmt::format("frame {}: ", frame)));
             report.status = "failed";
-            report.error = problem;
+            report.error = error.what();
             failed.push_back(frame);
-            exit_status = sequence ? kExitFailure : kExitBadInput;
+            // One frame refused for its input is bad input; in a sequence
+            // it is one failed frame among others.
+            exit_status = sequence ? kExitFailure : status;
             progress.report(report);
             continue;
         }
-        job.settings.frame = static_cast<uint32_t>(frame);
-        RenderStats stats;
-        Film film = render_image(job.embree, lights, camera, job.settings, &stats);
         if (interrupt.interrupted()) break;  // an unfinished film is never written
 
-        job.meta.frame = frame;
-        job.meta.time = report.time;
-        job.meta.world_to_camera = camera.world_to_camera_exr();
-        job.meta.world_to_ndc = camera.world_to_ndc();
-        job.meta.render_seconds = stats.seconds;
-        // The colours as evaluated at this frame, which relighting scales from.
-        job.meta.lights.clear();
-        for (const RenderLight& l : lights) job.meta.lights.push_back(LightRecord{l.name, l.color, l.ambient});
-        if (job.meta.stamped) job.meta.date_time = fmt::format("{:%Y:%m:%d %H:%M:%S}", fmt::localtime(std::time(nullptr)));
+        ImageMetadata& meta = shot->metadata;
+        meta.fingerprint = job.fingerprint;
+        meta.stamped = job.stamp;
+        if (job.stamp) meta.date_time = fmt::format("{:%Y:%m:%d %H:%M:%S}", fmt::localtime(std::time(nullptr)));
+        const RenderStats& stats = shot->stats;
         report.mrays_per_s = (stats.primary_rays + stats.shadow_rays) / std::max(stats.seconds, 1e-9) / 1e6;
         // Under --progress json stdout carries JSON only.
         const bool chatty = !sequence && !job.quiet && job.progress != ProgressMode::Json;
+        const size_t lights = meta.lights.size();
         if (chatty)
             std::printf("rendered %dx%d, %d spp, %zu light%s, camera %s: %.2f s, %.1f Mrays/s on %d threads\n",
-                        job.width, job.height, job.settings.spp, lights.size(), lights.size() == 1 ? "" : "s",
-                        job.camera.name.c_str(), stats.seconds, report.mrays_per_s, job.threads);
+                        settings.width, settings.height, settings.spp, lights, lights == 1 ? "" : "s",
+                        job.shot.camera().name.c_str(), stats.seconds, report.mrays_per_s, job.threads);
         report.status = "rendered";
         ++traced;
         bool any_written = false;
         for (size_t i = 0; i < report.outputs.size(); ++i) {
             const std::string& path = report.outputs[i];
-            std::string error = write_image(path, film, job.meta, job.image_options);
+            std::string error = write_image(path, shot->film, meta, job.image_options);
             if (error.empty()) {
                 any_written = true;
                 if (chatty) std::printf("wrote %s\n", path.c_str());
@@ -139,7 +127,7 @@ int render_frames(FrameJob& job, const std::vector<int>& frames) {
             not_written[i].push_back(frame);
             progress.interrupt_line();
             if (sequence) error = fmt::format("frame {}: {}", frame, error);
-            std::fprintf(stderr, "peabody render: error: %s\n", error.c_str());
+            std::fprintf(stderr, "%s: error: %s\n", job.command, error.c_str());
             report.status = "failed";
             report.error = report.error.empty() ? error : report.error + "; " + error;
         }
@@ -158,9 +146,9 @@ int render_frames(FrameJob& job, const std::vector<int>& frames) {
 
     if (interrupt.interrupted()) {
         std::fprintf(stderr,
-                     "peabody render: interrupted by signal %d after %zu of %zu frames; no partial image was written "
+                     "%s: interrupted by signal %d after %zu of %zu frames; no partial image was written "
                      "(--resume continues)\n",
-                     interrupt.signal_number(), rendered + skipped, frames.size());
+                     job.command, interrupt.signal_number(), rendered + skipped, frames.size());
         return 128 + interrupt.signal_number();
     }
     if (sequence && !job.quiet && job.progress != ProgressMode::Json) {
@@ -168,7 +156,7 @@ int render_frames(FrameJob& job, const std::vector<int>& frames) {
         std::printf("rendered %zu frame%s%s of %zu, %dx%d, %d spp, camera %s: %.2f s, %.2f frames/s, %.1f Mrays/s\n",
                     rendered, rendered == 1 ? "" : "s",
                     skipped ? fmt::format(" ({} skipped: already written)", skipped).c_str() : "", frames.size(),
-                    job.width, job.height, job.settings.spp, job.camera.name.c_str(), total,
+                    settings.width, settings.height, settings.spp, job.shot.camera().name.c_str(), total,
                     rendered / std::max(total, 1e-9), rendered ? mrays_sum / static_cast<double>(rendered) : 0.0);
     }
     // With several outputs, when one could not be written for some frame:
@@ -187,12 +175,12 @@ int render_frames(FrameJob& job, const std::vector<int>& frames) {
         std::fflush(stdout);
         for (size_t i = 0; i < job.outputs.size(); ++i)
             if (!not_written[i].empty())
-                std::fprintf(stderr, "peabody render: error: %s not written for %zu of %zu frame%s: %s\n",
+                std::fprintf(stderr, "%s: error: %s not written for %zu of %zu frame%s: %s\n", job.command,
                              job.outputs[i].c_str(), not_written[i].size(), traced, traced == 1 ? "" : "s",
                              frames_text(not_written[i]).c_str());
     }
     if (!failed.empty() && sequence)
-        std::fprintf(stderr, "peabody render: error: %zu frame%s failed: %s\n", failed.size(),
+        std::fprintf(stderr, "%s: error: %zu frame%s failed: %s\n", job.command, failed.size(),
                      failed.size() == 1 ? "" : "s", frames_text(failed).c_str());
     std::fflush(stdout);
     return exit_status;

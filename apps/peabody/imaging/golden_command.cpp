@@ -10,20 +10,27 @@
 #include <cstdio>
 #include <filesystem>
 #include <limits>
+#include <memory>
+#include <optional>
 #include <regex>
 
+#include <tbb/global_control.h>
+#include <tbb/info.h>
+
+#include "core/error.h"
 #include "core/file_io.h"
 #include "core/version.h"
+#include "frame_loop.h"
 #include "golden_manifest.h"
 #include "golden_report.h"
-#include "motion/animation.h"
 #include "motion/frame_list.h"
 #include "render/atomic_file.h"
 #include "render/contact_sheet.h"
 #include "render/embree_build.h"
 #include "render/image_compare.h"
 #include "render/output_names.h"
-#include "render_command.h"
+#include "render_fingerprint.h"
+#include "shot_setup.h"
 
 namespace fs = std::filesystem;
 
@@ -88,31 +95,48 @@ private:
     fs::path path_;
 };
 
-// The render of a golden's frames, as `peabody render` would run it: the
-// manifest's settings, beauty only (the comparison is of R, G, B and A),
-// half or float as recorded, no progress (CI has no terminal).
-int render_golden_frames(const GoldenOptions& o, const std::string& scene, const GoldenManifest& m,
+// Renders the golden's frames into `into` through the shot of `loaded`, as
+// `peabody render` writes frames: the manifest's settings, beauty only (the
+// comparison is of R, G, B and A), half or float as recorded, no progress
+// (CI has no terminal). Prints every problem, the scene's diagnostics
+// first; returns the exit status.
+int render_golden_frames(const GoldenOptions& o, const char* command, ShotScene& loaded, const GoldenManifest& m,
                          const fs::path& into) {
-    RenderOptions r;
-    r.scene.scene = scene;
-    r.scene.include_dirs = o.include_dirs;
-    r.scene.limit_overrides = o.limit_overrides;
-    r.outputs = {(into / m.files).string()};
-    r.resolution = m.render.resolution;
-    r.spp = m.render.spp;
-    r.fps = m.render.fps;
-    r.threads = o.threads;
-    r.frames = compact_frame_list(m.frames);
-    r.frames_given = true;
-    if (m.render.camera) r.camera = *m.render.camera, r.camera_given = true;
-    if (m.render.camera_xform) r.camera_xform = *m.render.camera_xform, r.camera_xform_given = true;
-    if (m.render.fov_deg) r.fov_deg = *m.render.fov_deg;
-    r.falloff = m.render.falloff;
-    r.float_exr = m.render.float_exr;
-    r.aovs = "none";
-    r.progress = "none";
-    r.quiet = true;
-    return run_render(r);
+    if (loaded.has_errors()) {
+        loaded.print_diagnostics();
+        return kExitBadInput;
+    }
+    try {
+        const GoldenRenderSettings& r = m.render;
+        ShotSettings settings = read_shot_settings(r.resolution, r.spp, r.fps, r.fov_deg.value_or(0), r.falloff,
+                                                   r.camera, r.camera_xform, resolve_limits(o.limit_overrides));
+        settings.aovs = AovSelection::none();
+        ImageOptions image;
+        image.float_exr = r.float_exr;
+        // The manifest's settings whatever the thread count: the pixels do
+        // not depend on it.
+        std::optional<tbb::global_control> threads;
+        if (o.threads > 0) threads.emplace(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(o.threads));
+        const std::unique_ptr<ShotRenderer> shot = loaded.shot(settings);
+        loaded.print_diagnostics();
+        const std::vector<std::string> outputs{(into / m.files).string()};
+        const FrameJob job{.shot = *shot,
+                           .command = command,
+                           .fingerprint = render_fingerprint(*shot, image, outputs, loaded.sources(), loaded.scene()),
+                           .image_options = image,
+                           .outputs = outputs,
+                           .quiet = true,
+                           .threads = o.threads > 0 ? o.threads : tbb::info::default_concurrency()};
+        return render_frames(job, m.frames);
+    } catch (const Error& e) {
+        loaded.print_diagnostics();
+        return report_error(command, e);
+    }
+}
+
+// The golden's scene, read for rendering with the manifest's camera transform.
+SceneOptions scene_options(const GoldenOptions& o, const std::string& scene) {
+    return SceneOptions{scene, o.include_dirs, o.limit_overrides};
 }
 
 // Whether the manifest's max_error is the default of its own recorded frames,
@@ -246,22 +270,19 @@ int run_golden_record(const GoldenOptions& o) {
         m.frames = list.frames;
     } else if (o.was_given("--frame")) {
         m.frames = {o.frame};
-    } else if (!previous) {
+    }
+    ShotScene loaded(scene_options(o, scene), s.camera_xform.value_or(""));
+    if (!previous && !o.was_given("--frames") && !o.was_given("--frame")) {
         // As `peabody render` chooses: every frame the motions span, else frame 1.
-        SceneOptions so{scene, o.include_dirs, o.limit_overrides};
-        SourceManager sources;
-        DiagnosticSink sink;
-        const Scene loaded = load_scene(scene, load_options(so), sources, sink);
-        if (sink.has_errors()) {
-            print_diagnostics(sink, sources);
+        if (loaded.has_errors()) {
+            loaded.print_diagnostics();
             return kExitBadInput;
         }
-        const Animation animation(loaded);
-        m.frames = {1};
-        if (animation.span()) {
-            const FrameList span = frames_spanning(animation.span()->first, animation.span()->second, s.fps, limits.frames);
-            if (!span.ok()) return usage_error("record", span.error);
-            m.frames = span.frames;
+        try {
+            m.frames = loaded.default_frames(s.fps, limits.frames);
+        } catch (const Error& e) {
+            loaded.print_diagnostics();
+            return report_error("peabody golden record", e);
         }
     }
 
@@ -277,7 +298,8 @@ int run_golden_record(const GoldenOptions& o) {
         std::fprintf(stderr, "peabody golden record: error: %s\n", e.c_str());
         return kExitFailure;
     }
-    if (int status = render_golden_frames(o, scene, m, scratch.path()); status != kExitOk) return status;
+    if (int status = render_golden_frames(o, "peabody golden record", loaded, m, scratch.path()); status != kExitOk)
+        return status;
 
     double brightest = 0;
     for (int f : m.frames) {
@@ -349,7 +371,8 @@ int run_golden_check(const GoldenOptions& o) {
         std::fprintf(stderr, "peabody golden check: error: %s\n", e.c_str());
         return kExitFailure;
     }
-    if (int status = render_golden_frames(o, run.scene, m, scratch.path()); status != kExitOk) {
+    ShotScene loaded(scene_options(o, run.scene), m.render.camera_xform.value_or(""));
+    if (int status = render_golden_frames(o, "peabody golden check", loaded, m, scratch.path()); status != kExitOk) {
         std::fprintf(stderr, "peabody golden check: error: the render of %s failed, so nothing was compared\n", run.scene.c_str());
         return status;
     }

@@ -1,0 +1,83 @@
+#include "render_fingerprint.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <cstdlib>
+#include <string_view>
+#include <variant>
+
+#include "core/file_io.h"
+#include "core/psurf_bps.h"
+#include "core/version.h"
+#include "shot_setup.h"
+
+namespace peabody::cli {
+
+namespace {
+
+// 64-bit FNV-1a over parts, each prefixed by its length so that no two
+// different lists of parts run together into the same bytes.
+class Digest {
+public:
+    Digest& add(std::string_view part) {
+        const std::string length = fmt::format("{}:", part.size());
+        bytes(length);
+        bytes(part);
+        return *this;
+    }
+    std::string hex() const { return fmt::format("{:016x}", hash_); }
+
+private:
+    void bytes(std::string_view s) {
+        for (unsigned char c : s) hash_ = (hash_ ^ c) * 0x100000001b3ULL;
+    }
+    uint64_t hash_ = 0xcbf29ce484222325ULL;
+};
+
+}  // namespace
+
+std::string render_fingerprint(const ShotRenderer& shot, const ImageOptions& image,
+                               const std::vector<std::string>& outputs, const SourceManager& sources,
+                               const Scene& scene) {
+    const ShotSettings& s = shot.settings();
+    const AovSelection& aovs = s.aovs;
+    Digest d;
+    d.add(kVersion);
+    d.add(fmt::format("res {}x{} spp {} fps {} falloff {}", s.width, s.height, s.spp, s.fps, falloff_name(s.falloff)));
+    d.add(fmt::format("aovs {}{}{}{}{}{}{}", aovs.z, aovs.normal, aovs.albedo, aovs.ids, aovs.ambient, aovs.unlit,
+                      aovs.lights));
+    d.add(fmt::format("float {} compression {}", image.float_exr, image.compression));
+    // The display transform changes display-referred files only. Its config
+    // counts by content, so that nodes mounting it at different paths agree.
+    if (std::any_of(outputs.begin(), outputs.end(), [](const std::string& p) { return !is_scene_linear_format(p); })) {
+        d.add(fmt::format("display {} view {}", image.display, image.view));
+        std::string config = "built-in";
+        if (const char* ocio = std::getenv("OCIO")) {
+            auto read = read_file(ocio);
+            config = std::holds_alternative<std::string>(read) ? std::get<std::string>(read)
+                                                               : fmt::format("unread {}", ocio);
+        }
+        d.add(config);
+    }
+    const ShotCamera& camera = shot.camera();
+    std::string view =
+        fmt::format("camera {} {} {} fov {}", static_cast<int>(camera.kind), camera.index, camera.name, camera.fov);
+    if (camera.kind == ShotCamera::Fixed)
+        for (int r = 0; r < 4; ++r)
+            for (int c = 0; c < 4; ++c) view += fmt::format(" {}", camera.fixed[r][c]);
+    d.add(view);
+    std::vector<bool> seen;
+    for (size_t i = 0; i < sources.inclusion_count(); ++i) {
+        const uint32_t file = sources.inclusion(static_cast<uint32_t>(i)).file;
+        if (file >= seen.size()) seen.resize(file + 1, false);
+        if (seen[file]) continue;
+        seen[file] = true;
+        d.add(sources.file(file).text);
+    }
+    for (const PsurfEntry& p : scene.psurfs) d.add(p.psurf ? encode_bps(*p.psurf) : std::string());
+    return d.hex();
+}
+
+}  // namespace peabody::cli

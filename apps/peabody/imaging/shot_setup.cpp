@@ -1,0 +1,80 @@
+#include "shot_setup.h"
+
+#include <fmt/format.h>
+
+#include <cstdint>
+#include <sstream>
+#include <utility>
+
+#include "core/error.h"
+#include "core/expression_text.h"
+#include "core/units.h"
+
+namespace peabody::cli {
+
+namespace {
+
+// Limits (--limit resolution=, pixels=) keep a typo from asking for more
+// memory than any machine has.
+std::pair<int, int> parse_resolution(const std::string& text, const Limits& limits) {
+    long long w = 0, h = 0;
+    char x = 0, rest = 0;
+    std::istringstream in(text);
+    if (!(in >> w >> x >> h) || (x != 'x' && x != 'X') || (in >> rest))
+        throw input_error(fmt::format("--res: expected WIDTHxHEIGHT such as 1920x1080, not '{}'", text));
+    const auto side = static_cast<long long>(limits.resolution);
+    if (w < 1 || h < 1 || w > side || h > side)
+        throw input_error(fmt::format("--res {}: each side must be 1 to {} pixels (the limit resolution)", text, side));
+    if (static_cast<uint64_t>(w) * static_cast<uint64_t>(h) > limits.pixels)
+        throw input_error(fmt::format("--res {}: the image has {} pixels, more than {} (the limit pixels)", text, w * h,
+                                      limits.pixels));
+    return {static_cast<int>(w), static_cast<int>(h)};
+}
+
+}  // namespace
+
+ShotSettings read_shot_settings(const std::string& resolution, int spp, double fps, double fov_deg,
+                                const std::string& falloff, const std::optional<std::string>& camera,
+                                const std::optional<std::string>& camera_xform, const Limits& limits) {
+    ShotSettings s;
+    std::tie(s.width, s.height) = parse_resolution(resolution, limits);
+    if (static_cast<uint64_t>(spp) > limits.spp)
+        throw input_error(fmt::format("--spp {}: more than {} samples per pixel (the limit spp)", spp, limits.spp));
+    s.spp = spp;
+    s.fps = fps;
+    if (camera && camera->empty()) throw input_error("--camera needs the name of a camera declared in the scene");
+    if (camera_xform && camera_xform->empty())
+        throw input_error("--camera-xform needs a transform, such as \"trans(0cm,150cm,400cm)\"");
+    s.camera = camera.value_or("");
+    s.fov = fov_deg > 0 ? fov_deg * kDegree : 0;
+    s.falloff = falloff == "inverse-square" ? Falloff::InverseSquare : Falloff::None;
+    return s;
+}
+
+std::string falloff_name(Falloff falloff) { return falloff == Falloff::InverseSquare ? "inverse-square" : "none"; }
+
+ShotScene::ShotScene(const SceneOptions& options, const std::string& camera_xform)
+    : scene_(load_scene(options.scene, load_options(options), sources_, sink_)) {
+    if (!camera_xform.empty() && !sink_.has_errors())
+        camera_transform_ = evaluate_transform_text("--camera-xform", camera_xform, sources_, sink_);
+    if (!sink_.has_errors()) animation_.emplace(scene_);
+}
+
+std::vector<int> ShotScene::default_frames(double fps, size_t max_frames) const {
+    FrameList frames = peabody::default_frames(*animation_, fps, max_frames);
+    if (!frames.ok()) throw input_error(frames.error);
+    return std::move(frames.frames);
+}
+
+std::unique_ptr<ShotRenderer> ShotScene::shot(ShotSettings settings) {
+    settings.camera_transform = camera_transform_;
+    return std::make_unique<ShotRenderer>(scene_, *animation_, settings, sink_);
+}
+
+void ShotScene::print_diagnostics() {
+    if (printed_) return;
+    printed_ = true;
+    cli::print_diagnostics(sink_, sources_);
+}
+
+}  // namespace peabody::cli

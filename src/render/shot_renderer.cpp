@@ -1,0 +1,135 @@
+#include "render/shot_renderer.h"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <filesystem>
+#include <stdexcept>
+
+#include "core/error.h"
+#include "core/version.h"
+#include "motion/frame_list.h"
+#include "render/fault_point.h"
+
+namespace peabody {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_between(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
+
+// Runs `step` of the Embree scene (built in embree_scene.*, which throws
+// std::runtime_error), so that what leaves the shot is an Error like every
+// other error of the renderer.
+template <class Step>
+void embree_step(Step&& step) {
+    try {
+        step();
+    } catch (const Error&) {
+        throw;
+    } catch (const std::runtime_error& e) {
+        throw Error(e.what());
+    }
+}
+
+}  // namespace
+
+std::vector<RenderLight> frame_lights(const EmbreeScene& embree, const RenderCamera& camera) {
+    std::vector<RenderLight> lights = embree.lights();
+    if (lights.empty()) lights.push_back(default_light(camera));
+    return lights;
+}
+
+void check_frame_extent(const EmbreeScene& embree, const std::vector<RenderLight>& lights, const RenderCamera& camera) {
+    if (std::string problem = check_render_extent(embree, lights, camera); !problem.empty()) throw input_error(problem);
+}
+
+ShotRenderer::ShotRenderer(const Scene& scene, const Animation& animation, const ShotSettings& settings,
+                           DiagnosticSink& warnings)
+    : scene_(scene), animation_(animation), settings_(settings) {
+    // The cameras and their fields of view are the same at every time; only
+    // where they are moves.
+    const std::optional<ShotCamera> chosen = choose_camera(settings_, animation_.state_at(0).cameras, scene_.path);
+    // Psurfs and their bottom-level scenes are built once; each frame only
+    // moves instances and re-commits the top level. Any pose does to build
+    // from: every frame places every instance again.
+    embree_step([&] { embree_.emplace(pose_scene(scene_)); });
+    if (chosen) camera_ = *chosen;
+    else embree_step([&] { camera_ = automatic_view(scene_, animation_, *embree_, settings_); });
+    default_lighting_ = embree_->lights().empty();
+    if (default_lighting_)
+        warnings.warning(SourceLoc{0, 0}, "the scene has no light; rendering with a default headlight at the camera, "
+                                          "colour (0.8, 0.8, 0.8), ambient (0.5, 0.5, 0.5) (docs/rendering.md)");
+
+    ImageMetadata& m = metadata_;
+    m.software = fmt::format("peabody {}", kVersion);
+    // Absolute, so that a farm task and a local render of the same file,
+    // started from different folders, record the same scene.
+    std::error_code ec;
+    m.scene = std::filesystem::weakly_canonical(std::filesystem::absolute(scene_.path), ec).string();
+    if (ec) m.scene = scene_.path;
+    m.camera = camera_.name;
+    m.spp = settings_.spp;
+    m.fps = settings_.fps;
+    for (const RenderInstance& inst : embree_->instances()) {
+        m.segment_names.resize(inst.segment_id);
+        m.segment_names[inst.segment_id - 1] =
+            scene_.figures[inst.figure].name + "." + scene_.figures[inst.figure].segments[inst.segment].name;
+    }
+    for (const Figure& f : scene_.figures) m.figure_names.push_back(f.name);
+}
+
+FrameTimes ShotRenderer::pose(int frame) {
+    FrameTimes t;
+    const auto start = Clock::now();
+    Clock::time_point posing, updating;
+    {
+        // The state is freed before the update, and assigning the pose frees
+        // the previous frame's: both are part of posing a frame.
+        const SceneState state = animation_.state_at(frame_time(frame, settings_.fps));
+        posing = Clock::now();
+        posed_ = pose_scene(scene_, state);
+    }
+    updating = Clock::now();
+    embree_step([&] {
+        fault_point("update-throws", frame);
+        embree_->update(posed_);
+    });
+    const auto end = Clock::now();
+    t.state_at = seconds_between(start, posing);
+    t.pose_scene = seconds_between(posing, updating);
+    t.update = seconds_between(updating, end);
+    t.top_commit = embree_->stats().top_commit_ms / 1e3;
+    return t;
+}
+
+ShotFrame ShotRenderer::render(int frame, const std::atomic<bool>* cancel) {
+    FrameTimes times = pose(frame);
+    const auto start = Clock::now();
+    const RenderCamera camera = camera_.at(posed_, settings_.width, settings_.height);
+    const std::vector<RenderLight> lights = frame_lights(*embree_, camera);
+    check_frame_extent(*embree_, lights, camera);
+
+    RenderSettings trace;
+    trace.spp = settings_.spp;
+    trace.frame = static_cast<uint32_t>(frame);  // keys the sample pattern
+    trace.falloff = settings_.falloff;
+    trace.aovs = settings_.aovs;
+    trace.cancel = cancel;
+    RenderStats stats;
+    Film film = render_image(*embree_, lights, camera, trace, &stats);
+
+    ImageMetadata m = metadata_;
+    m.frame = frame;
+    m.time = frame_time(frame, settings_.fps);
+    m.world_to_camera = camera.world_to_camera_exr();
+    m.world_to_ndc = camera.world_to_ndc();
+    m.render_seconds = stats.seconds;
+    // The colours as evaluated at this frame, which relighting scales from.
+    for (const RenderLight& l : lights) m.lights.push_back(LightRecord{l.name, l.color, l.ambient});
+    times.render = seconds_between(start, Clock::now());
+    return ShotFrame{std::move(film), std::move(m), stats, times};
+}
+
+}  // namespace peabody
