@@ -149,6 +149,14 @@ TEST(ShadowRayOffset, TheInputFromATrianglesCorners) {
     // Tilted out of y = 0 by one node, it is no longer in a coordinate plane.
     EXPECT_FALSE(
         shadow_ray_offset_input<double>(c0, c1, Imath::V3d(0, 1, 2000), pl, pw, m, linear).in_coordinate_plane);
+    // The same in float, as a float path would fill it.
+    const ShadowRayOffsetInput<float> f =
+        shadow_ray_offset_input<float>(Imath::V3f(c0), Imath::V3f(c1), Imath::V3f(c2), Imath::V3f(pl), Imath::V3f(pw),
+                                       Imath::M44f(m), Imath::M33f(linear.inverse().transposed()));
+    EXPECT_EQ(f.triangle_extent, 2000.0f);
+    EXPECT_EQ(f.triangle_area2, 4e6f);
+    EXPECT_TRUE(f.in_coordinate_plane);
+    EXPECT_NEAR(shadow_ray_offset(f), shadow_ray_offset(in), 1e-6 * shadow_ray_offset(in));
 }
 
 TEST(ShadowRayOffset, FloatGivesTheSameOffset) {
