@@ -16,7 +16,7 @@
 //     }
 //
 // "embree" and "embree_isa" say which Embree and which of its kernels
-// recorded the frames (embree_build.h); with "peabody" they decide whether a
+// recorded the frames (render/embree_device.h, embree_build); with "peabody" they decide whether a
 // check must match exactly. A manifest without them (written before they
 // were recorded) is checked within its thresholds.
 // "render" may also hold "camera", "camera_xform" and "fov" (degrees), as
