@@ -34,9 +34,12 @@ bool within_extent(const Imath::Box3d& b) {
 double max_abs(const Imath::V3d& c) { return std::max({std::abs(c.x), std::abs(c.y), std::abs(c.z)}); }
 bool non_negative(const Imath::V3d& c) { return c.x >= 0 && c.y >= 0 && c.z >= 0; }
 
-bool same_material(const Material& a, const Material& b) {
-    return a.ambient == b.ambient && a.diffuse == b.diffuse && a.specular == b.specular &&
-           a.glossiness == b.glossiness;
+// The renderer's float material is the segment's, rounded once.
+bool same_material(const ShadingMaterial& a, const Material& m) {
+    const ShadingMaterial b = shading_material(m);
+    for (int c = 0; c < 3; ++c)
+        if (a.ambient[c] != b.ambient[c] || a.diffuse[c] != b.diffuse[c] || a.specular[c] != b.specular[c]) return false;
+    return a.glossiness == b.glossiness;
 }
 
 std::string at_pixel(const Film& film, size_t p) {
@@ -154,9 +157,10 @@ void check_embree_scene(const EmbreeScene& embree, const PosedScene& posed) {
             PEABODY_FUZZ_CHECK(it->second == seg.psurf.get(), where + ": two psurfs share a mesh");
             if (added) check_render_mesh(meshes[inst.mesh], *seg.psurf);
             PEABODY_FUZZ_CHECK(inst.object_to_world == seg.global, where + " is not where its segment is posed");
-            PEABODY_FUZZ_CHECK(inst.materials.size() == seg.materials.size(), where);
-            for (size_t m = 0; m < inst.materials.size(); ++m)
-                PEABODY_FUZZ_CHECK(same_material(inst.materials[m], seg.materials[m]), where);
+            PEABODY_FUZZ_CHECK(inst.material_count == seg.materials.size(), where);
+            PEABODY_FUZZ_CHECK(inst.material_base + inst.material_count <= embree.materials().size(), where);
+            for (uint32_t m = 0; m < inst.material_count; ++m)
+                PEABODY_FUZZ_CHECK(same_material(embree.materials()[inst.material(m)], seg.materials[m]), where);
         }
     PEABODY_FUZZ_CHECK(i == instances.size(), "instances out of scene order");
     // So every segment whose psurf gives triangles has an instance: a mesh
@@ -191,19 +195,15 @@ ColourRange colour_range(const EmbreeScene& embree, const std::vector<RenderLigh
         largest = std::max(largest, max_abs(c));
         range.non_negative = range.non_negative && non_negative(c);
     };
-    // Faces whose attribute index the segment lacks get the default material.
-    const Material fallback = material_of(Attribute{});
-    take(fallback.ambient, ka);
-    take(fallback.diffuse, kd);
-    take(fallback.specular, ks);
-    for (const RenderInstance& inst : embree.instances()) {
-        for (const Material& m : inst.materials) {
-            take(m.ambient, ka);
-            take(m.diffuse, kd);
-            take(m.specular, ks);
-        }
-        for (const Imath::V3f& c : embree.meshes()[inst.mesh].node_color) take(Imath::V3d(c), node);
+    // Entry 0 is the default material, which faces whose attribute index the
+    // segment lacks get.
+    for (const ShadingMaterial& m : embree.materials()) {
+        take(Imath::V3d(m.ambient[0], m.ambient[1], m.ambient[2]), ka);
+        take(Imath::V3d(m.diffuse[0], m.diffuse[1], m.diffuse[2]), kd);
+        take(Imath::V3d(m.specular[0], m.specular[1], m.specular[2]), ks);
     }
+    for (const RenderInstance& inst : embree.instances())
+        for (const Imath::V3f& c : embree.meshes()[inst.mesh].node_color) take(Imath::V3d(c), node);
     double colour = 0, ambient = 0;
     for (const RenderLight& l : lights) {
         colour += max_abs(l.color);
