@@ -21,6 +21,7 @@
 #include "support/test_support.h"
 
 using namespace peabody;
+using peabody::test::error_of;
 using peabody::test::read_text;
 using peabody::test::run_peabody;
 using peabody::test::TempDir;
@@ -177,7 +178,7 @@ TEST(ContactSheet, PngFramesArePastedExactlyAndTheRestIsBackground) {
     TempDir dir;
     const auto frames = four_pngs(dir);
     const fs::path sheet = dir.path() / "sheet.png";
-    ASSERT_EQ(write_contact_sheet(frames, small_options(false), sheet.string()), "");
+    ASSERT_EQ(error_of([&] { write_contact_sheet(frames, small_options(false), sheet.string()); }), "");
     const Image8 img = read8(sheet);
     ASSERT_EQ(img.width, 76);
     ASSERT_EQ(img.height, 48);
@@ -217,7 +218,7 @@ TEST(ContactSheet, ExrFramesGoThroughTheDisplayTransform) {
     ContactSheetOptions o = small_options(false);
     o.background = {0, 0, 0};
     const fs::path sheet = dir.path() / "sheet.png";
-    ASSERT_EQ(write_contact_sheet(frames, o, sheet.string()), "");
+    ASSERT_EQ(error_of([&] { write_contact_sheet(frames, o, sheet.string()); }), "");
     const Image8 img = read8(sheet);
     const ContactSheetLayout l = contact_sheet_layout(4, 32, 18, o);
     for (size_t i = 0; i < 4; ++i)
@@ -225,7 +226,7 @@ TEST(ContactSheet, ExrFramesGoThroughTheDisplayTransform) {
 
     // The Raw view leaves values alone: 0.21586 * 255 = 55.
     o.view = "Raw";
-    ASSERT_EQ(write_contact_sheet(frames, o, sheet.string()), "");
+    ASSERT_EQ(error_of([&] { write_contact_sheet(frames, o, sheet.string()); }), "");
     EXPECT_TRUE(near(read8(sheet).at(4 + 16, 4 + 9), {55, 55, 55}, 1));
 }
 
@@ -243,7 +244,7 @@ TEST(ContactSheet, FramesOfOtherSizesAreFittedAndCentred) {
     ContactSheetOptions o = small_options(false);
     o.columns = 3;
     const fs::path sheet = dir.path() / "sheet.png";
-    ASSERT_EQ(write_contact_sheet(frames, o, sheet.string()), "");
+    ASSERT_EQ(error_of([&] { write_contact_sheet(frames, o, sheet.string()); }), "");
     const Image8 img = read8(sheet);
     ASSERT_EQ(img.width, 3 * 32 + 4 * 4);
     ASSERT_EQ(img.height, 18 + 2 * 4);
@@ -262,8 +263,8 @@ TEST(ContactSheet, LabelsChangeOnlyTheirStrips) {
     TempDir dir;
     const auto frames = four_pngs(dir);  // labels 0001 .. 0004
     const fs::path on = dir.path() / "on.png", off = dir.path() / "off.png";
-    ASSERT_EQ(write_contact_sheet(frames, small_options(true), on.string()), "");
-    ASSERT_EQ(write_contact_sheet(frames, small_options(false), off.string()), "");
+    ASSERT_EQ(error_of([&] { write_contact_sheet(frames, small_options(true), on.string()); }), "");
+    ASSERT_EQ(error_of([&] { write_contact_sheet(frames, small_options(false), off.string()); }), "");
     const Image8 a = read8(on), b = read8(off);
     const ContactSheetLayout la = contact_sheet_layout(4, 32, 18, small_options(true));
     const ContactSheetLayout lb = contact_sheet_layout(4, 32, 18, small_options(false));
@@ -310,7 +311,7 @@ TEST(ContactSheet, LongLabelsAreClippedToTheirTile) {
     auto frames = four_pngs(dir);
     for (auto& f : frames) f.label = "0123456789:-./_";  // 89 pixels wide for a 32-pixel tile
     const fs::path sheet = dir.path() / "sheet.png";
-    ASSERT_EQ(write_contact_sheet(frames, small_options(true), sheet.string()), "");
+    ASSERT_EQ(error_of([&] { write_contact_sheet(frames, small_options(true), sheet.string()); }), "");
     const Image8 img = read8(sheet);
     // The gap columns between and around tiles stay background in every row.
     int in_gaps = 0;
@@ -325,37 +326,40 @@ TEST(ContactSheet, NothingIsWrittenOnError) {
     TempDir dir;
     auto frames = four_pngs(dir);
     const fs::path sheet = dir.path() / "sheet.png";
-    ASSERT_EQ(write_contact_sheet(frames, small_options(false), sheet.string()), "");
+    ASSERT_EQ(error_of([&] { write_contact_sheet(frames, small_options(false), sheet.string()); }), "");
     const std::string before = read_text(sheet.string());
 
     // A frame that cannot be read: the error names it, the old sheet stays.
     frames[2].path = (dir.path() / "nosuch.png").string();
-    const std::string error = write_contact_sheet(frames, small_options(false), sheet.string());
+    const std::string error = error_of([&] { write_contact_sheet(frames, small_options(false), sheet.string()); });
     EXPECT_NE(error.find("nosuch.png"), std::string::npos) << error;
     EXPECT_EQ(read_text(sheet.string()), before);
 
     // A file that is not an image.
     const std::string junk = dir.write("junk.png", "not a png");
     frames[2].path = junk;
-    EXPECT_NE(write_contact_sheet(frames, small_options(false), sheet.string()).find("junk.png"), std::string::npos);
+    EXPECT_NE(error_of([&] { write_contact_sheet(frames, small_options(false), sheet.string()); }).find("junk.png"),
+              std::string::npos);
     EXPECT_EQ(read_text(sheet.string()), before);
     EXPECT_EQ(files_in(dir.path()).size(), 6u) << "four frames, junk, the sheet: no temporary file";
 }
 
 TEST(ContactSheet, RefusesSceneLinearAndUnknownOutputsAndBadOptions) {
     ContactSheetOptions o = small_options(false);
-    EXPECT_NE(check_contact_sheet_output("sheet.exr", o).find("display-referred"), std::string::npos);
-    EXPECT_NE(check_contact_sheet_output("sheet.nosuchformat", o).find("no image format"), std::string::npos);
-    EXPECT_EQ(check_contact_sheet_output("sheet.jpg", o), "");
+    EXPECT_NE(error_of([&] { check_contact_sheet_output("sheet.exr", o); }).find("display-referred"),
+              std::string::npos);
+    EXPECT_NE(error_of([&] { check_contact_sheet_output("sheet.nosuchformat", o); }).find("no image format"),
+              std::string::npos);
+    EXPECT_EQ(error_of([&] { check_contact_sheet_output("sheet.jpg", o); }), "");
     o.view = "Filmic";
-    EXPECT_NE(check_contact_sheet_output("sheet.png", o).find("view 'Filmic'"), std::string::npos);
+    EXPECT_NE(error_of([&] { check_contact_sheet_output("sheet.png", o); }).find("view 'Filmic'"), std::string::npos);
     o = small_options(false);
     o.tile_width = 0;
-    EXPECT_NE(check_contact_sheet_output("sheet.png", o).find("tile width"), std::string::npos);
+    EXPECT_NE(error_of([&] { check_contact_sheet_output("sheet.png", o); }).find("tile width"), std::string::npos);
     TempDir dir;
-    EXPECT_NE(write_contact_sheet(four_pngs(dir), o, (dir.path() / "s.png").string()), "");
+    EXPECT_NE(error_of([&] { write_contact_sheet(four_pngs(dir), o, (dir.path() / "s.png").string()); }), "");
     EXPECT_FALSE(fs::exists(dir.path() / "s.png"));
-    EXPECT_EQ(write_contact_sheet({}, small_options(false), (dir.path() / "s.png").string()),
+    EXPECT_EQ(error_of([&] { write_contact_sheet({}, small_options(false), (dir.path() / "s.png").string()); }),
               "a contact sheet needs at least one frame");
 }
 
@@ -421,7 +425,7 @@ TEST(Movie, RunsFfmpegWithNumberedInputsAndRenamesItsOutput) {
     MovieOptions o;
     o.fps = 23.976;
     const fs::path movie = dir.path() / "out/movie.mp4";
-    ASSERT_EQ(write_movie(frames, o, ffmpeg, movie.string()), "");
+    ASSERT_EQ(error_of([&] { write_movie(frames, o, ffmpeg, movie.string()); }), "");
     EXPECT_EQ(read_text(movie.string()), "movie");
     EXPECT_EQ(files_in(dir.path() / "out"), (std::vector<std::string>{"movie.mp4"})) << "the temporary name is gone";
 
@@ -454,8 +458,9 @@ TEST(Movie, AFailingFfmpegLeavesNothing) {
     write_png(dir.path() / "a.png", 32, 18, {255, 0, 0});
     const std::string ffmpeg = fake_ffmpeg(dir, 3);
     const fs::path movie = dir.path() / "movie.mp4";
-    const std::string error =
+    const std::string error = error_of([&] {
         write_movie({{(dir.path() / "a.png").string(), ""}}, MovieOptions{}, ffmpeg, movie.string());
+    });
     EXPECT_NE(error.find("failed with exit status 3"), std::string::npos) << error;
     EXPECT_EQ(files_in(dir.path()), (std::vector<std::string>{"a.png", "bin", "record"}))
         << "no movie, no temporary file";
@@ -475,7 +480,7 @@ TEST(Movie, RealFfmpegWritesAnMp4) {
     write_exr(dir.path() / "f3.exr", 32, 18, {0.21586f, 0.21586f, 0.21586f, 1});
     frames.push_back({(dir.path() / "f3.exr").string(), ""});
     const fs::path movie = dir.path() / "movie.mp4";
-    ASSERT_EQ(write_movie(frames, MovieOptions{}, ffmpeg, movie.string()), "");
+    ASSERT_EQ(error_of([&] { write_movie(frames, MovieOptions{}, ffmpeg, movie.string()); }), "");
     const std::string bytes = read_text(movie.string());
     ASSERT_GT(bytes.size(), 8u);
     EXPECT_EQ(bytes.substr(4, 4), "ftyp") << "an ISO media file";

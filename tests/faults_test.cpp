@@ -241,8 +241,9 @@ INSTANTIATE_TEST_SUITE_P(Points, TerminatedAt, ::testing::Values("before-frame",
 // error names the frame, the failed frame is listed, and the run exits 1.
 TEST(FaultPoints, AThrowInOneFramesUpdateFailsThatFrameOnly) {
     TempDir dir;
-    const std::vector<std::string> args = {"render", kShot, "-o", (dir.path() / "f.####.png").string(), "--res",
-                                           "48x27", "--spp", "1", "--frames", "0-4", "-q"};
+    const std::vector<std::string> args = {"render",   kShot,   "-o",    (dir.path() / "f.####.png").string(),
+                                           "--res",    "48x27", "--spp", "1",
+                                           "--frames", "0-4",   "-q"};
     const RunResult r = run_peabody(args, {}, {"PEABODY_TEST_STOP_AT=update-throws:2"});
     EXPECT_EQ(r.exit_code, 1) << r.err;
     EXPECT_EQ(r.err,
@@ -255,8 +256,9 @@ TEST(FaultPoints, AThrowInOneFramesUpdateFailsThatFrameOnly) {
     // Alone, the frame fails the same way (exit 1: not the input's fault),
     // and the same frame renders when nothing throws.
     TempDir one;
-    const std::vector<std::string> alone = {"render", kShot, "-o", (one.path() / "f.####.png").string(), "--res",
-                                            "48x27", "--spp", "1", "--frame", "2", "-q"};
+    const std::vector<std::string> alone = {"render",  kShot,   "-o",    (one.path() / "f.####.png").string(),
+                                            "--res",   "48x27", "--spp", "1",
+                                            "--frame", "2",     "-q"};
     const RunResult single = run_peabody(alone, {}, {"PEABODY_TEST_STOP_AT=update-throws:2"});
     EXPECT_EQ(single.exit_code, 1) << single.err;
     EXPECT_EQ(single.err, "peabody render: error: frame 2: a test fault at update-throws:2 (PEABODY_TEST_STOP_AT)\n");

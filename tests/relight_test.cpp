@@ -23,6 +23,7 @@
 #include "support/test_support.h"
 
 using namespace peabody;
+using peabody::test::error_of;
 using peabody::test::read_text;
 using peabody::test::run_peabody;
 using peabody::test::TempDir;
@@ -40,7 +41,7 @@ TEST(LightRecordText, EveryDoubleReadsBackExactly) {
     };
     const std::string text = lights_to_text(lights);
     std::vector<LightRecord> back;
-    ASSERT_EQ(lights_from_text(text, back), "") << text;
+    ASSERT_EQ(error_of([&] { back = lights_from_text(text); }), "") << text;
     ASSERT_EQ(back.size(), 2u);
     for (size_t l = 0; l < 2; ++l) {
         EXPECT_EQ(back[l].layer, lights[l].layer);
@@ -58,20 +59,19 @@ TEST(LightRecordText, EveryDoubleReadsBackExactly) {
 }
 
 TEST(LightRecordText, MalformedTextIsRefusedWithTheReason) {
-    std::vector<LightRecord> l;
-    EXPECT_EQ(lights_from_text("not json", l), "it is not a JSON array");
-    EXPECT_EQ(lights_from_text("{}", l), "it is not a JSON array");
-    EXPECT_EQ(lights_from_text(R"([{"color":[1,1,1],"ambient":[0,0,0]}])", l), "light 1 has no layer name");
-    EXPECT_EQ(lights_from_text(R"([{"layer":"a","color":[1,1],"ambient":[0,0,0]}])", l),
+    auto error = [](const std::string& text) { return error_of([&] { lights_from_text(text); }); };
+    EXPECT_EQ(error("not json"), "it is not a JSON array");
+    EXPECT_EQ(error("{}"), "it is not a JSON array");
+    EXPECT_EQ(error(R"([{"color":[1,1,1],"ambient":[0,0,0]}])"), "light 1 has no layer name");
+    EXPECT_EQ(error(R"([{"layer":"a","color":[1,1],"ambient":[0,0,0]}])"),
               "light 'a' has no colour of three finite numbers");
-    EXPECT_EQ(lights_from_text(R"([{"layer":"a","color":[1,1,1],"ambient":[0,"x",0]}])", l),
+    EXPECT_EQ(error(R"([{"layer":"a","color":[1,1,1],"ambient":[0,"x",0]}])"),
               "light 'a' has no ambient colour of three finite numbers");
-    EXPECT_EQ(lights_from_text(R"([{"layer":"a","color":[1,1,1],"ambient":[0,0,0]},)"
-                               R"({"layer":"a","color":[1,1,1],"ambient":[0,0,0]}])",
-                               l),
+    EXPECT_EQ(error(R"([{"layer":"a","color":[1,1,1],"ambient":[0,0,0]},)"
+                    R"({"layer":"a","color":[1,1,1],"ambient":[0,0,0]}])"),
               "light 'a' is listed twice");
-    EXPECT_EQ(lights_from_text("[]", l), "");
-    EXPECT_TRUE(l.empty());
+    EXPECT_EQ(error("[]"), "");
+    EXPECT_TRUE(lights_from_text("[]").empty());
 }
 
 // ---- Relighting semantics ---------------------------------------------------
@@ -90,7 +90,7 @@ TEST(Relighting, SettingsThenTheAmbientMultiplier) {
     r.lights = {{"fill_bulb", false, {3, 3, 3}}, {"key_bulb", false, {0.5, 1, 0}}, {"fill_bulb", true, {}}};
     r.ambient_scale = {2, 0.5, 1};
     std::vector<LightRecord> out;
-    ASSERT_EQ(apply_relighting(kTwoLights, r, out), "");
+    ASSERT_EQ(error_of([&] { out = apply_relighting(kTwoLights, r); }), "");
     // key: the new colour; its ambient colour as rendered, times the multiplier.
     EXPECT_EQ(out[0].color, Imath::V3d(0.5, 1, 0));
     EXPECT_EQ(out[0].ambient, Imath::V3d(0.4, 0.2, 0.1));
@@ -100,24 +100,24 @@ TEST(Relighting, SettingsThenTheAmbientMultiplier) {
     // A colour after off restores the rendered ambient colour: each setting
     // is the light's whole new state.
     r.lights.push_back({"fill_bulb", false, {1, 1, 1}});
-    ASSERT_EQ(apply_relighting(kTwoLights, r, out), "");
+    ASSERT_EQ(error_of([&] { out = apply_relighting(kTwoLights, r); }), "");
     EXPECT_EQ(out[1].ambient, Imath::V3d(0.4, 0.05, 0.1));
 }
 
 TEST(Relighting, UnknownLightsAreNamedWithASuggestion) {
-    EXPECT_EQ(unknown_light(kTwoLights, "key_bulb", "'a.exr'"), "");
-    EXPECT_EQ(unknown_light(kTwoLights, "key_blub", "'a.exr'"),
+    EXPECT_EQ(error_of([] { check_light(kTwoLights, "key_bulb", "'a.exr'"); }), "");
+    EXPECT_EQ(error_of([] { check_light(kTwoLights, "key_blub", "'a.exr'"); }),
               "no light 'key_blub' in 'a.exr' (lights: key_bulb, fill_bulb) (did you mean 'key_bulb'?)");
-    EXPECT_EQ(unknown_light(kTwoLights, "sun", "'a.exr'"), "no light 'sun' in 'a.exr' (lights: key_bulb, fill_bulb)");
+    EXPECT_EQ(error_of([] { check_light(kTwoLights, "sun", "'a.exr'"); }),
+              "no light 'sun' in 'a.exr' (lights: key_bulb, fill_bulb)");
     Relighting r;
     r.lights = {{"sun", true, {}}};
-    std::vector<LightRecord> out;
-    EXPECT_NE(apply_relighting(kTwoLights, r, out), "");
+    EXPECT_NE(error_of([&] { apply_relighting(kTwoLights, r); }), "");
 }
 
 TEST(Relighting, LightAloneTurnsEveryOtherLightOff) {
     std::vector<LightRecord> out;
-    ASSERT_EQ(apply_relighting(kTwoLights, light_alone(kTwoLights, 1), out), "");
+    ASSERT_EQ(error_of([&] { out = apply_relighting(kTwoLights, light_alone(kTwoLights, 1)); }), "");
     EXPECT_EQ(out[0].color, Imath::V3d(0, 0, 0));
     EXPECT_EQ(out[0].ambient, Imath::V3d(0, 0, 0));
     EXPECT_EQ(out[1].color, kTwoLights[1].color);
@@ -131,7 +131,8 @@ TEST(LayerScales, ChannelByChannelAndZeroChannelsRefused) {
     relit[1].color = {0, 0, 0};  // fill off: 0 red stays 0, which is fine
     relit[1].ambient = {0, 0, 0};
     LayerScales s;
-    ASSERT_EQ(layer_scales(kTwoLights, relit, s), "");
+    ASSERT_EQ(error_of([&] { s = layer_scales(kTwoLights, relit); }), "");
+    EXPECT_EQ(unscalable_layer(kTwoLights, relit), std::nullopt);
     EXPECT_EQ(s.lights[0], Imath::V3d(0.5, 2, 0));
     EXPECT_EQ(s.lights[1], Imath::V3d(0, 0, 0));
     // Sum of ambients: rendered (0.4, 0.5, 0.2), relit (0.4, 0.2, 0.1).
@@ -139,19 +140,18 @@ TEST(LayerScales, ChannelByChannelAndZeroChannelsRefused) {
 
     // fill was rendered with no red: its layer holds none to scale up.
     relit[1].color = {0.5, 1, 1};
-    size_t failed = 99;
-    EXPECT_EQ(layer_scales(kTwoLights, relit, s, &failed),
+    EXPECT_EQ(error_of([&] { layer_scales(kTwoLights, relit); }),
               "light 'fill_bulb' was rendered with no red (colour (0, 1, 1)), so its layer has no red to scale to 0.5; "
               "render it with some red first");
-    EXPECT_EQ(failed, 1u);
+    EXPECT_EQ(unscalable_layer(kTwoLights, relit), 1u);
 
     // Nor can an ambient channel rendered as 0 everywhere become non-zero.
     std::vector<LightRecord> dark = kTwoLights;
     dark[0].ambient = dark[1].ambient = {0.1, 0, 0.1};
     relit = dark;
     relit[1].ambient = {0.1, 0.3, 0.1};
-    EXPECT_NE(layer_scales(dark, relit, s, &failed).find("no green ambient"), std::string::npos);
-    EXPECT_EQ(failed, 2u);
+    EXPECT_NE(error_of([&] { layer_scales(dark, relit); }).find("no green ambient"), std::string::npos);
+    EXPECT_EQ(unscalable_layer(dark, relit), 2u);
 }
 
 // ---- Recombining pixels -----------------------------------------------------
@@ -186,7 +186,7 @@ const std::vector<float> kPixel{1.0f,  0.6f, 0.85f, 1,    0.1f, 0.2f, 0.3f, 0.5f
 
 TEST(RelightPixels, ScalesTheLayersAndSumsTheBeauty) {
     LayerChannels ch;
-    ASSERT_EQ(find_layer_channels(kChannels, kTwoLights, ch), "");
+    ASSERT_EQ(error_of([&] { ch = find_layer_channels(kChannels, kTwoLights); }), "");
     EXPECT_EQ(ch.alpha, 3);
     // key to (0.5, 1, 0): x(0.5, 2, 0); fill off; ambient multiplier (2, 0.5, 1).
     // Ambient colours: key (0.4, 0.2, 0.1), fill 0; the rendered sum was
@@ -209,15 +209,14 @@ TEST(RelightPixels, ScalesTheLayersAndSumsTheBeauty) {
 }
 
 TEST(RelightPixels, MissingLayersAreNamed) {
-    LayerChannels ch;
     std::vector<std::string> no_unlit = kChannels;
     no_unlit.erase(no_unlit.begin() + 7, no_unlit.begin() + 10);
-    EXPECT_EQ(find_layer_channels(no_unlit, kTwoLights, ch), "it has no unlit layer (unlit.R/G/B)");
+    EXPECT_EQ(error_of([&] { find_layer_channels(no_unlit, kTwoLights); }), "it has no unlit layer (unlit.R/G/B)");
     const std::vector<std::string> rgba{"R", "G", "B", "A"};
-    EXPECT_EQ(find_layer_channels(rgba, kTwoLights, ch), "it has no ambient layer (ambient.R/G/B)");
+    EXPECT_EQ(error_of([&] { find_layer_channels(rgba, kTwoLights); }), "it has no ambient layer (ambient.R/G/B)");
     std::vector<LightRecord> three = kTwoLights;
     three.push_back({"rim_bulb", {1, 1, 1}, {0, 0, 0}});
-    EXPECT_EQ(find_layer_channels(kChannels, three, ch),
+    EXPECT_EQ(error_of([&] { find_layer_channels(kChannels, three); }),
               "it has no layer for its light 'rim_bulb' (light.rim_bulb.R/G/B)");
 }
 
@@ -410,10 +409,7 @@ double max_beauty_difference(const Exr& a, const Exr& b) {
 }
 
 std::vector<LightRecord> lights_of(const Exr& e) {
-    std::vector<LightRecord> l;
-    const std::string error = lights_from_text(e.spec.get_string_attribute("peabody:lights"), l);
-    if (!error.empty()) throw std::runtime_error(error);
-    return l;
+    return lights_from_text(e.spec.get_string_attribute("peabody:lights"));
 }
 
 ::testing::AssertionResult same(const Imath::V3d& got, const V3& want) {

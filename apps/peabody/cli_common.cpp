@@ -10,6 +10,7 @@
 #include <limits>
 #include <string_view>
 
+#include "core/file_io.h"
 #include "core/suggest.h"
 
 namespace peabody::cli {
@@ -172,8 +173,9 @@ int report_error(const std::string& command, const Error& e) {
     return e.kind() == ErrorKind::Input ? kExitBadInput : kExitFailure;
 }
 
-void print_option_error(const std::string& option, const std::string& text, size_t offset, const std::string& message) {
-    report_error(option, Error::in_option(option, text, offset, message));
+void write_output_file(const std::string& path, std::string_view text) {
+    if (std::string e = write_file_atomic(path, text); !e.empty())
+        throw Error(fmt::format("cannot write '{}': {}", path, e));
 }
 
 }  // namespace peabody::cli

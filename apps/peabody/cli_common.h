@@ -6,6 +6,7 @@
 
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/diagnostics.h"
@@ -79,9 +80,21 @@ void print_diagnostics(const DiagnosticSink& sink, const SourceManager& sources)
 // else kExitFailure. The one way the commands show an Error (core/error.h).
 int report_error(const std::string& command, const Error& e);
 
-// An error in the text of a command-line option, printed like one in a file:
-// "--frames:1:5: error: MESSAGE", the text, and a caret under byte `offset`
-// (report_error of Error::in_option).
-void print_option_error(const std::string& option, const std::string& text, size_t offset, const std::string& message);
+// Runs `body`, a command's work, as the one place that command's Errors are
+// reported: returns what `body` returns, or, when it throws an Error,
+// report_error's exit status.
+template <class Body>
+int run_reporting(const std::string& command, Body&& body) {
+    try {
+        return body();
+    } catch (const Error& e) {
+        return report_error(command, e);
+    }
+}
+
+// Writes `text` to `path` atomically (write_file_atomic, which creates the
+// missing folders). Throws an Error "cannot write 'PATH': REASON" when it
+// cannot.
+void write_output_file(const std::string& path, std::string_view text);
 
 }  // namespace peabody::cli

@@ -74,17 +74,19 @@ int run_fmt(const FmtOptions& o) {
         if (ec) target = o.file;
         struct stat st {};
         const bool had_mode = ::stat(target.c_str(), &st) == 0;
-        if (std::string err = write_file_atomic(target.string(), text); !err.empty()) {
-            std::fprintf(stderr, "peabody fmt: error: cannot write '%s': %s\n", target.c_str(), err.c_str());
-            return kExitFailure;
+        try {
+            write_output_file(target.string(), text);
+        } catch (const Error& e) {
+            return report_error("peabody fmt", e);
         }
         if (had_mode) ::chmod(target.c_str(), st.st_mode & 07777);
         return kExitOk;
     }
     if (!o.output.empty()) {
-        if (std::string err = write_file_atomic(o.output, text); !err.empty()) {
-            std::fprintf(stderr, "peabody fmt: error: cannot write '%s': %s\n", o.output.c_str(), err.c_str());
-            return kExitFailure;
+        try {
+            write_output_file(o.output, text);
+        } catch (const Error& e) {
+            return report_error("peabody fmt", e);
         }
         return kExitOk;
     }

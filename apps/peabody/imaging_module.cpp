@@ -1,13 +1,14 @@
 #include "imaging_module.h"
 
 #include <dlfcn.h>
+#include <fmt/format.h>
 
-#include <cstdio>
 #include <filesystem>
 #include <string>
 #include <system_error>
 #include <vector>
 
+#include "core/error.h"
 #include "core/version.h"
 
 namespace peabody::cli {
@@ -41,10 +42,7 @@ const ImagingCommands* load_imaging_commands() {
             continue;
         }
         void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
-        if (!handle) {
-            std::fprintf(stderr, "peabody: error: cannot load the image module %s: %s\n", path.c_str(), dlerror());
-            return nullptr;
-        }
+        if (!handle) throw Error(fmt::format("cannot load the image module {}: {}", path.string(), dlerror()));
         using Entry = const ImagingCommands* (*)();
         auto entry = reinterpret_cast<Entry>(dlsym(handle, "peabody_imaging_commands"));
         const ImagingCommands* commands = entry ? entry() : nullptr;
@@ -52,18 +50,13 @@ const ImagingCommands* load_imaging_commands() {
         if (!commands) mismatch = "it has no command table";
         else if (std::string(commands->version) != kVersion) mismatch = std::string("it is from peabody ") + commands->version;
         else if (commands->options_layout != imaging_options_layout()) mismatch = "it is from another build of this version";
-        if (!mismatch.empty()) {
-            std::fprintf(stderr, "peabody: error: the image module %s is not from this build of peabody %s (%s); "
-                                 "reinstall peabody\n",
-                         path.c_str(), kVersion, mismatch.c_str());
-            return nullptr;
-        }
+        if (!mismatch.empty())
+            throw Error(fmt::format("the image module {} is not from this build of peabody {} ({}); reinstall peabody",
+                                    path.string(), kVersion, mismatch));
         // The module stays loaded until the process ends.
         return commands;
     }
-    std::fprintf(stderr, "peabody: error: the image module (%s) is missing; looked for %s\n", kImagingModuleName,
-                 tried.c_str());
-    return nullptr;
+    throw Error(fmt::format("the image module ({}) is missing; looked for {}", kImagingModuleName, tried));
 }
 
 }  // namespace peabody::cli

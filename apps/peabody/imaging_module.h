@@ -43,9 +43,10 @@ constexpr size_t imaging_options_layout() {
 // the executable's folder (beside it in a build tree).
 constexpr const char* kImagingModuleName = "peabody-imaging.so";
 
-// Loads the module and returns its table, or prints why it cannot be loaded
-// ("peabody: error: ...") and returns nullptr. The module is looked for
-// beside the executable (a build tree), then in the installed module folder.
+// Loads the module and returns its table; throws an Error saying why it
+// cannot be loaded (missing, or from another build). The module is looked
+// for beside the executable (a build tree), then in the installed module
+// folder.
 const ImagingCommands* load_imaging_commands();
 
 }  // namespace peabody::cli

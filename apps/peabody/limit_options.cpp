@@ -3,9 +3,9 @@
 #include <fmt/format.h>
 
 #include <charconv>
-#include <stdexcept>
 
 #include "cli_common.h"
+#include "core/error.h"
 #include "core/suggest.h"
 
 namespace peabody::cli {
@@ -40,10 +40,11 @@ const LimitSpec kSpecs[] = {
     {"frames", &Limits::frames, INT32_MAX, "frames rendered by one run"},
 };
 
-// Applies one "NAME=VALUE"; returns the error message, empty when it applied.
-std::string apply_override(const std::string& text, Limits& limits) {
+// Applies one "NAME=VALUE"; throws an input Error saying why it cannot.
+void apply_override(const std::string& text, Limits& limits) {
     const size_t eq = text.find('=');
-    if (eq == std::string::npos) return fmt::format("expected NAME=VALUE such as expression-depth=1000, not '{}'", text);
+    if (eq == std::string::npos)
+        throw input_error(fmt::format("expected NAME=VALUE such as expression-depth=1000, not '{}'", text));
     const std::string name = text.substr(0, eq), value_text = text.substr(eq + 1);
     const LimitSpec* spec = nullptr;
     std::vector<std::string_view> names;
@@ -54,18 +55,17 @@ std::string apply_override(const std::string& text, Limits& limits) {
     if (!spec) {
         std::string known;
         for (std::string_view n : names) known += fmt::format("{}{}", known.empty() ? "" : " ", n);
-        return fmt::format("unknown limit '{}' (known: {}){}", name, known, did_you_mean(name, names));
+        throw input_error(fmt::format("unknown limit '{}' (known: {}){}", name, known, did_you_mean(name, names)));
     }
     uint64_t value = 0;
     const char* end = value_text.data() + value_text.size();
     auto [ptr, ec] = std::from_chars(value_text.data(), end, value);
     if (value_text.empty() || ec != std::errc() || ptr != end || value == 0)
-        return fmt::format("limit {}: expected a whole number from 1 to {}, not '{}'", name, spec->ceiling,
-                           value_text);
+        throw input_error(
+            fmt::format("limit {}: expected a whole number from 1 to {}, not '{}'", name, spec->ceiling, value_text));
     if (value > spec->ceiling)
-        return fmt::format("limit {}: {} is more than its ceiling {}", name, value, spec->ceiling);
+        throw input_error(fmt::format("limit {}: {} is more than its ceiling {}", name, value, spec->ceiling));
     limits.*(spec->field) = value;
-    return {};
 }
 
 }  // namespace
@@ -75,17 +75,22 @@ void add_limit_option(CLI::App* cmd, std::vector<std::string>& overrides) {
                     "Change a limit, NAME=VALUE (repeatable); peabody limits lists them (docs/limits.md)")
         ->allow_extra_args(false)
         ->check(CLI::Validator(
-            [](std::string& text) {
+            // CLI11 takes a validator's error as the text it returns.
+            [](std::string& text) -> std::string {
                 Limits scratch;
-                return apply_override(text, scratch);
+                try {
+                    apply_override(text, scratch);
+                } catch (const Error& e) {
+                    return e.what();
+                }
+                return {};
             },
             "NAME=VALUE"));
 }
 
 Limits resolve_limits(const std::vector<std::string>& overrides) {
     Limits limits;
-    for (const std::string& o : overrides)
-        if (std::string message = apply_override(o, limits); !message.empty()) throw std::invalid_argument(message);
+    for (const std::string& o : overrides) apply_override(o, limits);
     return limits;
 }
 

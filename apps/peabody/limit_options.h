@@ -42,7 +42,7 @@ struct Limits {
 void add_limit_option(CLI::App* cmd, std::vector<std::string>& overrides);
 
 // The defaults with `overrides` applied, in order. Each was validated by the
-// option; a bad one here throws std::invalid_argument with the message.
+// option; a bad one here throws an input Error with the message.
 Limits resolve_limits(const std::vector<std::string>& overrides);
 
 // One line per limit: name, default, ceiling and what it bounds.

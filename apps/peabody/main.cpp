@@ -224,7 +224,6 @@ int main(int argc, char** argv) {
         if (*render || *sheet || *golden.record || *golden.check || *relight) {
             // Only these commands load the image libraries (imaging_module.h).
             const ImagingCommands* imaging = load_imaging_commands();
-            if (!imaging) return kExitFailure;
             if (*render) return imaging->render(render_opts);
             if (*sheet) return imaging->contact_sheet(sheet_opts);
             if (*golden.record) return imaging->golden_record(golden_record_opts);
@@ -233,12 +232,10 @@ int main(int argc, char** argv) {
         }
         if (*fmt_cmd) return run_fmt(fmt_opts);
         if (*posture) return run_posture(posture_opts);
-    } catch (const std::bad_alloc&) {
-        std::fprintf(stderr, "peabody: error: out of memory (a smaller --res or scene would fit)\n");
-        return kExitFailure;
     } catch (const std::exception& e) {
-        std::fprintf(stderr, "peabody: error: %s\n", e.what());
-        return kExitFailure;
+        // What no command caught itself: running out of memory, a library's
+        // exception.
+        return report_error("peabody", as_error(e));
     }
     return kExitFailure;
 }

@@ -65,9 +65,10 @@ int run_posture(const PostureOptions& o) {
         std::fwrite(text.data(), 1, text.size(), stdout);
         return std::fflush(stdout) == 0 ? kExitOk : kExitFailure;
     }
-    if (std::string err = write_file_atomic(o.output, text); !err.empty()) {
-        std::fprintf(stderr, "peabody posture: error: cannot write '%s': %s\n", o.output.c_str(), err.c_str());
-        return kExitFailure;
+    try {
+        write_output_file(o.output, text);
+    } catch (const Error& e) {
+        return report_error("peabody posture", e);
     }
     return kExitOk;
 }

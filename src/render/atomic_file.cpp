@@ -8,6 +8,8 @@
 
 #include <fmt/format.h>
 
+#include "core/error.h"
+
 namespace fs = std::filesystem;
 
 namespace peabody {
@@ -39,31 +41,29 @@ fs::path temporary_path(const fs::path& target) {
            fmt::format(".{}.{}.{}.tmp", target.filename().string(), host_name(), static_cast<long>(getpid()));
 }
 
-std::string create_parent_folder(const fs::path& target) {
-    if (!target.has_parent_path()) return {};
+void create_parent_folder(const fs::path& target) {
+    if (!target.has_parent_path()) return;
     std::error_code ec;
     fs::create_directories(target.parent_path(), ec);
     if (ec)
-        return fmt::format("cannot write '{}': cannot create the folder '{}': {}", target.string(),
-                           target.parent_path().string(), ec.message());
-    return {};
+        throw Error(fmt::format("cannot write '{}': cannot create the folder '{}': {}", target.string(),
+                                target.parent_path().string(), ec.message()));
 }
 
-std::string commit_temporary(const fs::path& temp, const fs::path& target, const std::function<void()>& before_rename) {
+void commit_temporary(const fs::path& temp, const fs::path& target, const std::function<void()>& before_rename) {
     std::error_code ec;
     if (!sync_file(temp)) {
         const std::string error = std::strerror(errno);
         fs::remove(temp, ec);
-        return fmt::format("cannot write '{}': {}", target.string(), error);
+        throw Error(fmt::format("cannot write '{}': {}", target.string(), error));
     }
     if (before_rename) before_rename();
     fs::rename(temp, target, ec);
     if (ec) {
         std::error_code ignored;
         fs::remove(temp, ignored);
-        return fmt::format("cannot write '{}': {}", target.string(), ec.message());
+        throw Error(fmt::format("cannot write '{}': {}", target.string(), ec.message()));
     }
-    return {};
 }
 
 }  // namespace peabody

@@ -21,15 +21,15 @@ std::string host_name();
 // is known (remove_stale_temporaries in image_output.h).
 std::filesystem::path temporary_path(const std::filesystem::path& target);
 
-// Creates the missing folders of `target`. Returns "cannot write 'TARGET':
-// cannot create the folder ...", empty on success.
-std::string create_parent_folder(const std::filesystem::path& target);
+// Creates the missing folders of `target`. Throws an Error "cannot write
+// 'TARGET': cannot create the folder ..." when it cannot.
+void create_parent_folder(const std::filesystem::path& target);
 
 // Flushes `temp` to disk and renames it to `target`; on failure removes
-// `temp` and returns "cannot write 'TARGET': REASON", empty on success.
-// `before_rename`, when given, runs between the flush and the rename (a test
-// hook: fault_point.h).
-std::string commit_temporary(const std::filesystem::path& temp, const std::filesystem::path& target,
-                             const std::function<void()>& before_rename = {});
+// `temp` and throws an Error "cannot write 'TARGET': REASON". `before_rename`,
+// when given, runs between the flush and the rename (a test hook:
+// fault_point.h).
+void commit_temporary(const std::filesystem::path& temp, const std::filesystem::path& target,
+                      const std::function<void()>& before_rename = {});
 
 }  // namespace peabody

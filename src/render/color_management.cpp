@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include "core/error.h"
 #include "render/builtin_ocio_config.h"
 
 namespace peabody {
@@ -28,32 +29,28 @@ std::string display_list(const OCIO::ConstConfigRcPtr& config) {
 }
 
 OCIO::ConstCPUProcessorRcPtr display_processor(const std::string& display_name, const std::string& view_name,
-                                               std::string& error, std::string* encoding) {
+                                               std::string* encoding) {
     try {
         ColorConfig cc = load_color_config();
         const std::string display = display_name.empty() ? cc.config->getDefaultDisplay() : display_name;
         bool found = false;
         for (int d = 0; d < cc.config->getNumDisplays(); ++d) found |= display == cc.config->getDisplay(d);
-        if (!found) {
-            error = fmt::format("display '{}' is not in {}; it has: {}", display, cc.origin, display_list(cc.config));
-            return nullptr;
-        }
+        if (!found)
+            throw input_error(
+                fmt::format("display '{}' is not in {}; it has: {}", display, cc.origin, display_list(cc.config)));
         const std::string view = view_name.empty() ? cc.config->getDefaultView(display.c_str()) : view_name;
         found = false;
         for (int v = 0; v < cc.config->getNumViews(display.c_str()); ++v)
             found |= view == cc.config->getView(display.c_str(), v);
-        if (!found) {
-            error = fmt::format("view '{}' is not a view of display '{}' in {}; it has: {}", view, display, cc.origin,
-                                display_list(cc.config));
-            return nullptr;
-        }
+        if (!found)
+            throw input_error(fmt::format("view '{}' is not a view of display '{}' in {}; it has: {}", view, display,
+                                          cc.origin, display_list(cc.config)));
         if (encoding) *encoding = cc.config->getDisplayViewColorSpaceName(display.c_str(), view.c_str());
         OCIO::ConstProcessorRcPtr p = cc.config->getProcessor(OCIO::ROLE_SCENE_LINEAR, display.c_str(), view.c_str(),
                                                                OCIO::TRANSFORM_DIR_FORWARD);
         return p->getDefaultCPUProcessor();
     } catch (const OCIO::Exception& e) {
-        error = fmt::format("OpenColorIO: {}", e.what());
-        return nullptr;
+        throw input_error(fmt::format("OpenColorIO: {}", e.what()));
     }
 }
 

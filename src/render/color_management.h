@@ -24,9 +24,10 @@ ColorConfig load_color_config();
 std::string display_list(const OCIO::ConstConfigRcPtr& config);
 
 // The processor from scene_linear to `display` and `view` (empty: the
-// config's defaults), or null with an error message naming what exists;
-// `encoding` gets the colour space the view produces, for file metadata.
-OCIO::ConstCPUProcessorRcPtr display_processor(const std::string& display, const std::string& view, std::string& error,
+// config's defaults); `encoding` gets the colour space the view produces,
+// for file metadata. Throws an input Error naming what exists when the
+// config has no such display or view, or when it cannot be read.
+OCIO::ConstCPUProcessorRcPtr display_processor(const std::string& display, const std::string& view,
                                                std::string* encoding = nullptr);
 
 }  // namespace peabody

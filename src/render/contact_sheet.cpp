@@ -18,6 +18,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "core/error.h"
 #include "render/atomic_file.h"
 #include "render/color_management.h"
 #include "render/image_output.h"
@@ -58,9 +59,9 @@ struct Picture {
 
 // Reads `path` into RGBA as the file holds it: scene-linear and associated
 // for EXR and HDR, display-referred and associated for the rest.
-std::string read_file_rgba(const std::string& path, Picture& pic) {
+Picture read_file_rgba(const std::string& path) {
     auto in = OIIO::ImageInput::open(path);
-    if (!in) return fmt::format("cannot read '{}': {}", path, OIIO::geterror());
+    if (!in) throw Error(fmt::format("cannot read '{}': {}", path, OIIO::geterror()));
     const OIIO::ImageSpec spec = in->spec();
     // Colour by channel name (an EXR of peabody's has AOVs after RGBA), else
     // the first three channels; a grey image repeats its first.
@@ -76,7 +77,8 @@ std::string read_file_rgba(const std::string& path, Picture& pic) {
     const size_t n = static_cast<size_t>(spec.width) * spec.height;
     std::vector<float> px(n * nch);
     if (!in->read_image(0, 0, 0, nch, OIIO::TypeDesc::FLOAT, px.data()))
-        return fmt::format("cannot read '{}': {}", path, in->geterror());
+        throw Error(fmt::format("cannot read '{}': {}", path, in->geterror()));
+    Picture pic;
     pic.width = spec.width;
     pic.height = spec.height;
     pic.rgba.resize(n * 4);
@@ -88,22 +90,22 @@ std::string read_file_rgba(const std::string& path, Picture& pic) {
         d[2] = s[b];
         d[3] = a >= 0 ? s[a] : 1.0f;
     }
-    return {};
+    return pic;
 }
 
 // Reads or makes `frame` into display-referred RGBA. `proc` is needed only
 // for scene-linear frames.
-std::string read_picture(const ContactSheetFrame& frame, const OCIO::ConstCPUProcessorRcPtr& proc, Picture& pic) {
+Picture read_picture(const ContactSheetFrame& frame, const OCIO::ConstCPUProcessorRcPtr& proc) {
+    Picture pic;
     if (frame.make) {
-        LinearPicture made;
-        if (std::string e = frame.make(made); !e.empty()) return e;
+        LinearPicture made = frame.make();
         if (made.width < 1 || made.height < 1 || made.rgba.size() != static_cast<size_t>(made.width) * made.height * 4)
-            return fmt::format("the image of tile '{}' has no pixels", frame.label);
+            throw Error(fmt::format("the image of tile '{}' has no pixels", frame.label));
         pic.width = made.width;
         pic.height = made.height;
         pic.rgba = std::move(made.rgba);
-    } else if (std::string e = read_file_rgba(frame.path, pic); !e.empty()) {
-        return e;
+    } else {
+        pic = read_file_rgba(frame.path);
     }
     const bool linear = is_scene_linear(frame);
     const size_t n = static_cast<size_t>(pic.width) * pic.height;
@@ -120,7 +122,7 @@ std::string read_picture(const ContactSheetFrame& frame, const OCIO::ConstCPUPro
             OCIO::PackedImageDesc desc(pic.rgba.data(), pic.width, pic.height, 4);  // alpha is left alone
             proc->apply(desc);
         } catch (const OCIO::Exception& e) {
-            return fmt::format("OpenColorIO: {}", e.what());
+            throw Error(fmt::format("OpenColorIO: {}", e.what()));
         }
     }
     for (size_t p = 0; p < n; ++p) {
@@ -128,23 +130,22 @@ std::string read_picture(const ContactSheetFrame& frame, const OCIO::ConstCPUPro
         d[3] = std::clamp(d[3], 0.0f, 1.0f);
         for (int c = 0; c < 3; ++c) d[c] = std::clamp(d[c], 0.0f, 1.0f) * (linear ? d[3] : 1.0f);
     }
-    return {};
+    return pic;
 }
 
 // `pic` resized to exactly w x h (OIIO's default filters: lanczos3 down,
 // blackman-harris up); a picture already that size is left untouched, so
 // its pixels reach the sheet exactly.
-std::string resize_picture(Picture& pic, int w, int h) {
-    if (pic.width == w && pic.height == h) return {};
+void resize_picture(Picture& pic, int w, int h) {
+    if (pic.width == w && pic.height == h) return;
     OIIO::ImageBuf src(OIIO::ImageSpec(pic.width, pic.height, 4, OIIO::TypeDesc::FLOAT));
     src.set_pixels(src.roi(), OIIO::TypeDesc::FLOAT, pic.rgba.data());
     OIIO::ImageBuf dst = OIIO::ImageBufAlgo::resize(src, "", 0.0f, OIIO::ROI(0, w, 0, h, 0, 1, 0, 4));
-    if (dst.has_error()) return fmt::format("cannot resize an image: {}", dst.geterror());
+    if (dst.has_error()) throw Error(fmt::format("cannot resize an image: {}", dst.geterror()));
     pic.width = w;
     pic.height = h;
     pic.rgba.assign(static_cast<size_t>(w) * h * 4, 0.0f);
     dst.get_pixels(dst.roi(), OIIO::TypeDesc::FLOAT, pic.rgba.data());
-    return {};
 }
 
 // ---- Labels -------------------------------------------------------------
@@ -274,10 +275,10 @@ void draw_label(Sheet& sheet, const std::string& text, int x0, int y, int w, int
 
 // Writes float pixels in 0..1 as 8 bits (OIIO rounds to nearest) under a
 // temporary name, then renames it into place (atomic_file.h).
-std::string write_8bit(const fs::path& target, long width, long height, int nch, const std::vector<float>& pixels) {
-    if (std::string e = create_parent_folder(target); !e.empty()) return e;
+void write_8bit(const fs::path& target, long width, long height, int nch, const std::vector<float>& pixels) {
+    create_parent_folder(target);
     auto out = OIIO::ImageOutput::create(target.string());  // the format comes from the target's extension
-    if (!out) return fmt::format("cannot write '{}': {}", target.string(), OIIO::geterror());
+    if (!out) throw Error(fmt::format("cannot write '{}': {}", target.string(), OIIO::geterror()));
     const fs::path temp = temporary_path(target);
     const OIIO::ImageSpec spec(static_cast<int>(width), static_cast<int>(height), nch, OIIO::TypeDesc::UINT8);
     const bool ok =
@@ -287,10 +288,10 @@ std::string write_8bit(const fs::path& target, long width, long height, int nch,
         out.reset();
         std::error_code ignored;
         fs::remove(temp, ignored);
-        return fmt::format("cannot write '{}': {}", target.string(), why.empty() ? "unknown error" : why);
+        throw Error(fmt::format("cannot write '{}': {}", target.string(), why.empty() ? "unknown error" : why));
     }
     out.reset();
-    return commit_temporary(temp, target);
+    commit_temporary(temp, target);
 }
 
 }  // namespace
@@ -336,45 +337,45 @@ ContactSheetLayout contact_sheet_layout(size_t frames, int first_width, int firs
     return l;
 }
 
-std::string check_contact_sheet_output(const std::string& path, const ContactSheetOptions& options) {
+void check_contact_sheet_output(const std::string& path, const ContactSheetOptions& options) {
     if (options.tile_width < 1 || options.tile_width > 8192)
-        return fmt::format("the tile width must be 1 to 8192 pixels, not {}", options.tile_width);
+        throw input_error(fmt::format("the tile width must be 1 to 8192 pixels, not {}", options.tile_width));
     if (options.gap < 0 || options.gap > 1024)
-        return fmt::format("the gap must be 0 to 1024 pixels, not {}", options.gap);
-    if (options.columns < 0) return fmt::format("the number of columns must be positive, not {}", options.columns);
+        throw input_error(fmt::format("the gap must be 0 to 1024 pixels, not {}", options.gap));
+    if (options.columns < 0)
+        throw input_error(fmt::format("the number of columns must be positive, not {}", options.columns));
     if (is_scene_linear_format(path))
-        return fmt::format("'{}': a contact sheet is display-referred; write it as .png, .jpg or .tif", path);
+        throw input_error(
+            fmt::format("'{}': a contact sheet is display-referred; write it as .png, .jpg or .tif", path));
     // The format, and the display and view named for scene-linear inputs,
     // are checked exactly as `peabody render` checks a PNG output.
     ImageOptions image_options;
     image_options.display = options.display;
     image_options.view = options.view;
-    return check_image_output(path, image_options);
+    check_image_output(path, image_options);
 }
 
-std::string write_contact_sheet(const std::vector<ContactSheetFrame>& frames, const ContactSheetOptions& options,
-                                const std::string& out_path) {
-    if (std::string e = check_contact_sheet_output(out_path, options); !e.empty()) return e;
-    if (frames.empty()) return "a contact sheet needs at least one frame";
-    std::string error;
+void write_contact_sheet(const std::vector<ContactSheetFrame>& frames, const ContactSheetOptions& options,
+                         const std::string& out_path) {
+    check_contact_sheet_output(out_path, options);
+    if (frames.empty()) throw Error("a contact sheet needs at least one frame");
     OCIO::ConstCPUProcessorRcPtr proc;
-    if (any_scene_linear(frames) && !(proc = display_processor(options.display, options.view, error))) return error;
+    if (any_scene_linear(frames)) proc = display_processor(options.display, options.view);
 
     // Frames are read one at a time, so memory is the sheet plus one frame.
     // The first fixes the tile height, hence the sheet's size.
     Sheet sheet;
     ContactSheetLayout layout;
     for (size_t i = 0; i < frames.size(); ++i) {
-        Picture pic;
-        if (std::string e = read_picture(frames[i], proc, pic); !e.empty()) return e;
+        Picture pic = read_picture(frames[i], proc);
         if (i == 0) {
             layout = contact_sheet_layout(frames.size(), pic.width, pic.height, options);
             if (layout.width > kMaxSheetSide || layout.height > kMaxSheetSide ||
                 layout.width * layout.height > kMaxSheetPixels)
-                return fmt::format(
-                    "the contact sheet would be {}x{} pixels, more than {} pixels or {} on a side; "
-                    "use a smaller tile width",
-                    layout.width, layout.height, kMaxSheetPixels, kMaxSheetSide);
+                throw Error(
+                    fmt::format("the contact sheet would be {}x{} pixels, more than {} pixels or {} on a side; "
+                                "use a smaller tile width",
+                                layout.width, layout.height, kMaxSheetPixels, kMaxSheetSide));
             sheet.width = layout.width;
             sheet.height = layout.height;
             sheet.rgb.resize(static_cast<size_t>(sheet.width * sheet.height) * 3);
@@ -386,7 +387,7 @@ std::string write_contact_sheet(const std::vector<ContactSheetFrame>& frames, co
                                       static_cast<double>(layout.tile_height) / pic.height);
         const int w = std::clamp(static_cast<int>(std::lround(pic.width * scale)), 1, layout.tile_width);
         const int h = std::clamp(static_cast<int>(std::lround(pic.height * scale)), 1, layout.tile_height);
-        if (std::string e = resize_picture(pic, w, h); !e.empty()) return e;
+        resize_picture(pic, w, h);
         const int x0 = layout.tile_x(i) + (layout.tile_width - w) / 2;
         const int y0 = layout.tile_y(i) + (layout.tile_height - h) / 2;
         for (int y = 0; y < h; ++y)
@@ -400,7 +401,7 @@ std::string write_contact_sheet(const std::vector<ContactSheetFrame>& frames, co
                        layout.tile_y(i) + layout.tile_height + layout.label_scale, layout.tile_width,
                        layout.label_scale, options.label_color);
     }
-    return write_8bit(out_path, sheet.width, sheet.height, 3, sheet.rgb);
+    write_8bit(out_path, sheet.width, sheet.height, 3, sheet.rgb);
 }
 
 // ---- Movie --------------------------------------------------------------
@@ -433,34 +434,34 @@ struct TempFolder {
 };
 
 // Runs `args` (args[0] is the program's path) without a shell, so no file
-// name is ever interpreted, and waits for it. Returns an error message.
-std::string run_program(const std::vector<std::string>& args) {
+// name is ever interpreted, and waits for it. Throws an Error when it
+// cannot run or does not succeed.
+void run_program(const std::vector<std::string>& args) {
     std::vector<char*> argv;
     for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);
     pid_t pid = 0;
     if (int rc = posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ); rc != 0)
-        return fmt::format("cannot run '{}': {}", args[0], std::strerror(rc));
+        throw Error(fmt::format("cannot run '{}': {}", args[0], std::strerror(rc)));
     int status = 0;
     while (waitpid(pid, &status, 0) < 0)
-        if (errno != EINTR) return fmt::format("cannot wait for '{}': {}", args[0], std::strerror(errno));
-    if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return {};
-    if (WIFSIGNALED(status)) return fmt::format("'{}' was killed by signal {}", args[0], WTERMSIG(status));
-    return fmt::format("'{}' failed with exit status {}; its messages are above", args[0], WEXITSTATUS(status));
+        if (errno != EINTR) throw Error(fmt::format("cannot wait for '{}': {}", args[0], std::strerror(errno)));
+    if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return;
+    if (WIFSIGNALED(status)) throw Error(fmt::format("'{}' was killed by signal {}", args[0], WTERMSIG(status)));
+    throw Error(fmt::format("'{}' failed with exit status {}; its messages are above", args[0], WEXITSTATUS(status)));
 }
 
 }  // namespace
 
-std::string write_movie(const std::vector<ContactSheetFrame>& frames, const MovieOptions& options,
-                        const std::string& ffmpeg, const std::string& out_path) {
-    if (frames.empty()) return "a movie needs at least one frame";
+void write_movie(const std::vector<ContactSheetFrame>& frames, const MovieOptions& options, const std::string& ffmpeg,
+                 const std::string& out_path) {
+    if (frames.empty()) throw Error("a movie needs at least one frame");
     if (!(options.fps > 0 && options.fps <= 1000))
-        return fmt::format("the frame rate must be above 0 and at most 1000, not {}", options.fps);
-    std::string error;
+        throw Error(fmt::format("the frame rate must be above 0 and at most 1000, not {}", options.fps));
     OCIO::ConstCPUProcessorRcPtr proc;
-    if (any_scene_linear(frames) && !(proc = display_processor(options.display, options.view, error))) return error;
+    if (any_scene_linear(frames)) proc = display_processor(options.display, options.view);
     TempFolder folder;
-    if (folder.path.empty()) return fmt::format("cannot create a temporary folder: {}", std::strerror(errno));
+    if (folder.path.empty()) throw Error(fmt::format("cannot create a temporary folder: {}", std::strerror(errno)));
 
     // ffmpeg's image2 input wants one numbered sequence in one format, while
     // the frames may be any list (1-120:10) of any format: give it
@@ -473,17 +474,17 @@ std::string write_movie(const std::vector<ContactSheetFrame>& frames, const Movi
             std::error_code ec;
             fs::create_symlink(fs::absolute(frames[i].path), name, ec);
             if (ec)
-                return fmt::format("cannot link '{}' in '{}': {}", frames[i].path, folder.path.string(), ec.message());
+                throw Error(
+                    fmt::format("cannot link '{}' in '{}': {}", frames[i].path, folder.path.string(), ec.message()));
             if (i == 0) {
                 auto in = OIIO::ImageInput::open(frames[i].path);
-                if (!in) return fmt::format("cannot read '{}': {}", frames[i].path, OIIO::geterror());
+                if (!in) throw Error(fmt::format("cannot read '{}': {}", frames[i].path, OIIO::geterror()));
                 width = in->spec().width;
                 height = in->spec().height;
             }
             continue;
         }
-        Picture pic;
-        if (std::string e = read_picture(frames[i], proc, pic); !e.empty()) return e;
+        const Picture pic = read_picture(frames[i], proc);
         if (i == 0) {
             width = pic.width;
             height = pic.height;
@@ -491,7 +492,7 @@ std::string write_movie(const std::vector<ContactSheetFrame>& frames, const Movi
         // Video has no alpha: associated colour is the frame over black.
         std::vector<float> rgb(static_cast<size_t>(pic.width) * pic.height * 3);
         for (size_t p = 0; p < rgb.size() / 3; ++p) std::copy_n(&pic.rgba[p * 4], 3, &rgb[p * 3]);
-        if (std::string e = write_8bit(name, pic.width, pic.height, 3, rgb); !e.empty()) return e;
+        write_8bit(name, pic.width, pic.height, 3, rgb);
     }
 
     // yuv420p halves the chroma resolution, so libx264 needs even sides:
@@ -505,7 +506,7 @@ std::string write_movie(const std::vector<ContactSheetFrame>& frames, const Movi
         "scale=out_color_matrix=bt709:out_range=tv,format=yuv420p",
         width, height, even_width, even_height);
     const fs::path target(out_path);
-    if (std::string e = create_parent_folder(target); !e.empty()) return e;
+    create_parent_folder(target);
     const fs::path temp = temporary_path(target);
     // One option and its value a line.
     // clang-format off
@@ -522,16 +523,17 @@ std::string write_movie(const std::vector<ContactSheetFrame>& frames, const Movi
         "-color_range", "tv",
         "-f", "mp4", temp.string()};
     // clang-format on
-    error = run_program(args);
-    std::error_code ec;
-    if (error.empty() && !(fs::is_regular_file(temp, ec) && fs::file_size(temp, ec) > 0))
-        error = fmt::format("'{}' wrote no movie", ffmpeg);
-    if (!error.empty()) {
+    try {
+        run_program(args);
+        std::error_code ec;
+        if (!(fs::is_regular_file(temp, ec) && fs::file_size(temp, ec) > 0))
+            throw Error(fmt::format("'{}' wrote no movie", ffmpeg));
+    } catch (const Error& e) {
         std::error_code ignored;
         fs::remove(temp, ignored);
-        return fmt::format("cannot write '{}': {}", out_path, error);
+        throw Error(fmt::format("cannot write '{}': {}", out_path, e.what()));
     }
-    return commit_temporary(temp, target);
+    commit_temporary(temp, target);
 }
 
 }  // namespace peabody

@@ -22,7 +22,8 @@
 // smaller C on a tie).
 //
 // Every output is written to a temporary name in its target folder and
-// renamed into place: no half-written file under the output name.
+// renamed into place: no half-written file under the output name. Errors
+// are thrown as Error (core/error.h); nothing is written then.
 #pragma once
 
 #include <array>
@@ -44,9 +45,9 @@ struct ContactSheetFrame {
     std::string path;   // an image file OpenImageIO reads
     std::string label;  // drawn under the tile, e.g. "0042"
     // Instead of a file (when set): makes the frame when its tile is drawn,
-    // so that memory holds one frame at a time as with files. Returns an
-    // error message, empty on success. Treated as a scene-linear file.
-    std::function<std::string(LinearPicture&)> make = nullptr;
+    // so that memory holds one frame at a time as with files; throws an
+    // Error when it cannot. Treated as a scene-linear file.
+    std::function<LinearPicture()> make = nullptr;
 };
 
 struct ContactSheetOptions {
@@ -81,15 +82,14 @@ ContactSheetLayout contact_sheet_layout(size_t frames, int first_width, int firs
 
 // Checks, before reading any frame, that a sheet can be written to `path`:
 // OIIO knows the format and it is not scene-linear (a sheet is
-// display-referred), and the options are in range. Returns an error
-// message, empty when fine.
-std::string check_contact_sheet_output(const std::string& path, const ContactSheetOptions& options);
+// display-referred), and the options are in range. Throws an input Error
+// saying what is wrong.
+void check_contact_sheet_output(const std::string& path, const ContactSheetOptions& options);
 
 // Writes the contact sheet of `frames` (in their order) to `out_path` as
-// 8-bit RGB. Returns an error message, empty on success; on error nothing
-// is written.
-std::string write_contact_sheet(const std::vector<ContactSheetFrame>& frames, const ContactSheetOptions& options,
-                                const std::string& out_path);
+// 8-bit RGB. Throws an Error when it cannot; nothing is written then.
+void write_contact_sheet(const std::vector<ContactSheetFrame>& frames, const ContactSheetOptions& options,
+                         const std::string& out_path);
 
 struct MovieOptions {
     double fps = 24;
@@ -104,9 +104,9 @@ std::string find_executable(const std::string& name, const std::string& search_p
 // into an H.264 MP4 (libx264, yuv420p, BT.709) at `options.fps`. The movie
 // has the first frame's size rounded up to even; other sizes are fitted and
 // padded. PNG frames are given to ffmpeg as they are, others are converted
-// to PNG first like the sheet's tiles (alpha over black). Returns an error
-// message, empty on success; on error nothing is written.
-std::string write_movie(const std::vector<ContactSheetFrame>& frames, const MovieOptions& options,
-                        const std::string& ffmpeg, const std::string& out_path);
+// to PNG first like the sheet's tiles (alpha over black). Throws an Error
+// when it cannot; nothing is written then.
+void write_movie(const std::vector<ContactSheetFrame>& frames, const MovieOptions& options, const std::string& ffmpeg,
+                 const std::string& out_path);
 
 }  // namespace peabody

@@ -3,14 +3,14 @@
 #include <embree3/rtcore.h>
 #include <fmt/format.h>
 
-#include <stdexcept>
+#include "core/error.h"
 
 namespace peabody {
 
 EmbreeBuild embree_build() {
     RTCDevice device = rtcNewDevice(nullptr);
     if (!device)
-        throw std::runtime_error(
+        throw Error(
             fmt::format("cannot create an Embree device (error {})", static_cast<int>(rtcGetDeviceError(nullptr))));
     EmbreeBuild b;
     const long version = static_cast<long>(rtcGetDeviceProperty(device, RTC_DEVICE_PROPERTY_VERSION));

@@ -18,7 +18,7 @@ struct EmbreeBuild {
 // Every value EmbreeBuild::isa takes, widest first.
 inline constexpr const char* kEmbreeIsas[] = {"AVX512", "AVX2", "AVX", "SSE4.2", "SSE2"};
 
-// Creates an Embree device to ask it. Throws std::runtime_error when no
+// Creates an Embree device to ask it. Throws an Error when no
 // device can be created.
 EmbreeBuild embree_build();
 

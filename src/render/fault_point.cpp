@@ -36,7 +36,8 @@ void fault_point(const char* point, int frame) {
     // Once: after the stop the variable no longer matches, so a frame's
     // second output (or a resumed frame) runs on.
     ::unsetenv("PEABODY_TEST_STOP_AT");
-    const auto it = std::find_if(std::begin(kPoints), std::end(kPoints), [&](const Point& p) { return p.name == point; });
+    const auto it =
+        std::find_if(std::begin(kPoints), std::end(kPoints), [&](const Point& p) { return p.name == point; });
     if (it != std::end(kPoints) && it->throws)
         throw std::runtime_error("a test fault at " + want + " (PEABODY_TEST_STOP_AT)");
     ::raise(SIGSTOP);

@@ -1,7 +1,5 @@
 #include "render/image_compare.h"
 
-#include "render/atomic_file.h"
-
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>
 #include <fmt/format.h>
@@ -12,17 +10,19 @@
 #include <filesystem>
 #include <vector>
 
+#include "core/error.h"
+#include "render/atomic_file.h"
+
 namespace fs = std::filesystem;
 
 namespace peabody {
 
 namespace {
 
-std::string read_float(OIIO::ImageBuf& image, const std::string& path) {
+void read_float(OIIO::ImageBuf& image, const std::string& path) {
     image.reset(path);
     if (!image.read(0, 0, true, OIIO::TypeDesc::FLOAT))
-        return fmt::format("cannot read '{}': {}", path, image.geterror());
-    return {};
+        throw Error(fmt::format("cannot read '{}': {}", path, image.geterror()));
 }
 
 double brightest(const OIIO::ImageBuf& image) {
@@ -35,44 +35,37 @@ double brightest(const OIIO::ImageBuf& image) {
 
 // Writes `image` under a hidden temporary name beside `target`, then renames
 // it into place (atomic_file.h): a reader never sees half a picture.
-std::string write_atomically(const OIIO::ImageBuf& image, const std::string& target, OIIO::TypeDesc type,
-                             const char* format) {
-    if (std::string e = create_parent_folder(target); !e.empty()) return e;
+void write_atomically(const OIIO::ImageBuf& image, const std::string& target, OIIO::TypeDesc type, const char* format) {
+    create_parent_folder(target);
     const fs::path temp = temporary_path(target);
     if (!image.write(temp.string(), type, format)) {
         std::error_code ignored;
         fs::remove(temp, ignored);
-        return fmt::format("cannot write '{}': {}", target, image.geterror());
+        throw Error(fmt::format("cannot write '{}': {}", target, image.geterror()));
     }
-    return commit_temporary(temp, target);
+    commit_temporary(temp, target);
 }
 
 }  // namespace
 
 ImageComparison compare_images(const std::string& reference, const std::string& rendered,
                                const CompareThresholds& thresholds) {
-    ImageComparison result;
     OIIO::ImageBuf ref, got;
-    if (std::string e = read_float(ref, reference); !e.empty()) return result.problem = e, result;
-    if (std::string e = read_float(got, rendered); !e.empty()) return result.problem = e, result;
+    read_float(ref, reference);
+    read_float(got, rendered);
     const OIIO::ImageSpec &rs = ref.spec(), &gs = got.spec();
-    if (rs.width != gs.width || rs.height != gs.height) {
-        result.problem = fmt::format("the render is {}x{}, the reference {}x{}", gs.width, gs.height, rs.width, rs.height);
-        return result;
-    }
-    if (rs.channelnames != gs.channelnames) {
-        result.problem = fmt::format("the render has channels {}, the reference {}", fmt::join(gs.channelnames, ","),
-                                     fmt::join(rs.channelnames, ","));
-        return result;
-    }
+    if (rs.width != gs.width || rs.height != gs.height)
+        throw Error(fmt::format("the render is {}x{}, the reference {}x{}", gs.width, gs.height, rs.width, rs.height));
+    if (rs.channelnames != gs.channelnames)
+        throw Error(fmt::format("the render has channels {}, the reference {}", fmt::join(gs.channelnames, ","),
+                                fmt::join(rs.channelnames, ",")));
     const OIIO::ImageBufAlgo::CompareResults cmp =
         OIIO::ImageBufAlgo::compare(got, ref, static_cast<float>(thresholds.value), static_cast<float>(thresholds.value));
     // OIIO sets cmp.error when any value is past the threshold ("not equal"),
     // so real failures are read from the buffers.
-    if (got.has_error() || ref.has_error()) {
-        result.problem = fmt::format("cannot compare: {}{}", got.geterror(), ref.geterror());
-        return result;
-    }
+    if (got.has_error() || ref.has_error())
+        throw Error(fmt::format("cannot compare: {}{}", got.geterror(), ref.geterror()));
+    ImageComparison result;
     result.pixels = static_cast<long long>(rs.width) * rs.height;
     result.failing = static_cast<long long>(cmp.nfail);
     result.allowed = static_cast<long long>(std::floor(thresholds.failing_fraction * static_cast<double>(result.pixels)));
@@ -87,21 +80,21 @@ ImageComparison compare_images(const std::string& reference, const std::string& 
     return result;
 }
 
-double brightest_value(const std::string& path, std::string& error) {
+double brightest_value(const std::string& path) {
     OIIO::ImageBuf image;
-    error = read_float(image, path);
-    return error.empty() ? brightest(image) : 0.0;
+    read_float(image, path);
+    return brightest(image);
 }
 
-std::string write_difference_images(const std::string& reference, const std::string& rendered,
-                                    const CompareThresholds& thresholds, const std::string& diff_exr,
-                                    const std::string& diff_png) {
+void write_difference_images(const std::string& reference, const std::string& rendered,
+                             const CompareThresholds& thresholds, const std::string& diff_exr,
+                             const std::string& diff_png) {
     OIIO::ImageBuf ref, got;
-    if (std::string e = read_float(ref, reference); !e.empty()) return e;
-    if (std::string e = read_float(got, rendered); !e.empty()) return e;
+    read_float(ref, reference);
+    read_float(got, rendered);
     const OIIO::ImageBuf diff = OIIO::ImageBufAlgo::absdiff(got, ref);
-    if (diff.has_error()) return fmt::format("cannot subtract the images: {}", diff.geterror());
-    if (std::string e = write_atomically(diff, diff_exr, OIIO::TypeDesc::FLOAT, "openexr"); !e.empty()) return e;
+    if (diff.has_error()) throw Error(fmt::format("cannot subtract the images: {}", diff.geterror()));
+    write_atomically(diff, diff_exr, OIIO::TypeDesc::FLOAT, "openexr");
 
     const OIIO::ImageSpec& ds = diff.spec();
     const int r = std::max(0, ref.spec().channelindex("R")), g = ref.spec().channelindex("G"),
@@ -143,7 +136,7 @@ std::string write_difference_images(const std::string& reference, const std::str
             }
             map.setpixel(x, y, rgb, 3);
         }
-    return write_atomically(map, diff_png, OIIO::TypeDesc::UINT8, "png");
+    write_atomically(map, diff_png, OIIO::TypeDesc::UINT8, "png");
 }
 
 }  // namespace peabody

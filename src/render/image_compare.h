@@ -22,9 +22,6 @@ struct CompareThresholds {
 };
 
 struct ImageComparison {
-    // Set when the two could not be compared (unreadable, or a different
-    // size or channel list); the other fields are then meaningless.
-    std::string problem;
     long long pixels = 0;
     long long failing = 0;  // pixels with a channel beyond thresholds.value
     long long allowed = 0;  // floor(failing_fraction * pixels)
@@ -38,13 +35,14 @@ struct ImageComparison {
 };
 
 // Compares every channel of `rendered` with `reference` (float, whatever
-// the files hold).
+// the files hold). Throws an Error when the two cannot be compared: one
+// cannot be read, or they differ in size or channels.
 ImageComparison compare_images(const std::string& reference, const std::string& rendered,
                                const CompareThresholds& thresholds);
 
 // The largest value of any channel of the image at `path` (for a cap
-// derived from the brightest value); sets `error` when it cannot be read.
-double brightest_value(const std::string& path, std::string& error);
+// derived from the brightest value). Throws an Error when it cannot be read.
+double brightest_value(const std::string& path);
 
 // Writes the pictures of a failing comparison, each atomically:
 //   diff_exr  |rendered - reference| per channel, float EXR
@@ -52,9 +50,9 @@ double brightest_value(const std::string& path, std::string& error);
 //             failing pixels red from dark (just past `value`) to full (at or
 //             past max_error, or where max_error is not above `value`, as
 //             under the exact rule, at the largest difference in the image)
-// Returns an error message, empty on success.
-std::string write_difference_images(const std::string& reference, const std::string& rendered,
-                                    const CompareThresholds& thresholds, const std::string& diff_exr,
-                                    const std::string& diff_png);
+// Throws an Error when either cannot be read or written.
+void write_difference_images(const std::string& reference, const std::string& rendered,
+                             const CompareThresholds& thresholds, const std::string& diff_exr,
+                             const std::string& diff_png);
 
 }  // namespace peabody

@@ -20,6 +20,7 @@
 #include <OpenImageIO/imageio.h>
 #include <fmt/format.h>
 
+#include "core/error.h"
 #include "render/atomic_file.h"
 #include "render/color_management.h"
 #include "render/exr_compression.h"
@@ -195,7 +196,7 @@ std::vector<unsigned char> to_native(const OIIO::ImageSpec& spec, const std::vec
     return native;
 }
 
-std::string write_pixels(const fs::path& target, Output out, OIIO::ImageSpec spec, const std::vector<float>& pixels) {
+void write_pixels(const fs::path& target, Output out, OIIO::ImageSpec spec, const std::vector<float>& pixels) {
     const fs::path temp = temporary_path(target);
     const std::vector<unsigned char> native = to_native(spec, pixels);
     // The frame the metadata names: the digest's, and the test hooks'
@@ -222,14 +223,14 @@ std::string write_pixels(const fs::path& target, Output out, OIIO::ImageSpec spe
         out.reset();
         std::error_code ignored;
         fs::remove(temp, ignored);
-        return fmt::format("cannot write '{}': {}", target.string(), error.empty() ? "unknown error" : error);
+        throw Error(fmt::format("cannot write '{}': {}", target.string(), error.empty() ? "unknown error" : error));
     }
     out.reset();
-    return commit_temporary(temp, target, [frame] { fault_point("before-rename", frame); });
+    commit_temporary(temp, target, [frame] { fault_point("before-rename", frame); });
 }
 
-std::string write_scene_linear(const fs::path& target, Output out, const Film& film, const ImageMetadata& meta,
-                               const ImageOptions& options) {
+void write_scene_linear(const fs::path& target, Output out, const Film& film, const ImageMetadata& meta,
+                        const ImageOptions& options) {
     Channels ch;
     if (is_exr(target.string())) {
         ch = exr_channels(film, options.float_exr);
@@ -254,7 +255,7 @@ std::string write_scene_linear(const fs::path& target, Output out, const Film& f
     std::vector<float> pixels(film.pixels() * nch);
     for (size_t p = 0; p < film.pixels(); ++p)
         for (size_t c = 0; c < nch; ++c) pixels[p * nch + c] = ch.sources[c][p * ch.strides[c]];
-    return write_pixels(target, std::move(out), spec, pixels);
+    write_pixels(target, std::move(out), spec, pixels);
 }
 
 // Adds the metadata of a display-referred file, given the colour space its
@@ -262,11 +263,10 @@ std::string write_scene_linear(const fs::path& target, Output out, const Film& f
 using DisplayMetadata = std::function<void(OIIO::ImageSpec& spec, const std::string& encoding)>;
 
 // `rgba`: width * height premultiplied scene-linear pixels.
-std::string write_display(const fs::path& target, Output out, int width, int height, const float* rgba,
-                          const DisplayMetadata& add_meta, const ImageOptions& options) {
-    std::string error, encoding;
-    OCIO::ConstCPUProcessorRcPtr proc = display_processor(options.display, options.view, error, &encoding);
-    if (!proc) return error;
+void write_display(const fs::path& target, Output out, int width, int height, const float* rgba,
+                   const DisplayMetadata& add_meta, const ImageOptions& options) {
+    std::string encoding;
+    OCIO::ConstCPUProcessorRcPtr proc = display_processor(options.display, options.view, &encoding);
     const bool alpha = out->supports("alpha");
     // The display transform is not linear, so it applies to the colour
     // itself: un-premultiply first, and tell OIIO the alpha is unassociated.
@@ -282,7 +282,7 @@ std::string write_display(const fs::path& target, Output out, int width, int hei
         OCIO::PackedImageDesc desc(rgb.data(), static_cast<long>(width), static_cast<long>(height), 3);
         proc->apply(desc);
     } catch (const OCIO::Exception& e) {
-        return fmt::format("OpenColorIO: {}", e.what());
+        throw Error(fmt::format("OpenColorIO: {}", e.what()));
     }
     const int nch = alpha ? 4 : 3;
     std::vector<float> pixels(n * nch);
@@ -293,7 +293,7 @@ std::string write_display(const fs::path& target, Output out, int width, int hei
     OIIO::ImageSpec spec(width, height, nch, OIIO::TypeDesc::UINT8);
     if (alpha) spec.attribute("oiio:UnassociatedAlpha", 1);
     add_meta(spec, encoding);
-    return write_pixels(target, std::move(out), spec, pixels);
+    write_pixels(target, std::move(out), spec, pixels);
 }
 
 }  // namespace
@@ -303,36 +303,33 @@ bool is_scene_linear_format(const std::string& path) {
     return ext == ".exr" || ext == ".sxr" || ext == ".hdr";
 }
 
-std::string check_image_output(const std::string& path, const ImageOptions& options) {
+void check_image_output(const std::string& path, const ImageOptions& options) {
     auto out = OIIO::ImageOutput::create(path);
     if (!out) {
         OIIO::geterror();  // clear it
-        return fmt::format("'{}': no image format is known for the extension '{}'", path, lower_extension(path));
+        throw input_error(
+            fmt::format("'{}': no image format is known for the extension '{}'", path, lower_extension(path)));
     }
     if (is_exr(path) &&
         std::find(kExrCompressions.begin(), kExrCompressions.end(), options.compression) == kExrCompressions.end()) {
         std::string known;
         for (std::string_view c : kExrCompressions) known += fmt::format("{}{}", known.empty() ? "" : " ", c);
-        return fmt::format("unknown EXR compression '{}' (known: {})", options.compression, known);
+        throw input_error(fmt::format("unknown EXR compression '{}' (known: {})", options.compression, known));
     }
     // A display or view asked for is checked even when no output uses it:
     // a typo should not pass silently.
-    if (!is_scene_linear_format(path) || !options.display.empty() || !options.view.empty()) {
-        std::string error;
-        if (!display_processor(options.display, options.view, error)) return error;
-    }
-    return {};
+    if (!is_scene_linear_format(path) || !options.display.empty() || !options.view.empty())
+        display_processor(options.display, options.view);
 }
 
-std::string write_image(const std::string& path, const Film& film, const ImageMetadata& meta,
-                        const ImageOptions& options) {
+void write_image(const std::string& path, const Film& film, const ImageMetadata& meta, const ImageOptions& options) {
     const fs::path target(path);
-    if (std::string e = create_parent_folder(target); !e.empty()) return e;
+    create_parent_folder(target);
     // One ImageOutput per file: it says what the format supports, then writes.
     Output out = OIIO::ImageOutput::create(path);
-    if (!out) return fmt::format("cannot write '{}': {}", path, OIIO::geterror());
+    if (!out) throw Error(fmt::format("cannot write '{}': {}", path, OIIO::geterror()));
     if (is_scene_linear_format(path)) return write_scene_linear(target, std::move(out), film, meta, options);
-    return write_display(
+    write_display(
         target, std::move(out), film.width, film.height, film.rgba.data(),
         [&](OIIO::ImageSpec& spec, const std::string& encoding) { add_metadata(spec, meta, encoding, false); },
         options);
@@ -369,37 +366,35 @@ struct ImageHeader {
     OIIO::ImageSpec spec;
 };
 
-std::string read_layered_image(const std::string& path, bool header_only, LayeredImage& image) {
+LayeredImage read_layered_image(const std::string& path, bool header_only) {
     auto in = OIIO::ImageInput::open(path);
     if (!in) {
         std::string why = OIIO::geterror();
-        return fmt::format("cannot read '{}': {}", path, why.empty() ? "unknown error" : why);
+        throw Error(fmt::format("cannot read '{}': {}", path, why.empty() ? "unknown error" : why));
     }
     if (std::string(in->format_name()) != "openexr")
-        return fmt::format("'{}' is a {} image, not OpenEXR: only an EXR holds the layers to recombine", path,
-                           in->format_name());
+        throw Error(fmt::format("'{}' is a {} image, not OpenEXR: only an EXR holds the layers to recombine", path,
+                                in->format_name()));
     const OIIO::ImageSpec& spec = in->spec();
-    if (spec.deep) return fmt::format("'{}' is a deep image; only flat ones can be recombined", path);
+    if (spec.deep) throw Error(fmt::format("'{}' is a deep image; only flat ones can be recombined", path));
     // Rewriting the file keeps one part; a second one would be lost.
-    if (in->seek_subimage(1, 0)) return fmt::format("'{}' has more than one part; peabody writes one", path);
+    if (in->seek_subimage(1, 0)) throw Error(fmt::format("'{}' has more than one part; peabody writes one", path));
     auto header = std::make_shared<ImageHeader>();
     header->spec = spec;
+    LayeredImage image;
     image.width = spec.width;
     image.height = spec.height;
     image.channels = spec.channelnames;
     image.header = header;
-    image.replaced_strings.clear();
-    image.pixels.clear();
-    if (header_only) return {};
+    if (header_only) return image;
     const size_t nch = static_cast<size_t>(spec.nchannels);
     image.pixels.resize(image.pixel_count() * nch);
     if (!in->seek_subimage(0, 0) ||
         !in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, image.pixels.data())) {
         std::string why = in->geterror();
-        image.pixels.clear();
-        return fmt::format("cannot read '{}': {}", path, why.empty() ? "unknown error" : why);
+        throw Error(fmt::format("cannot read '{}': {}", path, why.empty() ? "unknown error" : why));
     }
-    return {};
+    return image;
 }
 
 std::string string_attribute(const LayeredImage& image, const std::string& name) {
@@ -421,23 +416,24 @@ bool display_attribute(const std::string& name) {
 
 }  // namespace
 
-std::string check_layered_output(const std::string& path, const ImageOptions& options) {
+void check_layered_output(const std::string& path, const ImageOptions& options) {
     if (is_scene_linear_format(path) && !is_exr(path))
-        return fmt::format(
-            "'{}': a recombined image is written as OpenEXR (every layer) or display-referred (.png, .jpg, .tif), not {}",
-            path, lower_extension(path));
-    return check_image_output(path, options);
+        throw input_error(
+            fmt::format("'{}': a recombined image is written as OpenEXR (every layer) or display-referred (.png, .jpg, "
+                        ".tif), not {}",
+                        path, lower_extension(path)));
+    check_image_output(path, options);
 }
 
-std::string write_layered_image(const std::string& path, const LayeredImage& image, const ImageOptions& options) {
+void write_layered_image(const std::string& path, const LayeredImage& image, const ImageOptions& options) {
     const size_t nch = image.channels.size();
     if (!image.header || image.pixels.size() != image.pixel_count() * nch)
-        return fmt::format("cannot write '{}': the image has no pixels", path);
-    if (std::string e = check_layered_output(path, options); !e.empty()) return e;
+        throw Error(fmt::format("cannot write '{}': the image has no pixels", path));
+    check_layered_output(path, options);
     const fs::path target(path);
-    if (std::string e = create_parent_folder(target); !e.empty()) return e;
+    create_parent_folder(target);
     Output out = OIIO::ImageOutput::create(path);
-    if (!out) return fmt::format("cannot write '{}': {}", path, OIIO::geterror());
+    if (!out) throw Error(fmt::format("cannot write '{}': {}", path, OIIO::geterror()));
     if (is_exr(path)) {
         OIIO::ImageSpec spec = image.header->spec;
         for (const auto& [name, value] : image.replaced_strings) spec.attribute(name, value);
@@ -449,7 +445,8 @@ std::string write_layered_image(const std::string& path, const LayeredImage& ima
     const OIIO::ImageSpec& in = image.header->spec;
     const int r = in.channelindex("R"), g = in.channelindex("G"), b = in.channelindex("B");
     const int a = in.alpha_channel >= 0 ? in.alpha_channel : in.channelindex("A");
-    if (r < 0 || g < 0 || b < 0) return fmt::format("cannot write '{}': the image has no R, G and B channels", path);
+    if (r < 0 || g < 0 || b < 0)
+        throw Error(fmt::format("cannot write '{}': the image has no R, G and B channels", path));
     const size_t n = image.pixel_count();
     std::vector<float> rgba(n * 4);
     for (size_t p = 0; p < n; ++p) {
@@ -459,7 +456,7 @@ std::string write_layered_image(const std::string& path, const LayeredImage& ima
         rgba[4 * p + 2] = px[b];
         rgba[4 * p + 3] = a >= 0 ? px[a] : 1.0f;
     }
-    return write_display(
+    write_display(
         target, std::move(out), image.width, image.height, rgba.data(),
         [&](OIIO::ImageSpec& spec, const std::string& encoding) {
             for (const OIIO::ParamValue& p : in.extra_attribs) {

@@ -10,7 +10,8 @@
 //
 // Every file is written to a temporary name in its target folder and renamed
 // into place, so a crash or a full disk never leaves a truncated image under
-// the output name.
+// the output name. What cannot be read or written throws an Error
+// (core/error.h), its message naming the file.
 #pragma once
 
 #include <Imath/ImathMatrix.h>
@@ -58,13 +59,13 @@ struct ImageOptions {
 bool is_scene_linear_format(const std::string& path);
 
 // Checks, before any rendering, that `path` can be written: OIIO knows its
-// format, the display and view exist, the compression is known. Returns an
-// error message, empty when fine.
-std::string check_image_output(const std::string& path, const ImageOptions& options);
+// format, the display and view exist, the compression is known. Throws an
+// input Error saying what is wrong.
+void check_image_output(const std::string& path, const ImageOptions& options);
 
-// Writes `film` to `path`; returns an error message, empty on success.
-std::string write_image(const std::string& path, const Film& film, const ImageMetadata& meta,
-                        const ImageOptions& options);
+// Writes `film` to `path`. Throws an Error ("cannot write 'PATH': REASON")
+// when it cannot, and leaves nothing under `path` then.
+void write_image(const std::string& path, const Film& film, const ImageMetadata& meta, const ImageOptions& options);
 
 // Whether `path` holds frame `frame` at that size, whose peabody:fingerprint
 // is `fingerprint` and which decodes whole to the digest it records
@@ -100,9 +101,9 @@ struct LayeredImage {
 };
 
 // Reads `path`'s header, and its pixels too unless `header_only`. The image
-// must be one scanline or tiled part, not deep. Returns an error message,
-// empty on success.
-std::string read_layered_image(const std::string& path, bool header_only, LayeredImage& image);
+// must be one scanline or tiled part, not deep: throws an Error when it is
+// not, or cannot be read.
+LayeredImage read_layered_image(const std::string& path, bool header_only);
 
 // A string attribute of the image's header (after replaced_strings); empty
 // when it has none.
@@ -110,15 +111,15 @@ std::string string_attribute(const LayeredImage& image, const std::string& name)
 
 // check_image_output for write_layered_image: also refuses scene-linear
 // formats other than OpenEXR, which would drop the layers.
-std::string check_layered_output(const std::string& path, const ImageOptions& options);
+void check_layered_output(const std::string& path, const ImageOptions& options);
 
 // Writes `image` to `path`, atomically like write_image. OpenEXR (.exr,
 // .sxr): every channel in its original type, with the header's attributes.
 // A display-referred format: R, G, B, A through the OpenColorIO display/view
 // of `options`, exactly as write_image writes a film, with the header's
 // Software, peabody:* and world-to-camera attributes. Other scene-linear
-// formats are refused. Returns an error message, empty on success.
-std::string write_layered_image(const std::string& path, const LayeredImage& image, const ImageOptions& options);
+// formats are refused. Throws an Error when it cannot write, as write_image.
+void write_layered_image(const std::string& path, const LayeredImage& image, const ImageOptions& options);
 
 // The displays and views of the active config, for --help and errors.
 std::string describe_displays();

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "core/error.h"
+
 namespace peabody {
 
 namespace {
@@ -37,25 +39,25 @@ std::string lights_to_text(const std::vector<LightRecord>& lights) {
     return a.dump(-1, ' ', false, json::error_handler_t::replace);
 }
 
-std::string lights_from_text(const std::string& text, std::vector<LightRecord>& lights) {
-    lights.clear();
+std::vector<LightRecord> lights_from_text(const std::string& text) {
+    std::vector<LightRecord> lights;
     const json a = json::parse(text, nullptr, false);
-    if (a.is_discarded() || !a.is_array()) return "it is not a JSON array";
+    if (a.is_discarded() || !a.is_array()) throw Error("it is not a JSON array");
     for (size_t i = 0; i < a.size(); ++i) {
         const json& o = a[i];
         LightRecord l;
         if (!o.is_object() || !o.contains("layer") || !o["layer"].is_string())
-            return fmt::format("light {} has no layer name", i + 1);
+            throw Error(fmt::format("light {} has no layer name", i + 1));
         l.layer = o["layer"].get<std::string>();
         if (!o.contains("color") || !read_triplet(o["color"], l.color))
-            return fmt::format("light '{}' has no colour of three finite numbers", l.layer);
+            throw Error(fmt::format("light '{}' has no colour of three finite numbers", l.layer));
         if (!o.contains("ambient") || !read_triplet(o["ambient"], l.ambient))
-            return fmt::format("light '{}' has no ambient colour of three finite numbers", l.layer);
+            throw Error(fmt::format("light '{}' has no ambient colour of three finite numbers", l.layer));
         for (const LightRecord& other : lights)
-            if (other.layer == l.layer) return fmt::format("light '{}' is listed twice", l.layer);
+            if (other.layer == l.layer) throw Error(fmt::format("light '{}' is listed twice", l.layer));
         lights.push_back(std::move(l));
     }
-    return {};
+    return lights;
 }
 
 }  // namespace peabody

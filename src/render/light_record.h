@@ -22,8 +22,7 @@ struct LightRecord {
 // e.g. [{"layer":"key_bulb","color":[1,0.8,0.6],"ambient":[0.05,0.05,0.05]}].
 std::string lights_to_text(const std::vector<LightRecord>& lights);
 
-// Parses that text into `lights`. Returns an error message (what is wrong
-// and where), empty on success.
-std::string lights_from_text(const std::string& text, std::vector<LightRecord>& lights);
+// Parses that text. Throws an Error saying what is wrong and where.
+std::vector<LightRecord> lights_from_text(const std::string& text);
 
 }  // namespace peabody

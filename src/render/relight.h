@@ -12,13 +12,15 @@
 //
 // which is the beauty a fresh render with the new colours gives, up to the
 // rounding of the stored layers. A channel rendered as 0 holds nothing to
-// scale: asking for a non-zero value there is an error.
+// scale: asking for a non-zero value there is an error. Errors are thrown as
+// Error (core/error.h).
 #pragma once
 
 #include <Imath/ImathVec.h>
 
 #include <array>
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -39,15 +41,14 @@ struct Relighting {
     Imath::V3d ambient_scale{1, 1, 1};  // multiplies every light's ambient colour, after `lights`
 };
 
-// "" when `layer` names one of `rendered`; else "no light 'x' in IMAGE
-// (lights: a, b) (did you mean 'a'?)", IMAGE being `image`.
-std::string unknown_light(const std::vector<LightRecord>& rendered, const std::string& layer,
-                          const std::string& image = "the image");
+// Throws an input Error "no light 'x' in IMAGE (lights: a, b) (did you mean
+// 'a'?)", IMAGE being `image`, unless `layer` names one of `rendered`.
+void check_light(const std::vector<LightRecord>& rendered, const std::string& layer,
+                 const std::string& image = "the image");
 
-// The lights after `change`. Returns an error message (a setting naming no
-// light), empty on success.
-std::string apply_relighting(const std::vector<LightRecord>& rendered, const Relighting& change,
-                             std::vector<LightRecord>& relit);
+// The lights after `change`. Throws an input Error for a setting naming no
+// light (check_light).
+std::vector<LightRecord> apply_relighting(const std::vector<LightRecord>& rendered, const Relighting& change);
 
 // The lighting that shows one light alone: light `index` as rendered, with
 // its own ambient colour; every other light off.
@@ -60,12 +61,16 @@ struct LayerScales {
     Imath::V3d ambient{1, 1, 1};
 };
 
-// Returns an error message naming the light (or the ambient layer) and the
-// channel when a channel rendered as 0 is asked to become non-zero, and sets
-// `*failed` (when given) to that light's index, or rendered.size() for the
-// ambient layer; empty on success.
-std::string layer_scales(const std::vector<LightRecord>& rendered, const std::vector<LightRecord>& relit,
-                         LayerScales& scales, size_t* failed = nullptr);
+// Throws an Error naming the light (or the ambient layer) and the channel
+// when a channel rendered as 0 is asked to become non-zero
+// (unscalable_layer).
+LayerScales layer_scales(const std::vector<LightRecord>& rendered, const std::vector<LightRecord>& relit);
+
+// The layer layer_scales cannot scale from `rendered` to `relit` (the same
+// lights): the first light with a channel rendered as 0 asked to become
+// non-zero, by its index, else rendered.size() when the ambient layer has
+// such a channel; nothing when every layer scales.
+std::optional<size_t> unscalable_layer(const std::vector<LightRecord>& rendered, const std::vector<LightRecord>& relit);
 
 // Where an image's colour layers are among its interleaved channels.
 struct LayerChannels {
@@ -75,9 +80,8 @@ struct LayerChannels {
 };
 
 // Finds R G B (A), ambient.*, unlit.* and light.<layer>.* among `channels`.
-// Returns an error message naming the first missing layer, empty on success.
-std::string find_layer_channels(const std::vector<std::string>& channels, const std::vector<LightRecord>& lights,
-                                LayerChannels& found);
+// Throws an Error naming the first missing layer.
+LayerChannels find_layer_channels(const std::vector<std::string>& channels, const std::vector<LightRecord>& lights);
 
 // Rewrites, in `pixels` (count pixels of nch interleaved channels), the
 // light and ambient layers by `scales` and the beauty as their sum with the

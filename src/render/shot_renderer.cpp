@@ -17,7 +17,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double seconds_between(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
+double seconds_between(Clock::time_point a, Clock::time_point b) {
+    return std::chrono::duration<double>(b - a).count();
+}
 
 // Runs `step` of the Embree scene (built in embree_scene.*, which throws
 // std::runtime_error), so that what leaves the shot is an Error like every
@@ -55,12 +57,15 @@ ShotRenderer::ShotRenderer(const Scene& scene, const Animation& animation, const
     // moves instances and re-commits the top level. Any pose does to build
     // from: every frame places every instance again.
     embree_step([&] { embree_.emplace(pose_scene(scene_)); });
-    if (chosen) camera_ = *chosen;
-    else embree_step([&] { camera_ = automatic_view(scene_, animation_, *embree_, settings_); });
+    if (chosen)
+        camera_ = *chosen;
+    else
+        embree_step([&] { camera_ = automatic_view(scene_, animation_, *embree_, settings_); });
     default_lighting_ = embree_->lights().empty();
     if (default_lighting_)
-        warnings.warning(SourceLoc{0, 0}, "the scene has no light; rendering with a default headlight at the camera, "
-                                          "colour (0.8, 0.8, 0.8), ambient (0.5, 0.5, 0.5) (docs/rendering.md)");
+        warnings.warning(SourceLoc{0, 0},
+                         "the scene has no light; rendering with a default headlight at the camera, "
+                         "colour (0.8, 0.8, 0.8), ambient (0.5, 0.5, 0.5) (docs/rendering.md)");
 
     ImageMetadata& m = metadata_;
     m.software = fmt::format("peabody {}", kVersion);

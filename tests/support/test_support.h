@@ -73,6 +73,24 @@ std::string read_text(const std::string& path);
 
 }  // namespace peabody::test
 
+#include "core/error.h"
+
+namespace peabody::test {
+
+// The message of the Error `body` throws, or "" when it throws none: for
+// the functions that report errors by throwing one (core/error.h).
+template <class Body>
+std::string error_of(Body&& body) {
+    try {
+        body();
+    } catch (const Error& e) {
+        return e.what();
+    }
+    return {};
+}
+
+}  // namespace peabody::test
+
 #include <map>
 #include <memory>
 

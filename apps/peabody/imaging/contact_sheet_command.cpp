@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "core/error.h"
 #include "frame_files.h"
 #include "motion/frame_list.h"
 #include "render/contact_sheet.h"
@@ -19,18 +20,15 @@ namespace {
 
 constexpr const char* kPrefix = "peabody contact-sheet";
 
-}  // namespace
-
-int run_contact_sheet(const ContactSheetCliOptions& o) {
-    if (!has_frame_field(o.pattern)) {
-        std::fprintf(stderr, "%s: error: '%s' has no frame number; put #### or %%04d in it, e.g. shot.####.png\n",
-                     kPrefix, o.pattern.c_str());
-        return kExitBadInput;
-    }
-    if (o.output.empty() && o.mp4.empty()) {
-        std::fprintf(stderr, "%s: error: nothing to write: give -o SHEET, --mp4 MOVIE or both\n", kPrefix);
-        return kExitBadInput;
-    }
+// The sheet, the movie or both; returns the exit status. Bad input (the
+// pattern, the outputs, missing frames) throws before anything is written;
+// a sheet or movie that cannot be written is reported, and the other is
+// still made.
+int make_sheet(const ContactSheetCliOptions& o) {
+    if (!has_frame_field(o.pattern))
+        throw input_error(
+            fmt::format("'{}' has no frame number; put #### or %04d in it, e.g. shot.####.png", o.pattern));
+    if (o.output.empty() && o.mp4.empty()) throw input_error("nothing to write: give -o SHEET, --mp4 MOVIE or both");
     ContactSheetOptions sheet_options;
     if (o.columns > 0) sheet_options.columns = o.columns;
     sheet_options.tile_width = o.tile_width;
@@ -39,18 +37,11 @@ int run_contact_sheet(const ContactSheetCliOptions& o) {
     sheet_options.display = o.display;
     sheet_options.view = o.view;
     // Found before reading a thousand frames, not after.
-    if (!o.output.empty()) {
-        if (std::string problem = check_contact_sheet_output(o.output, sheet_options); !problem.empty()) {
-            std::fprintf(stderr, "%s: error: %s\n", kPrefix, problem.c_str());
-            return kExitBadInput;
-        }
-    }
+    if (!o.output.empty()) check_contact_sheet_output(o.output, sheet_options);
 
     const FieldSplit split = split_at_field(o.pattern);
-    const auto listed =
-        frames_to_read(o.pattern, o.frames_given ? std::optional(o.frames) : std::nullopt, kMaxFrames, kPrefix);
-    if (!listed) return kExitBadInput;
-    const std::vector<int>& numbers = *listed;
+    const std::vector<int> numbers =
+        frames_to_read(o.pattern, o.frames_given ? std::optional(o.frames) : std::nullopt, kMaxFrames);
 
     std::vector<ContactSheetFrame> frames;
     std::vector<int> missing;
@@ -60,20 +51,19 @@ int run_contact_sheet(const ContactSheetCliOptions& o) {
         if (!fs::is_regular_file(f.path, ec)) missing.push_back(n);
         frames.push_back(std::move(f));
     }
-    if (!missing.empty()) {
-        std::fprintf(stderr, "%s: error: %zu of %zu frames of '%s' are missing: %s (first: '%s'); nothing written\n",
-                     kPrefix, missing.size(), numbers.size(), o.pattern.c_str(), ranges_text(missing).c_str(),
-                     expand_frame_pattern(o.pattern, missing.front()).c_str());
-        return kExitBadInput;
-    }
+    if (!missing.empty())
+        throw input_error(fmt::format("{} of {} frames of '{}' are missing: {} (first: '{}'); nothing written",
+                                      missing.size(), numbers.size(), o.pattern, ranges_text(missing),
+                                      expand_frame_pattern(o.pattern, missing.front())));
 
     int status = kExitOk;
     if (!o.output.empty()) {
-        if (std::string error = write_contact_sheet(frames, sheet_options, o.output); !error.empty()) {
-            std::fprintf(stderr, "%s: error: %s\n", kPrefix, error.c_str());
+        try {
+            write_contact_sheet(frames, sheet_options, o.output);
+            if (!o.quiet) std::printf("wrote %s (%zu frames)\n", o.output.c_str(), frames.size());
+        } catch (const Error& e) {
+            report_error(kPrefix, e);
             status = kExitFailure;
-        } else if (!o.quiet) {
-            std::printf("wrote %s (%zu frames)\n", o.output.c_str(), frames.size());
         }
     }
     if (!o.mp4.empty()) {
@@ -87,16 +77,23 @@ int run_contact_sheet(const ContactSheetCliOptions& o) {
             movie_options.fps = o.fps;
             movie_options.display = o.display;
             movie_options.view = o.view;
-            if (std::string error = write_movie(frames, movie_options, ffmpeg, o.mp4); !error.empty()) {
-                std::fprintf(stderr, "%s: error: %s\n", kPrefix, error.c_str());
+            try {
+                write_movie(frames, movie_options, ffmpeg, o.mp4);
+                if (!o.quiet) std::printf("wrote %s (%zu frames at %g fps)\n", o.mp4.c_str(), frames.size(), o.fps);
+            } catch (const Error& e) {
+                report_error(kPrefix, e);
                 status = kExitFailure;
-            } else if (!o.quiet) {
-                std::printf("wrote %s (%zu frames at %g fps)\n", o.mp4.c_str(), frames.size(), o.fps);
             }
         }
     }
     std::fflush(stdout);
     return status;
+}
+
+}  // namespace
+
+int run_contact_sheet(const ContactSheetCliOptions& o) {
+    return run_reporting(kPrefix, [&] { return make_sheet(o); });
 }
 
 }  // namespace peabody::cli

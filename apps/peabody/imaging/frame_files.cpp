@@ -3,11 +3,10 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <cstdio>
 #include <charconv>
 #include <filesystem>
 
-#include "cli_common.h"
+#include "core/error.h"
 #include "motion/frame_list.h"
 #include "render/output_names.h"
 
@@ -36,13 +35,18 @@ std::string frame_label(const std::string& pattern, const FieldSplit& split, int
     return name.substr(split.before.size(), name.size() - split.before.size() - split.after.size());
 }
 
+std::vector<int> frames_option(const std::string& text, size_t max_frames) {
+    FrameList list = parse_frame_list(text, max_frames);
+    if (!list.ok()) throw Error::in_option("--frames", text, list.error_offset, list.error);
+    return std::move(list.frames);
+}
+
 // The frames whose files exist, by number: every file in the pattern's
 // folder that the pattern expands to for some frame.
-std::vector<int> frames_on_disk(const std::string& pattern, const FieldSplit& split, std::string& error) {
-    if (split.after.find('/') != std::string::npos) {
-        error = fmt::format("'{}': the frame number is in a folder name; give the frames with --frames", pattern);
-        return {};
-    }
+std::vector<int> frames_on_disk(const std::string& pattern, const FieldSplit& split) {
+    if (split.after.find('/') != std::string::npos)
+        throw input_error(
+            fmt::format("'{}': the frame number is in a folder name; give the frames with --frames", pattern));
     const size_t slash = split.before.rfind('/');
     const fs::path folder = slash == std::string::npos ? fs::path(".") : fs::path(split.before.substr(0, slash + 1));
     const std::string head = slash == std::string::npos ? split.before : split.before.substr(slash + 1);
@@ -63,7 +67,7 @@ std::vector<int> frames_on_disk(const std::string& pattern, const FieldSplit& sp
         if (fs::is_regular_file(it->path(), ec)) frames.push_back(frame);
     }
     std::sort(frames.begin(), frames.end());
-    if (frames.empty()) error = fmt::format("no file matches '{}'", pattern);
+    if (frames.empty()) throw input_error(fmt::format("no file matches '{}'", pattern));
     return frames;
 }
 
@@ -79,23 +83,9 @@ std::string ranges_text(const std::vector<int>& frames) {
     return s;
 }
 
-std::optional<std::vector<int>> frames_to_read(const std::string& pattern, const std::optional<std::string>& frames,
-                                               size_t max_frames, const char* prefix) {
-    if (frames) {
-        FrameList list = parse_frame_list(*frames, max_frames);
-        if (!list.ok()) {
-            print_option_error("--frames", *frames, list.error_offset, list.error);
-            return std::nullopt;
-        }
-        return std::move(list.frames);
-    }
-    std::string error;
-    std::vector<int> numbers = frames_on_disk(pattern, split_at_field(pattern), error);
-    if (!error.empty()) {
-        std::fprintf(stderr, "%s: error: %s\n", prefix, error.c_str());
-        return std::nullopt;
-    }
-    return numbers;
+std::vector<int> frames_to_read(const std::string& pattern, const std::optional<std::string>& frames,
+                                size_t max_frames) {
+    return frames ? frames_option(*frames, max_frames) : frames_on_disk(pattern, split_at_field(pattern));
 }
 
 }  // namespace peabody::cli

@@ -118,18 +118,20 @@ int render_frames(const FrameJob& job, const std::vector<int>& frames) {
         bool any_written = false;
         for (size_t i = 0; i < report.outputs.size(); ++i) {
             const std::string& path = report.outputs[i];
-            std::string error = write_image(path, shot->film, meta, job.image_options);
-            if (error.empty()) {
+            try {
+                write_image(path, shot->film, meta, job.image_options);
                 any_written = true;
                 if (chatty) std::printf("wrote %s\n", path.c_str());
-                continue;
+            } catch (const std::exception& e) {
+                // One output not written stops neither the frame's others
+                // nor the frames after.
+                not_written[i].push_back(frame);
+                progress.interrupt_line();
+                const Error error = sequence ? as_error(e).within(fmt::format("frame {}: ", frame)) : as_error(e);
+                report_error(job.command, error);
+                report.status = "failed";
+                report.error = report.error.empty() ? error.what() : report.error + "; " + error.what();
             }
-            not_written[i].push_back(frame);
-            progress.interrupt_line();
-            if (sequence) error = fmt::format("frame {}: {}", frame, error);
-            std::fprintf(stderr, "%s: error: %s\n", job.command, error.c_str());
-            report.status = "failed";
-            report.error = report.error.empty() ? error : report.error + "; " + error;
         }
         if (report.status == "failed" && exit_status == kExitOk) exit_status = kExitFailure;
         if (any_written) {

@@ -18,12 +18,11 @@
 #include <tbb/info.h>
 
 #include "core/error.h"
-#include "core/file_io.h"
 #include "core/version.h"
+#include "frame_files.h"
 #include "frame_loop.h"
 #include "golden_manifest.h"
 #include "golden_report.h"
-#include "motion/frame_list.h"
 #include "render/atomic_file.h"
 #include "render/contact_sheet.h"
 #include "render/embree_build.h"
@@ -51,10 +50,8 @@ constexpr double kDefaultValue = 0.001;
 constexpr double kDefaultFailingFraction = 0.001;
 double default_max_error(double value, double brightest, int spp) { return value + std::max(brightest, 1.0) / spp; }
 
-int usage_error(const char* command, const std::string& message) {
-    std::fprintf(stderr, "peabody golden %s: error: %s\n", command, message.c_str());
-    return kExitBadInput;
-}
+constexpr const char* kRecord = "peabody golden record";
+constexpr const char* kCheck = "peabody golden check";
 
 // A folder of our own for one run's renders, ".WHAT.HOST.PID" in `parent`,
 // removed however the run ends but a kill. What a killed run of this host
@@ -72,7 +69,8 @@ public:
     ScratchDir(const ScratchDir&) = delete;
     ScratchDir& operator=(const ScratchDir&) = delete;
     const fs::path& path() const { return path_; }
-    std::string create() const {
+    // Throws an Error when the folder cannot be made.
+    void create() const {
         std::error_code ec;
         for (const auto& entry : fs::directory_iterator(parent_, ec)) {
             const std::string name = entry.path().filename().string();
@@ -86,7 +84,7 @@ public:
         }
         fs::remove_all(path_, ec);
         fs::create_directories(path_, ec);
-        return ec ? fmt::format("cannot create the folder '{}': {}", path_.string(), ec.message()) : std::string();
+        if (ec) throw Error(fmt::format("cannot create the folder '{}': {}", path_.string(), ec.message()));
     }
 
 private:
@@ -116,7 +114,8 @@ int render_golden_frames(const GoldenOptions& o, const char* command, ShotScene&
         // The manifest's settings whatever the thread count: the pixels do
         // not depend on it.
         std::optional<tbb::global_control> threads;
-        if (o.threads > 0) threads.emplace(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(o.threads));
+        if (o.threads > 0)
+            threads.emplace(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(o.threads));
         const std::unique_ptr<ShotRenderer> shot = loaded.shot(settings);
         loaded.print_diagnostics();
         const std::vector<std::string> outputs{(into / m.files).string()};
@@ -147,10 +146,11 @@ SceneOptions scene_options(const GoldenOptions& o, const std::string& scene) {
 // never lost.
 bool max_error_is_default(const GoldenManifest& m, const fs::path& dir) {
     double brightest = 0;
-    for (int f : m.frames) {
-        std::string error;
-        brightest = std::max(brightest, brightest_value((dir / expand_frame_pattern(m.files, f)).string(), error));
-        if (!error.empty()) return false;
+    try {
+        for (int f : m.frames)
+            brightest = std::max(brightest, brightest_value((dir / expand_frame_pattern(m.files, f)).string()));
+    } catch (const Error&) {
+        return false;
     }
     // JSON writes the number so that it reads back exactly; the tolerance
     // only absorbs the rounding of the sum. A value typed by hand, even the
@@ -202,13 +202,13 @@ std::vector<std::pair<int, fs::path>> frame_files(const fs::path& dir, const std
 // A display-referred picture of a scene-linear frame for the report: a
 // contact sheet of that one frame at its own size, so it goes through the
 // same OpenColorIO view as every PNG peabody writes.
-std::string write_picture(const fs::path& exr, const fs::path& png, int width) {
+void write_picture(const fs::path& exr, const fs::path& png, int width) {
     ContactSheetOptions options;
     options.columns = 1;
     options.tile_width = std::clamp(width, 1, 8192);
     options.gap = 0;
     options.labels = false;
-    return write_contact_sheet({ContactSheetFrame{exr.string(), ""}}, options, png.string());
+    write_contact_sheet({ContactSheetFrame{exr.string(), ""}}, options, png.string());
 }
 
 // What a previous check left in the report folder, so that it shows only
@@ -221,21 +221,17 @@ void clear_report(const fs::path& report) {
             fs::remove(entry.path(), ec);
 }
 
-}  // namespace
-
-int run_golden_record(const GoldenOptions& o) {
+int record(const GoldenOptions& o) {
     const fs::path dir(o.dir), manifest_path = dir / kGoldenManifestName;
     std::optional<GoldenManifest> previous;
     std::error_code ec;
     if (fs::exists(manifest_path, ec)) {
         previous = read_manifest(manifest_path);
-        if (!previous) {
-            std::fprintf(stderr, "peabody golden record: error: %s cannot be re-recorded until it is mended or removed\n",
-                         manifest_path.string().c_str());
-            return kExitBadInput;
-        }
+        if (!previous)
+            throw input_error(
+                fmt::format("{} cannot be re-recorded until it is mended or removed", manifest_path.string()));
     } else if (o.scene.empty()) {
-        return usage_error("record", fmt::format("{} has no manifest yet: name the scene to record", o.dir));
+        throw input_error(fmt::format("{} has no manifest yet: name the scene to record", o.dir));
     }
 
     // A re-record keeps what the manifest says unless a flag says otherwise.
@@ -258,16 +254,11 @@ int run_golden_record(const GoldenOptions& o) {
     if (!previous || o.was_given("--falloff")) s.falloff = o.falloff;
     if (!previous || o.was_given("--float")) s.float_exr = o.float_exr;
     if ((s.camera && s.camera->empty()) || (s.camera_xform && s.camera_xform->empty()))
-        return usage_error("record", "--camera and --camera-xform need a value");
+        throw input_error("--camera and --camera-xform need a value");
 
     const Limits limits = resolve_limits(o.limit_overrides);
     if (o.was_given("--frames")) {
-        const FrameList list = parse_frame_list(o.frames, limits.frames);
-        if (!list.ok()) {
-            print_option_error("--frames", o.frames, list.error_offset, list.error);
-            return kExitBadInput;
-        }
-        m.frames = list.frames;
+        m.frames = frames_option(o.frames, limits.frames);
     } else if (o.was_given("--frame")) {
         m.frames = {o.frame};
     }
@@ -278,12 +269,7 @@ int run_golden_record(const GoldenOptions& o) {
             loaded.print_diagnostics();
             return kExitBadInput;
         }
-        try {
-            m.frames = loaded.default_frames(s.fps, limits.frames);
-        } catch (const Error& e) {
-            loaded.print_diagnostics();
-            return report_error("peabody golden record", e);
-        }
+        m.frames = loaded.default_frames(s.fps, limits.frames);
     }
 
     // Decided before the new frames replace the ones it was computed from.
@@ -292,24 +278,14 @@ int run_golden_record(const GoldenOptions& o) {
     // Rendered beside the folder's frames, then moved in: a failed render
     // leaves the golden as it was.
     fs::create_directories(dir, ec);
-    if (ec) return usage_error("record", fmt::format("cannot create the folder '{}': {}", o.dir, ec.message()));
+    if (ec) throw input_error(fmt::format("cannot create the folder '{}': {}", o.dir, ec.message()));
     ScratchDir scratch(dir, "record");
-    if (std::string e = scratch.create(); !e.empty()) {
-        std::fprintf(stderr, "peabody golden record: error: %s\n", e.c_str());
-        return kExitFailure;
-    }
-    if (int status = render_golden_frames(o, "peabody golden record", loaded, m, scratch.path()); status != kExitOk)
-        return status;
+    scratch.create();
+    if (int status = render_golden_frames(o, kRecord, loaded, m, scratch.path()); status != kExitOk) return status;
 
     double brightest = 0;
-    for (int f : m.frames) {
-        std::string error;
-        brightest = std::max(brightest, brightest_value((scratch.path() / expand_frame_pattern(m.files, f)).string(), error));
-        if (!error.empty()) {
-            std::fprintf(stderr, "peabody golden record: error: %s\n", error.c_str());
-            return kExitFailure;
-        }
-    }
+    for (int f : m.frames)
+        brightest = std::max(brightest, brightest_value((scratch.path() / expand_frame_pattern(m.files, f)).string()));
     CompareThresholds& t = m.thresholds;
     if (!previous || o.was_given("--value")) t.value = o.was_given("--value") ? o.value : kDefaultValue;
     if (!previous || o.was_given("--failing-fraction"))
@@ -326,18 +302,11 @@ int run_golden_record(const GoldenOptions& o) {
     for (int f : m.frames) {
         const std::string name = expand_frame_pattern(m.files, f);
         fs::rename(scratch.path() / name, dir / name, ec);
-        if (ec) {
-            std::fprintf(stderr, "peabody golden record: error: cannot write '%s': %s\n", (dir / name).string().c_str(),
-                         ec.message().c_str());
-            return kExitFailure;
-        }
+        if (ec) throw Error(fmt::format("cannot write '{}': {}", (dir / name).string(), ec.message()));
     }
     for (const auto& [frame, path] : frame_files(dir, m.files))
         if (std::find(m.frames.begin(), m.frames.end(), frame) == m.frames.end()) fs::remove(path, ec);
-    if (std::string e = write_file_atomic(manifest_path.string(), golden_manifest_text(m)); !e.empty()) {
-        std::fprintf(stderr, "peabody golden record: error: cannot write '%s': %s\n", manifest_path.string().c_str(), e.c_str());
-        return kExitFailure;
-    }
+    write_output_file(manifest_path.string(), golden_manifest_text(m));
     if (!o.quiet)
         std::printf(
             "recorded %zu frame%s (%s) of %s at %s, %d spp into %s\nthresholds: value %g, failing fraction %g, max "
@@ -348,10 +317,11 @@ int run_golden_record(const GoldenOptions& o) {
     return kExitOk;
 }
 
-int run_golden_check(const GoldenOptions& o) {
+int check(const GoldenOptions& o) {
     const fs::path dir(o.dir), manifest_path = dir / kGoldenManifestName;
     std::error_code ec;
-    if (!fs::is_directory(dir, ec)) return usage_error("check", fmt::format("no golden folder '{}' (peabody golden record makes one)", o.dir));
+    if (!fs::is_directory(dir, ec))
+        throw input_error(fmt::format("no golden folder '{}' (peabody golden record makes one)", o.dir));
     const std::optional<GoldenManifest> manifest = read_manifest(manifest_path);
     if (!manifest) return kExitBadInput;
     const GoldenManifest& m = *manifest;
@@ -364,16 +334,13 @@ int run_golden_check(const GoldenOptions& o) {
     const fs::path report = o.report.empty() ? fs::path("golden-report") / fs::absolute(dir).lexically_normal().filename()
                                              : fs::path(o.report);
     fs::create_directories(report, ec);
-    if (ec) return usage_error("check", fmt::format("cannot create the report folder '{}': {}", report.string(), ec.message()));
+    if (ec) throw input_error(fmt::format("cannot create the report folder '{}': {}", report.string(), ec.message()));
     clear_report(report);
     ScratchDir scratch(report, "render");
-    if (std::string e = scratch.create(); !e.empty()) {
-        std::fprintf(stderr, "peabody golden check: error: %s\n", e.c_str());
-        return kExitFailure;
-    }
+    scratch.create();
     ShotScene loaded(scene_options(o, run.scene), m.render.camera_xform.value_or(""));
-    if (int status = render_golden_frames(o, "peabody golden check", loaded, m, scratch.path()); status != kExitOk) {
-        std::fprintf(stderr, "peabody golden check: error: the render of %s failed, so nothing was compared\n", run.scene.c_str());
+    if (int status = render_golden_frames(o, kCheck, loaded, m, scratch.path()); status != kExitOk) {
+        report_error(kCheck, Error(fmt::format("the render of {} failed, so nothing was compared", run.scene)));
         return status;
     }
 
@@ -386,33 +353,38 @@ int run_golden_check(const GoldenOptions& o) {
         v.frame = f;
         const std::string name = expand_frame_pattern(m.files, f);
         const fs::path reference = dir / name, rendered = scratch.path() / name;
-        if (!fs::exists(reference, ec)) v.problem = fmt::format("no reference {}", reference.string());
-        else {
-            v.comparison = compare_images(reference.string(), rendered.string(), run.rule.thresholds);
-            v.problem = v.comparison.problem;
+        // A frame that cannot be compared is a verdict of its own, shown in
+        // the table; the other frames are compared still.
+        if (!fs::exists(reference, ec)) {
+            v.problem = fmt::format("no reference {}", reference.string());
+        } else {
+            try {
+                v.comparison = compare_images(reference.string(), rendered.string(), run.rule.thresholds);
+            } catch (const Error& e) {
+                v.problem = e.what();
+            }
         }
         if (!v.pass()) {
             // What a person needs to judge the change, named after the frame.
             const std::string stem = fs::path(name).stem().string();
-            v.new_exr = stem + ".new.exr";
-            fs::rename(rendered, report / v.new_exr, ec);
-            std::string problem = ec ? ec.message() : std::string();
-            if (problem.empty()) {
+            try {
+                v.new_exr = stem + ".new.exr";
+                fs::rename(rendered, report / v.new_exr, ec);
+                if (ec) throw Error(ec.message());
                 v.new_png = stem + ".new.png";
-                problem = write_picture(report / v.new_exr, report / v.new_png, width);
-            }
-            if (problem.empty() && fs::exists(reference, ec)) {
-                v.reference_png = stem + ".reference.png";
-                problem = write_picture(reference, report / v.reference_png, width);
-            }
-            if (problem.empty() && v.problem.empty()) {
-                v.diff_exr = stem + ".diff.exr";
-                v.diff_png = stem + ".diff.png";
-                problem = write_difference_images(reference.string(), (report / v.new_exr).string(), run.rule.thresholds,
-                                                  (report / v.diff_exr).string(), (report / v.diff_png).string());
-            }
-            if (!problem.empty()) {
-                std::fprintf(stderr, "peabody golden check: error: frame %d: %s\n", f, problem.c_str());
+                write_picture(report / v.new_exr, report / v.new_png, width);
+                if (fs::exists(reference, ec)) {
+                    v.reference_png = stem + ".reference.png";
+                    write_picture(reference, report / v.reference_png, width);
+                }
+                if (v.problem.empty()) {
+                    v.diff_exr = stem + ".diff.exr";
+                    v.diff_png = stem + ".diff.png";
+                    write_difference_images(reference.string(), (report / v.new_exr).string(), run.rule.thresholds,
+                                            (report / v.diff_exr).string(), (report / v.diff_png).string());
+                }
+            } catch (const Error& e) {
+                report_error(kCheck, e.within(fmt::format("frame {}: ", f)));
                 written = false;
             }
         }
@@ -421,15 +393,26 @@ int run_golden_check(const GoldenOptions& o) {
     const std::string table = golden_table(run, verdicts);
     std::fwrite(table.data(), 1, table.size(), stdout);
     const fs::path html = report / "index.html";
-    if (std::string e = write_file_atomic(html.string(), golden_html(run, verdicts)); !e.empty()) {
-        std::fprintf(stderr, "peabody golden check: error: cannot write '%s': %s\n", html.string().c_str(), e.c_str());
-        written = false;
-    } else {
+    try {
+        write_output_file(html.string(), golden_html(run, verdicts));
         std::printf("report: %s\n", html.string().c_str());
+    } catch (const Error& e) {
+        report_error(kCheck, e);
+        written = false;
     }
     std::fflush(stdout);
     const bool all_pass = std::all_of(verdicts.begin(), verdicts.end(), [](const FrameVerdict& v) { return v.pass(); });
     return all_pass && written ? kExitOk : kExitFailure;
+}
+
+}  // namespace
+
+int run_golden_record(const GoldenOptions& o) {
+    return run_reporting(kRecord, [&] { return record(o); });
+}
+
+int run_golden_check(const GoldenOptions& o) {
+    return run_reporting(kCheck, [&] { return check(o); });
 }
 
 }  // namespace peabody::cli

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <optional>
 
+#include "core/error.h"
 #include "frame_files.h"
 #include "motion/frame_list.h"
 #include "render/contact_sheet.h"
@@ -24,16 +25,12 @@ namespace {
 
 constexpr const char* kPrefix = "peabody relight";
 
-void print_error(const std::string& message) { std::fprintf(stderr, "%s: error: %s\n", kPrefix, message.c_str()); }
+void print_error(const Error& e) { report_error(kPrefix, e); }
 
 // ---- Reading the lightings asked for --------------------------------------
-
-// A mistake in the text of an option, shown with a caret (print_option_error).
-struct TextError {
-    std::string option, text;
-    size_t offset = 0;
-    std::string message;
-};
+//
+// A mistake in the text of an option throws an Error pointing into it
+// (Error::in_option), shown with a caret.
 
 // Where one light setting was written, so that a problem found later (the
 // light is not in the image, a channel cannot be scaled) points at it.
@@ -57,12 +54,12 @@ std::vector<double> parse_numbers(const std::string& option, const std::string& 
     for (size_t pos = begin;;) {
         size_t stop = text.find(',', pos);
         if (stop == std::string::npos || stop > end) stop = end;
-        if (pos == stop) throw TextError{option, text, pos, "expected a number"};
+        if (pos == stop) throw Error::in_option(option, text, pos, "expected a number");
         double v = 0;
         const auto [ptr, ec] = std::from_chars(text.data() + pos, text.data() + stop, v);
         if (ec != std::errc() || ptr != text.data() + stop || !std::isfinite(v))
-            throw TextError{option, text, pos,
-                            fmt::format("expected a finite number, not '{}'", text.substr(pos, stop - pos))};
+            throw Error::in_option(option, text, pos,
+                                   fmt::format("expected a finite number, not '{}'", text.substr(pos, stop - pos)));
         values.push_back(v);
         if (stop == end) return values;
         pos = stop + 1;
@@ -72,9 +69,9 @@ std::vector<double> parse_numbers(const std::string& option, const std::string& 
 Imath::V3d parse_color(const std::string& option, const std::string& text, size_t begin, size_t end) {
     const std::vector<double> v = parse_numbers(option, text, begin, end);
     if (v.size() != 3)
-        throw TextError{option, text, begin,
-                        fmt::format("expected a colour of three numbers R,G,B, not {} number{}", v.size(),
-                                    v.size() == 1 ? "" : "s")};
+        throw Error::in_option(option, text, begin,
+                               fmt::format("expected a colour of three numbers R,G,B, not {} number{}", v.size(),
+                                           v.size() == 1 ? "" : "s"));
     return Imath::V3d(v[0], v[1], v[2]);
 }
 
@@ -83,18 +80,19 @@ Imath::V3d parse_ambient(const std::string& option, const std::string& text, siz
     const std::vector<double> v = parse_numbers(option, text, begin, end);
     if (v.size() == 1) return Imath::V3d(v[0], v[0], v[0]);
     if (v.size() == 3) return Imath::V3d(v[0], v[1], v[2]);
-    throw TextError{option, text, begin, fmt::format("expected one number K or three R,G,B, not {} numbers", v.size())};
+    throw Error::in_option(option, text, begin,
+                           fmt::format("expected one number K or three R,G,B, not {} numbers", v.size()));
 }
 
 // NAME=R,G,B or NAME=off in text[begin, end).
 void parse_light(const std::string& option, const std::string& text, size_t begin, size_t end, Lighting& into) {
     const size_t eq = text.find('=', begin);
     if (eq == std::string::npos || eq >= end)
-        throw TextError{option, text, begin, "expected NAME=R,G,B or NAME=off, e.g. key_bulb=1,0.8,0.6"};
-    if (eq == begin) throw TextError{option, text, begin, "expected the name of a light before '='"};
+        throw Error::in_option(option, text, begin, "expected NAME=R,G,B or NAME=off, e.g. key_bulb=1,0.8,0.6");
+    if (eq == begin) throw Error::in_option(option, text, begin, "expected the name of a light before '='");
     LightSetting s;
     s.layer = text.substr(begin, eq - begin);
-    if (eq + 1 == end) throw TextError{option, text, eq + 1, "expected a colour R,G,B or 'off' after '='"};
+    if (eq + 1 == end) throw Error::in_option(option, text, eq + 1, "expected a colour R,G,B or 'off' after '='");
     if (text.compare(eq + 1, end - eq - 1, "off") == 0)
         s.off = true;
     else
@@ -110,12 +108,13 @@ Lighting parse_variant(const std::string& text) {
     const std::string option = "--variant";
     const size_t colon = text.find(':');
     if (colon == std::string::npos)
-        throw TextError{option, text, 0,
-                        "expected 'NAME: SETTING ...', e.g. \"warm: key_bulb=1,0.8,0.6 fill_bulb=off ambient=0.5\""};
+        throw Error::in_option(
+            option, text, 0,
+            "expected 'NAME: SETTING ...', e.g. \"warm: key_bulb=1,0.8,0.6 fill_bulb=off ambient=0.5\"");
     size_t first = 0, last = colon;
     while (first < last && is_blank(text[first])) ++first;
     while (last > first && is_blank(text[last - 1])) --last;
-    if (first == last) throw TextError{option, text, colon, "expected the variant's name before ':'"};
+    if (first == last) throw Error::in_option(option, text, colon, "expected the variant's name before ':'");
     Lighting v;
     v.label = text.substr(first, last - first);
     for (size_t pos = colon + 1; pos < text.size();) {
@@ -126,7 +125,7 @@ Lighting parse_variant(const std::string& text) {
         size_t end = pos;
         while (end < text.size() && !is_blank(text[end])) ++end;
         if (text.compare(pos, 8, "ambient=") == 0 && pos + 8 <= end) {
-            if (pos + 8 == end) throw TextError{option, text, end, "expected K or R,G,B after 'ambient='"};
+            if (pos + 8 == end) throw Error::in_option(option, text, end, "expected K or R,G,B after 'ambient='");
             v.relighting.ambient_scale = parse_ambient(option, text, pos + 8, end);
         } else {
             parse_light(option, text, pos, end, v);
@@ -145,62 +144,80 @@ struct Prepared {
 };
 
 // Reads `path` (its header only, or all of it) and finds what relighting
-// needs. Returns an error message, empty on success.
-std::string prepare(const std::string& path, bool header_only, const Limits& limits, Prepared& p) {
-    if (std::string e = read_layered_image(path, header_only, p.image); !e.empty()) return e;
+// needs. Throws an Error saying why it cannot be relit.
+Prepared prepare(const std::string& path, bool header_only, const Limits& limits) {
+    Prepared p;
+    p.image = read_layered_image(path, header_only);
     // A header can ask for any size; it is checked before the pixels are read.
     const auto w = static_cast<uint64_t>(p.image.width), h = static_cast<uint64_t>(p.image.height);
     if (w > limits.resolution || h > limits.resolution || w * h > limits.pixels)
-        return fmt::format(
-            "'{}' is {}x{} pixels, beyond the limits resolution ({}) and pixels ({}); raise them with "
-            "--limit if this is meant",
-            path, w, h, limits.resolution, limits.pixels);
+        throw Error(
+            fmt::format("'{}' is {}x{} pixels, beyond the limits resolution ({}) and pixels ({}); raise them with "
+                        "--limit if this is meant",
+                        path, w, h, limits.resolution, limits.pixels));
     const std::string hint = "render it with the light layers (--aov all, or at least ambient,unlit,lights)";
     const std::string text = string_attribute(p.image, "peabody:lights");
     if (text.empty())
-        return fmt::format(
-            "'{}' cannot be relit: it does not record the colours its lights were rendered with "
-            "(peabody:lights); {}",
-            path, hint);
-    if (std::string e = lights_from_text(text, p.rendered); !e.empty())
-        return fmt::format("'{}' cannot be relit: its peabody:lights attribute does not read: {}", path, e);
-    if (std::string e = find_layer_channels(p.image.channels, p.rendered, p.channels); !e.empty())
-        return fmt::format("'{}' cannot be relit: {}; {}", path, e, hint);
-    return {};
+        throw Error(
+            fmt::format("'{}' cannot be relit: it does not record the colours its lights were rendered with "
+                        "(peabody:lights); {}",
+                        path, hint));
+    try {
+        p.rendered = lights_from_text(text);
+    } catch (const Error& e) {
+        throw e.within(fmt::format("'{}' cannot be relit: its peabody:lights attribute does not read: ", path));
+    }
+    try {
+        p.channels = find_layer_channels(p.image.channels, p.rendered);
+    } catch (const Error& e) {
+        throw Error(fmt::format("'{}' cannot be relit: {}; {}", path, e.what(), hint));
+    }
+    return p;
 }
 
-// The lights and layer scales of `lighting` for image `p`. Prints every
-// problem, pointing into the option that caused it; returns false if any.
-bool plan(const Prepared& p, const std::string& path, const Lighting& lighting, std::vector<LightRecord>& relit,
-          LayerScales& scales) {
+// The lights and layer scales of `lighting` for image `p`.
+struct Plan {
+    std::vector<LightRecord> relit;
+    LayerScales scales;
+};
+
+// The plan of `lighting` for image `p`. Reports every problem, pointing into
+// the option that caused it; nothing when there was one.
+std::optional<Plan> plan(const Prepared& p, const std::string& path, const Lighting& lighting) {
     bool ok = true;
     for (size_t i = 0; i < lighting.sources.size(); ++i) {
         const Source& s = lighting.sources[i];
-        if (std::string e = unknown_light(p.rendered, lighting.relighting.lights[i].layer, "'" + path + "'");
-            !e.empty()) {
-            print_option_error(s.option, s.text, s.offset, e);
+        try {
+            check_light(p.rendered, lighting.relighting.lights[i].layer, "'" + path + "'");
+        } catch (const Error& e) {
+            print_error(Error::in_option(s.option, s.text, s.offset, e.what()));
             ok = false;
         }
     }
-    if (!ok) return false;
-    if (std::string e = apply_relighting(p.rendered, lighting.relighting, relit); !e.empty()) {
+    if (!ok) return std::nullopt;
+    Plan result;
+    try {
+        result.relit = apply_relighting(p.rendered, lighting.relighting);
+    } catch (const Error& e) {
         print_error(e);
-        return false;
+        return std::nullopt;
     }
-    size_t failed = p.rendered.size();
-    if (std::string e = layer_scales(p.rendered, relit, scales, &failed); !e.empty()) {
+    try {
+        result.scales = layer_scales(p.rendered, result.relit);
+    } catch (const Error& e) {
         // A scale fails only for a light some setting changed: the last one
         // for it, which is the one that counts.
+        const size_t failed = unscalable_layer(p.rendered, result.relit).value_or(p.rendered.size());
         for (size_t i = lighting.sources.size(); i-- > 0;)
             if (failed < p.rendered.size() && lighting.relighting.lights[i].layer == p.rendered[failed].layer) {
                 const Source& s = lighting.sources[i];
-                print_option_error(s.option, s.text, s.offset, fmt::format("'{}': {}", path, e));
-                return false;
+                print_error(Error::in_option(s.option, s.text, s.offset, fmt::format("'{}': {}", path, e.what())));
+                return std::nullopt;
             }
-        print_error(fmt::format("'{}': {}", path, e));
-        return false;
+        print_error(e.within(fmt::format("'{}': ", path)));
+        return std::nullopt;
     }
-    return true;
+    return result;
 }
 
 bool same_file(const std::string& a, const std::string& b) {
@@ -222,9 +239,18 @@ std::vector<Lighting> study_tiles(const Prepared& p, const std::vector<Lighting>
     return tiles;
 }
 
-}  // namespace
+// Reads `path` for a check before anything is written: what it cannot
+// relight is bad input.
+std::optional<Prepared> prepare_for_check(const std::string& path, const Limits& limits) {
+    try {
+        return prepare(path, true, limits);
+    } catch (const Error& e) {
+        print_error(e);
+        return std::nullopt;
+    }
+}
 
-int run_relight(const RelightCliOptions& o) {
+int relight(const RelightCliOptions& o) {
     // The lightings, all read before anything else so that one run lists
     // every mistake in the options.
     bool syntax_ok = true;
@@ -233,8 +259,8 @@ int run_relight(const RelightCliOptions& o) {
     auto attempt = [&](auto&& parse) {
         try {
             parse();
-        } catch (const TextError& e) {
-            print_option_error(e.option, e.text, e.offset, e.message);
+        } catch (const Error& e) {
+            print_error(e);
             syntax_ok = false;
         }
     };
@@ -245,30 +271,22 @@ int run_relight(const RelightCliOptions& o) {
     if (!syntax_ok) return kExitBadInput;
     const bool changed = !o.lights.empty() || o.ambient_given;
 
-    if (o.outputs.empty() && o.study.empty()) {
-        print_error("nothing to write: give -o OUTPUT, --study SHEET or both");
-        return kExitBadInput;
-    }
-    if (!o.variants.empty() && o.study.empty()) {
-        print_error("--variant makes a tile of the study; give --study SHEET too");
-        return kExitBadInput;
-    }
+    if (o.outputs.empty() && o.study.empty())
+        throw input_error("nothing to write: give -o OUTPUT, --study SHEET or both");
+    if (!o.variants.empty() && o.study.empty())
+        throw input_error("--variant makes a tile of the study; give --study SHEET too");
     const Limits limits = resolve_limits(o.limit_overrides);
 
     // The input files.
     const bool pattern = has_frame_field(o.input);
     std::vector<int> numbers;
     if (!pattern) {
-        if (o.frames_given) {
-            print_error(
+        if (o.frames_given)
+            throw input_error(
                 fmt::format("--frames needs an input with a frame number (#### or %04d), and '{}' has none", o.input));
-            return kExitBadInput;
-        }
         numbers = {0};  // unused: the input is one file
     } else {
-        auto listed = frames_to_read(o.input, o.frames_given ? std::optional(o.frames) : std::nullopt, limits.frames, kPrefix);
-        if (!listed) return kExitBadInput;
-        numbers = std::move(*listed);
+        numbers = frames_to_read(o.input, o.frames_given ? std::optional(o.frames) : std::nullopt, limits.frames);
     }
     auto input_path = [&](int n) { return pattern ? expand_frame_pattern(o.input, n) : o.input; };
     std::vector<int> missing;
@@ -277,13 +295,10 @@ int run_relight(const RelightCliOptions& o) {
         if (!fs::is_regular_file(input_path(n), ec)) missing.push_back(n);
     }
     if (!missing.empty()) {
-        if (!pattern)
-            print_error(fmt::format("cannot read '{}': no such file", o.input));
-        else
-            print_error(fmt::format("{} of {} frames of '{}' are missing: {} (first: '{}'); nothing written",
-                                    missing.size(), numbers.size(), o.input, ranges_text(missing),
-                                    input_path(missing.front())));
-        return kExitBadInput;
+        if (!pattern) throw input_error(fmt::format("cannot read '{}': no such file", o.input));
+        throw input_error(fmt::format("{} of {} frames of '{}' are missing: {} (first: '{}'); nothing written",
+                                      missing.size(), numbers.size(), o.input, ranges_text(missing),
+                                      input_path(missing.front())));
     }
     const bool sequence = numbers.size() > 1;
 
@@ -292,26 +307,17 @@ int run_relight(const RelightCliOptions& o) {
     image_options.display = o.display;
     image_options.view = o.view;
     for (const std::string& out : o.outputs) {
-        if (sequence && !has_frame_field(out)) {
-            print_error(fmt::format("-o {} names one file for {} frames; put #### or %04d in it for the frame number",
-                                    out, numbers.size()));
-            return kExitBadInput;
-        }
-        if (!pattern && has_frame_field(out)) {
-            print_error(fmt::format("-o {} has a frame number, but the input '{}' is one file", out, o.input));
-            return kExitBadInput;
-        }
-        if (std::string e = check_layered_output(expand_frame_pattern(out, numbers.front()), image_options);
-            !e.empty()) {
-            print_error(e);
-            return kExitBadInput;
-        }
+        if (sequence && !has_frame_field(out))
+            throw input_error(
+                fmt::format("-o {} names one file for {} frames; put #### or %04d in it for the frame number", out,
+                            numbers.size()));
+        if (!pattern && has_frame_field(out))
+            throw input_error(fmt::format("-o {} has a frame number, but the input '{}' is one file", out, o.input));
+        check_layered_output(expand_frame_pattern(out, numbers.front()), image_options);
         for (int n : numbers)
-            if (same_file(expand_frame_pattern(out, n), input_path(n))) {
-                print_error(fmt::format("-o {} would overwrite its input '{}'; write the relit image elsewhere", out,
-                                        input_path(n)));
-                return kExitBadInput;
-            }
+            if (same_file(expand_frame_pattern(out, n), input_path(n)))
+                throw input_error(fmt::format("-o {} would overwrite its input '{}'; write the relit image elsewhere",
+                                              out, input_path(n)));
     }
     ContactSheetOptions sheet_options;
     sheet_options.columns = o.columns;
@@ -319,42 +325,26 @@ int run_relight(const RelightCliOptions& o) {
     sheet_options.display = o.display;
     sheet_options.view = o.view;
     if (!o.study.empty()) {
-        if (sequence) {
-            print_error(
-                fmt::format("--study makes a sheet of one image, and '{}' names {} frames; choose one with "
-                            "--frames",
+        if (sequence)
+            throw input_error(
+                fmt::format("--study makes a sheet of one image, and '{}' names {} frames; choose one with --frames",
                             o.input, numbers.size()));
-            return kExitBadInput;
-        }
-        if (std::string e = check_contact_sheet_output(o.study, sheet_options); !e.empty()) {
-            print_error(e);
-            return kExitBadInput;
-        }
+        check_contact_sheet_output(o.study, sheet_options);
     }
 
     // Every frame's header against every lighting, before any pixel is read:
-    // bad input writes nothing.
+    // bad input writes nothing. Each lighting reports its own problems.
     const std::optional<Lighting> command_tile = changed ? std::optional<Lighting>(command) : std::nullopt;
-    auto plan_all = [&](const Prepared& p, const std::string& path, std::vector<LightRecord>& relit,
-                        LayerScales& scales) {
-        bool ok = plan(p, path, command, relit, scales);
+    auto plan_all = [&](const Prepared& p, const std::string& path) {
+        std::optional<Plan> planned = plan(p, path, command);
+        bool ok = planned.has_value();
         if (!o.study.empty())
-            for (const Lighting& v : variants) {
-                std::vector<LightRecord> unused_lights;
-                LayerScales unused_scales;
-                ok = plan(p, path, v, unused_lights, unused_scales) && ok;
-            }
-        return ok;
+            for (const Lighting& v : variants) ok = plan(p, path, v).has_value() && ok;
+        return ok ? planned : std::nullopt;
     };
     for (int n : numbers) {
-        Prepared p;
-        if (std::string e = prepare(input_path(n), true, limits, p); !e.empty()) {
-            print_error(e);
-            return kExitBadInput;
-        }
-        std::vector<LightRecord> relit;
-        LayerScales scales;
-        if (!plan_all(p, input_path(n), relit, scales)) return kExitBadInput;
+        const std::optional<Prepared> p = prepare_for_check(input_path(n), limits);
+        if (!p || !plan_all(*p, input_path(n))) return kExitBadInput;
     }
 
     // One frame at a time: read, study, recombine, write.
@@ -362,15 +352,16 @@ int run_relight(const RelightCliOptions& o) {
     for (int n : numbers) {
         const std::string path = input_path(n);
         Prepared p;
-        std::vector<LightRecord> relit;
-        LayerScales scales;
         // Checked again: the file may have changed since its header was read.
-        if (std::string e = prepare(path, false, limits, p); !e.empty()) {
+        try {
+            p = prepare(path, false, limits);
+        } catch (const Error& e) {
             print_error(e);
             failed.push_back(n);
             continue;
         }
-        if (!plan_all(p, path, relit, scales)) {
+        const std::optional<Plan> planned = plan_all(p, path);
+        if (!planned) {
             failed.push_back(n);
             continue;
         }
@@ -381,7 +372,8 @@ int run_relight(const RelightCliOptions& o) {
             for (const Lighting& t : study_tiles(p, variants, command_tile)) {
                 ContactSheetFrame f;
                 f.label = t.label;
-                f.make = [&p, t, count, nch, path](LinearPicture& pic) -> std::string {
+                f.make = [&p, t, count, nch, path]() {
+                    LinearPicture pic;
                     pic.width = p.image.width;
                     pic.height = p.image.height;
                     if (t.as_rendered) {
@@ -391,38 +383,43 @@ int run_relight(const RelightCliOptions& o) {
                             for (int c = 0; c < 3; ++c) pic.rgba[4 * q + c] = px[p.channels.beauty[c]];
                             pic.rgba[4 * q + 3] = p.channels.alpha >= 0 ? px[p.channels.alpha] : 1.0f;
                         }
-                        return {};
+                        return pic;
                     }
-                    std::vector<LightRecord> lights;
+                    const std::vector<LightRecord> lights = apply_relighting(p.rendered, t.relighting);
                     LayerScales s;
-                    if (std::string e = apply_relighting(p.rendered, t.relighting, lights); !e.empty()) return e;
-                    if (std::string e = layer_scales(p.rendered, lights, s); !e.empty())
-                        return fmt::format("'{}': {}", path, e);
+                    try {
+                        s = layer_scales(p.rendered, lights);
+                    } catch (const Error& e) {
+                        throw e.within(fmt::format("'{}': ", path));
+                    }
                     pic.rgba = relit_beauty(p.image.pixels.data(), count, nch, p.channels, s);
-                    return {};
+                    return pic;
                 };
                 tiles.push_back(std::move(f));
             }
-            if (std::string e = write_contact_sheet(tiles, sheet_options, o.study); !e.empty()) {
+            try {
+                write_contact_sheet(tiles, sheet_options, o.study);
+                if (!o.quiet) std::printf("wrote %s (%zu tiles)\n", o.study.c_str(), tiles.size());
+            } catch (const Error& e) {
                 print_error(e);
                 frame_ok = false;
-            } else if (!o.quiet) {
-                std::printf("wrote %s (%zu tiles)\n", o.study.c_str(), tiles.size());
             }
         }
         if (!o.outputs.empty()) {
-            relight_pixels(p.image.pixels.data(), count, nch, p.channels, scales);
+            relight_pixels(p.image.pixels.data(), count, nch, p.channels, planned->scales);
             // What the layers now hold, so that the output can itself be relit.
             // The render's fingerprint does not describe relit pixels: a
             // render --resume must not take a relit image for its own frame.
-            p.image.replaced_strings = {{"peabody:lights", lights_to_text(relit)}, {"peabody:fingerprint", ""}};
+            p.image.replaced_strings = {{"peabody:lights", lights_to_text(planned->relit)},
+                                        {"peabody:fingerprint", ""}};
             for (const std::string& out : o.outputs) {
                 const std::string target = pattern ? expand_frame_pattern(out, n) : out;
-                if (std::string e = write_layered_image(target, p.image, image_options); !e.empty()) {
-                    print_error(sequence ? fmt::format("frame {}: {}", n, e) : e);
+                try {
+                    write_layered_image(target, p.image, image_options);
+                    if (!o.quiet) std::printf("wrote %s\n", target.c_str());
+                } catch (const Error& e) {
+                    print_error(sequence ? e.within(fmt::format("frame {}: ", n)) : e);
                     frame_ok = false;
-                } else if (!o.quiet) {
-                    std::printf("wrote %s\n", target.c_str());
                 }
             }
         }
@@ -431,9 +428,15 @@ int run_relight(const RelightCliOptions& o) {
     std::fflush(stdout);
     if (failed.empty()) return kExitOk;
     if (sequence)
-        print_error(
-            fmt::format("{} frame{} failed: {}", failed.size(), failed.size() == 1 ? "" : "s", ranges_text(failed)));
+        print_error(Error(
+            fmt::format("{} frame{} failed: {}", failed.size(), failed.size() == 1 ? "" : "s", ranges_text(failed))));
     return kExitFailure;
+}
+
+}  // namespace
+
+int run_relight(const RelightCliOptions& o) {
+    return run_reporting(kPrefix, [&] { return relight(o); });
 }
 
 }  // namespace peabody::cli

@@ -10,6 +10,7 @@
 #include <tbb/info.h>
 
 #include "core/error.h"
+#include "frame_files.h"
 #include "frame_loop.h"
 #include "motion/frame_list.h"
 #include "progress.h"
@@ -52,18 +53,15 @@ void check_outputs(const RenderOptions& o, const std::vector<int>& frames, const
                 "-o {} names one file for {} frames ({}); put #### or %04d in it for the frame number, or render "
                 "one frame with --frame",
                 pattern, frames.size(), frames_text(frames)));
-        if (std::string problem = check_image_output(expand_frame_pattern(pattern, frames.front()), image_options);
-            !problem.empty())
-            throw input_error(problem);
+        check_image_output(expand_frame_pattern(pattern, frames.front()), image_options);
     }
 }
 
 int render(const RenderOptions& o, std::optional<ShotScene>& loaded) {
     const Limits limits = limits_of(o.scene);
-    ShotSettings settings =
-        read_shot_settings(o.resolution, o.spp, o.fps, o.fov_deg, o.falloff,
-                           o.camera_given ? std::optional(o.camera) : std::nullopt,
-                           o.camera_xform_given ? std::optional(o.camera_xform) : std::nullopt, limits);
+    ShotSettings settings = read_shot_settings(
+        o.resolution, o.spp, o.fps, o.fov_deg, o.falloff, o.camera_given ? std::optional(o.camera) : std::nullopt,
+        o.camera_xform_given ? std::optional(o.camera_xform) : std::nullopt, limits);
     settings.aovs = parse_aovs(o.aovs);
     if (o.frame_given && o.frames_given) throw input_error("give --frame (one frame) or --frames (a list), not both");
     ImageOptions image_options;
@@ -73,17 +71,14 @@ int render(const RenderOptions& o, std::optional<ShotScene>& loaded) {
     image_options.view = o.view;
 
     std::vector<int> frames;
-    if (o.frames_given) {
-        FrameList list = parse_frame_list(o.frames, limits.frames);
-        if (!list.ok()) throw Error::in_option("--frames", o.frames, list.error_offset, list.error);
-        frames = std::move(list.frames);
-    }
+    if (o.frames_given) frames = frames_option(o.frames, limits.frames);
     loaded.emplace(o.scene, o.camera_xform);
     if (loaded->has_errors()) {
         loaded->print_diagnostics();
         return kExitBadInput;
     }
-    if (!o.frames_given) frames = o.frame_given ? std::vector<int>{o.frame} : loaded->default_frames(o.fps, limits.frames);
+    if (!o.frames_given)
+        frames = o.frame_given ? std::vector<int>{o.frame} : loaded->default_frames(o.fps, limits.frames);
     check_outputs(o, frames, image_options);
 
     std::optional<tbb::global_control> threads;
@@ -96,17 +91,17 @@ int render(const RenderOptions& o, std::optional<ShotScene>& loaded) {
     const ProgressMode progress = sequence           ? progress_mode_named(o.progress)
                                   : o.progress == "json" ? ProgressMode::Json
                                                          : ProgressMode::None;
-    const FrameJob job{.shot = *shot,
-                       .command = kCommand,
-                       .fingerprint = render_fingerprint(*shot, image_options, o.outputs, loaded->sources(),
-                                                         loaded->scene()),
-                       .stamp = o.stamp,
-                       .image_options = image_options,
-                       .outputs = o.outputs,
-                       .resume = o.resume,
-                       .quiet = o.quiet,
-                       .progress = progress,
-                       .threads = o.threads > 0 ? o.threads : tbb::info::default_concurrency()};
+    const FrameJob job{
+        .shot = *shot,
+        .command = kCommand,
+        .fingerprint = render_fingerprint(*shot, image_options, o.outputs, loaded->sources(), loaded->scene()),
+        .stamp = o.stamp,
+        .image_options = image_options,
+        .outputs = o.outputs,
+        .resume = o.resume,
+        .quiet = o.quiet,
+        .progress = progress,
+        .threads = o.threads > 0 ? o.threads : tbb::info::default_concurrency()};
     return render_frames(job, frames);
 }
 
