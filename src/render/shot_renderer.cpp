@@ -62,6 +62,8 @@ ShotRenderer::ShotRenderer(const Scene& scene, const Animation& animation, const
     else
         embree_step([&] { camera_ = automatic_view(scene_, animation_, *embree_, settings_); });
     default_lighting_ = embree_->lights().empty();
+    // At the top of the scene's own file (the loader's first inclusion), as
+    // a compiler puts a warning about a whole file.
     if (default_lighting_)
         warnings.warning(SourceLoc{0, 0},
                          "the scene has no light; rendering with a default headlight at the camera, "

@@ -92,9 +92,7 @@ public:
     const ShotCamera& camera() const { return camera_; }
     // The scene has no light: every frame is lit by the default headlight.
     bool default_lighting() const { return default_lighting_; }
-    const EmbreeScene& embree() const { return *embree_; }
-    // The pose of the frame posed last.
-    const PosedScene& posed() const { return posed_; }
+    const EmbreeScene& embree() const { return *embree_; }  // for statistics
 
 private:
     const Scene& scene_;

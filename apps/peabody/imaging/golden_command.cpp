@@ -111,8 +111,7 @@ int render_golden_frames(const GoldenOptions& o, const char* command, ShotScene&
         settings.aovs = AovSelection::none();
         ImageOptions image;
         image.float_exr = r.float_exr;
-        // The manifest's settings whatever the thread count: the pixels do
-        // not depend on it.
+        // -t of this run: the pixels do not depend on it.
         std::optional<tbb::global_control> threads;
         if (o.threads > 0)
             threads.emplace(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(o.threads));
@@ -133,7 +132,7 @@ int render_golden_frames(const GoldenOptions& o, const char* command, ShotScene&
     }
 }
 
-// The golden's scene, read for rendering with the manifest's camera transform.
+// How `scene` is read: with the command's -I folders and --limit overrides.
 SceneOptions scene_options(const GoldenOptions& o, const std::string& scene) {
     return SceneOptions{scene, o.include_dirs, o.limit_overrides};
 }

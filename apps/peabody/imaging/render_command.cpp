@@ -1,6 +1,5 @@
 #include "render_command.h"
 
-#include <cstdio>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -12,7 +11,6 @@
 #include "core/error.h"
 #include "frame_files.h"
 #include "frame_loop.h"
-#include "motion/frame_list.h"
 #include "progress.h"
 #include "render/image_output.h"
 #include "render/output_names.h"
