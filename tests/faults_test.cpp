@@ -240,30 +240,28 @@ INSTANTIATE_TEST_SUITE_P(Points, TerminatedAt, ::testing::Values("before-frame",
 // frame_loop.h promises: the frames before and after it are written, the
 // error names the frame, the failed frame is listed, and the run exits 1.
 TEST(FaultPoints, AThrowInOneFramesUpdateFailsThatFrameOnly) {
+    // The demo shot, tiny, into DIR/f.####.png: --frames LIST or --frame N.
+    auto tiny = [](const fs::path& dir, const std::string& which, const std::string& frames) {
+        return std::vector<std::string>{"render", kShot, "-o",  (dir / "f.####.png").string(), "--res", "48x27",
+                                        "--spp",  "1",   which, frames,                        "-q"};
+    };
+    const std::string throws = "PEABODY_TEST_STOP_AT=update-throws:2";
+    const std::string error = "peabody render: error: frame 2: a test fault at update-throws:2 (PEABODY_TEST_STOP_AT)\n";
     TempDir dir;
-    const std::vector<std::string> args = {"render",   kShot,   "-o",    (dir.path() / "f.####.png").string(),
-                                           "--res",    "48x27", "--spp", "1",
-                                           "--frames", "0-4",   "-q"};
-    const RunResult r = run_peabody(args, {}, {"PEABODY_TEST_STOP_AT=update-throws:2"});
+    const RunResult r = run_peabody(tiny(dir.path(), "--frames", "0-4"), {}, {throws});
     EXPECT_EQ(r.exit_code, 1) << r.err;
-    EXPECT_EQ(r.err,
-              "peabody render: error: frame 2: a test fault at update-throws:2 (PEABODY_TEST_STOP_AT)\n"
-              "peabody render: error: 1 frame failed: 2\n");
-    std::set<std::string> written;
-    for (const auto& [name, bytes] : files_in(dir.path())) written.insert(name);
-    EXPECT_EQ(written, (std::set<std::string>{"f.0000.png", "f.0001.png", "f.0003.png", "f.0004.png"}));
+    EXPECT_EQ(r.err, error + "peabody render: error: 1 frame failed: 2\n");
+    EXPECT_EQ(names_of(files_in(dir.path())),
+              (std::set<std::string>{"f.0000.png", "f.0001.png", "f.0003.png", "f.0004.png"}));
 
     // Alone, the frame fails the same way (exit 1: not the input's fault),
     // and the same frame renders when nothing throws.
     TempDir one;
-    const std::vector<std::string> alone = {"render",  kShot,   "-o",    (one.path() / "f.####.png").string(),
-                                            "--res",   "48x27", "--spp", "1",
-                                            "--frame", "2",     "-q"};
-    const RunResult single = run_peabody(alone, {}, {"PEABODY_TEST_STOP_AT=update-throws:2"});
+    const RunResult single = run_peabody(tiny(one.path(), "--frame", "2"), {}, {throws});
     EXPECT_EQ(single.exit_code, 1) << single.err;
-    EXPECT_EQ(single.err, "peabody render: error: frame 2: a test fault at update-throws:2 (PEABODY_TEST_STOP_AT)\n");
+    EXPECT_EQ(single.err, error);
     EXPECT_TRUE(files_in(one.path()).empty());
-    ASSERT_EQ(run_peabody(alone).exit_code, 0);
+    ASSERT_EQ(run_peabody(tiny(one.path(), "--frame", "2")).exit_code, 0);
     EXPECT_EQ(names_of(files_in(one.path())), (std::set<std::string>{"f.0002.png"}));
 }
 
