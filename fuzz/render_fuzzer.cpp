@@ -120,7 +120,7 @@ void render_pose(const EmbreeScene& embree, const ShotCamera& choice, const Pose
     const RenderCamera camera = choice.at(posed, kWidth, kHeight);
     const std::vector<RenderLight> lights = frame_lights(embree, camera);
     try {
-        check_frame_extent(embree, lights, camera);
+        check_render_extent(embree, lights, camera);
     } catch (const Error& e) {
         if (g_verbose) std::fprintf(stderr, "render_fuzzer: refused: %s\n", e.what());
         return;

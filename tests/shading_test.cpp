@@ -505,7 +505,7 @@ TEST(Film, AHitFarOutHasAFiniteDepth) {
     RenderCamera cam = top_camera(40);
     cam.camera_to_world = look_at(centre + Imath::V3d(0, 3e14, 0), centre);
     EmbreeScene scene(b.posed);
-    ASSERT_EQ(check_render_extent(scene, scene.lights(), cam), "");
+    ASSERT_NO_THROW(check_render_extent(scene, scene.lights(), cam));
     RenderSettings settings;
     settings.spp = 1;
     const Film f = render_image(scene, scene.lights(), cam, settings);

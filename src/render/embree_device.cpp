@@ -6,7 +6,8 @@
 #include <chrono>
 #include <cstddef>
 #include <limits>
-#include <stdexcept>
+
+#include "core/error.h"
 
 namespace peabody {
 
@@ -34,7 +35,7 @@ void on_embree_error(void* user, RTCError code, const char* message) {
 RTCDevice new_device() {
     RTCDevice device = rtcNewDevice(nullptr);
     if (!device)
-        throw std::runtime_error(
+        throw Error(
             fmt::format("cannot create an Embree device (error {})", static_cast<int>(rtcGetDeviceError(nullptr))));
     return device;
 }
@@ -117,7 +118,7 @@ EmbreeDevice::EmbreeDevice() : h_(std::make_unique<Handles>()) {
 EmbreeDevice::~EmbreeDevice() = default;
 
 void EmbreeDevice::check(const char* what) const {
-    if (!h_->error.empty()) throw std::runtime_error(fmt::format("{}: {}", what, h_->error));
+    if (!h_->error.empty()) throw Error(fmt::format("{}: {}", what, h_->error));
 }
 
 uint32_t EmbreeDevice::add_mesh(const RenderMesh& mesh) {

@@ -68,13 +68,13 @@ inline constexpr const char* kEmbreeIsas[] = {"AVX512", "AVX2", "AVX", "SSE4.2",
 // can be bit-identical (docs/golden.md "Exact or within thresholds"). Embree
 // carries kernels for several instruction sets and picks the widest the CPU
 // has; the kernels for different sets round differently. Throws
-// std::runtime_error when no device can be created.
+// an Error when no device can be created.
 EmbreeBuild embree_build();
 
 class EmbreeDevice {
 public:
     // The default device picks the widest instruction set this CPU has and
-    // runs its builds in the caller's oneTBB arena. Throws std::runtime_error
+    // runs its builds in the caller's oneTBB arena. Throws an Error
     // when it cannot be created.
     EmbreeDevice();
     ~EmbreeDevice();
@@ -111,7 +111,7 @@ public:
 
 private:
     struct Handles;
-    // Throws std::runtime_error with Embree's message if it reported an error.
+    // Throws an Error with Embree's message if it reported an error.
     void check(const char* what) const;
 
     std::unique_ptr<Handles> h_;

@@ -4,10 +4,10 @@
 #include <chrono>
 #include <limits>
 #include <map>
-#include <stdexcept>
 
 #include <fmt/format.h>
 
+#include "core/error.h"
 #include "render/ray_offset.h"
 
 namespace peabody {
@@ -122,7 +122,7 @@ void EmbreeScene::place_instances(const PosedScene& posed) {
     for (size_t i = 0; i < instances_.size(); ++i) {
         RenderInstance& inst = instances_[i];
         if (inst.figure >= posed.figures.size() || inst.segment >= posed.figures[inst.figure].segments.size())
-            throw std::runtime_error("the posed scene no longer has the segments the Embree scene was built for");
+            throw Error("the posed scene no longer has the segments the Embree scene was built for");
         inst.object_to_world = posed.figures[inst.figure].segments[inst.segment].global;
         inst.normal_to_world = normal_matrix(inst.object_to_world);
         inst.stretch = stretch_bound<double>(inst.object_to_world);
@@ -132,7 +132,7 @@ void EmbreeScene::place_instances(const PosedScene& posed) {
     // Lights are the posed scene's, in its order (the same figures as at
     // construction, so the same lights).
     if (posed.lights.size() != lights_.size())
-        throw std::runtime_error("the posed scene no longer has the lights the Embree scene was built for");
+        throw Error("the posed scene no longer has the lights the Embree scene was built for");
     for (size_t l = 0; l < lights_.size(); ++l) {
         lights_[l].position = posed.lights[l].position;
         lights_[l].color = posed.lights[l].color;

@@ -69,7 +69,7 @@ struct EmbreeStats {
 class EmbreeScene {
 public:
     // Builds the meshes and bottom-level scenes of every distinct psurf in
-    // `posed`, then the top level. Throws std::runtime_error on Embree errors.
+    // `posed`, then the top level. Throws an Error on Embree errors.
     explicit EmbreeScene(const PosedScene& posed);
     EmbreeScene(const EmbreeScene&) = delete;
     EmbreeScene& operator=(const EmbreeScene&) = delete;

@@ -13,6 +13,7 @@
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
+#include "core/error.h"
 #include "render/ray_offset.h"
 #include "render/render_kernels.h"
 #include "render/sampling.h"
@@ -395,24 +396,23 @@ void store(Film& film, const TileSums& acc, int spp) {
 
 }  // namespace
 
-std::string check_render_extent(const EmbreeScene& scene, const std::vector<RenderLight>& lights,
-                                const RenderCamera& camera) {
+void check_render_extent(const EmbreeScene& scene, const std::vector<RenderLight>& lights, const RenderCamera& camera) {
     auto outside = [](const Imath::V3d& p) {
         return !(std::abs(p.x) <= kMaxCoordinate && std::abs(p.y) <= kMaxCoordinate && std::abs(p.z) <= kMaxCoordinate);
     };
     auto where = [](const Imath::V3d& p) { return fmt::format("({:g}, {:g}, {:g}) cm", p.x, p.y, p.z); };
     const Imath::Box3d bounds = scene.world_bounds();
     if (!bounds.isEmpty() && (outside(bounds.min) || outside(bounds.max)))
-        return fmt::format("the scene's geometry reaches from {} to {}, beyond the +-{:g} cm that can be ray-traced",
-                           where(bounds.min), where(bounds.max), kMaxCoordinate);
+        throw input_error(
+            fmt::format("the scene's geometry reaches from {} to {}, beyond the +-{:g} cm that can be ray-traced",
+                        where(bounds.min), where(bounds.max), kMaxCoordinate));
     for (const RenderLight& l : lights)
         if (outside(l.position))
-            return fmt::format("light '{}' is at {}, beyond the +-{:g} cm that can be ray-traced", l.name, where(l.position),
-                               kMaxCoordinate);
+            throw input_error(fmt::format("light '{}' is at {}, beyond the +-{:g} cm that can be ray-traced", l.name,
+                                          where(l.position), kMaxCoordinate));
     if (outside(camera.origin()))
-        return fmt::format("the camera is at {}, beyond the +-{:g} cm that can be ray-traced", where(camera.origin()),
-                           kMaxCoordinate);
-    return {};
+        throw input_error(fmt::format("the camera is at {}, beyond the +-{:g} cm that can be ray-traced",
+                                      where(camera.origin()), kMaxCoordinate));
 }
 
 RenderLight default_light(const RenderCamera& camera) {

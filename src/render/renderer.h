@@ -68,10 +68,9 @@ RenderLight default_light(const RenderCamera& camera);
 // is refused with a message rather than handed to Embree.
 inline constexpr double kMaxCoordinate = kMaxDistanceCm;  // cm
 
-// An error message when something to render lies beyond kMaxCoordinate or
-// is not finite; empty when the render can go ahead.
-std::string check_render_extent(const EmbreeScene& scene, const std::vector<RenderLight>& lights,
-                                const RenderCamera& camera);
+// Throws an input Error when something to render (geometry, a light, the
+// camera) lies beyond kMaxCoordinate or is not finite.
+void check_render_extent(const EmbreeScene& scene, const std::vector<RenderLight>& lights, const RenderCamera& camera);
 
 // Renders `lights` (normally scene.lights(), or the default light) as seen by
 // `camera` into `film`, whose memory is reused when its size and layers

@@ -4,7 +4,6 @@
 
 #include <chrono>
 #include <filesystem>
-#include <stdexcept>
 
 #include "core/error.h"
 #include "core/version.h"
@@ -17,20 +16,8 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double seconds_between(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
-
-// Runs `step` of the Embree scene (built in embree_scene.*, which throws
-// std::runtime_error), so that what leaves the shot is an Error like every
-// other error of the renderer.
-template <class Step>
-void embree_step(Step&& step) {
-    try {
-        step();
-    } catch (const Error&) {
-        throw;
-    } catch (const std::runtime_error& e) {
-        throw Error(e.what());
-    }
+double seconds_between(Clock::time_point a, Clock::time_point b) {
+    return std::chrono::duration<double>(b - a).count();
 }
 
 }  // namespace
@@ -39,10 +26,6 @@ std::vector<RenderLight> frame_lights(const EmbreeScene& embree, const RenderCam
     std::vector<RenderLight> lights = embree.lights();
     if (lights.empty()) lights.push_back(default_light(camera));
     return lights;
-}
-
-void check_frame_extent(const EmbreeScene& embree, const std::vector<RenderLight>& lights, const RenderCamera& camera) {
-    if (std::string problem = check_render_extent(embree, lights, camera); !problem.empty()) throw input_error(problem);
 }
 
 ShotRenderer::ShotRenderer(const Scene& scene, const Animation& animation, const ShotSettings& settings,
@@ -54,13 +37,18 @@ ShotRenderer::ShotRenderer(const Scene& scene, const Animation& animation, const
     // Psurfs and their bottom-level scenes are built once; each frame only
     // moves instances and re-commits the top level. Any pose does to build
     // from: every frame places every instance again.
-    embree_step([&] { embree_.emplace(pose_scene(scene_)); });
-    if (chosen) camera_ = *chosen;
-    else embree_step([&] { camera_ = automatic_view(scene_, animation_, *embree_, settings_); });
+    embree_.emplace(pose_scene(scene_));
+    if (chosen)
+        camera_ = *chosen;
+    else
+        camera_ = automatic_view(scene_, animation_, *embree_, settings_);
     default_lighting_ = embree_->lights().empty();
+    // At the top of the scene's own file (the loader's first inclusion), as
+    // a compiler puts a warning about a whole file.
     if (default_lighting_)
-        warnings.warning(SourceLoc{0, 0}, "the scene has no light; rendering with a default headlight at the camera, "
-                                          "colour (0.8, 0.8, 0.8), ambient (0.5, 0.5, 0.5) (docs/rendering.md)");
+        warnings.warning(SourceLoc{0, 0},
+                         "the scene has no light; rendering with a default headlight at the camera, "
+                         "colour (0.8, 0.8, 0.8), ambient (0.5, 0.5, 0.5) (docs/rendering.md)");
 
     ImageMetadata& m = metadata_;
     m.software = fmt::format("peabody {}", kVersion);
@@ -92,10 +80,8 @@ FrameTimes ShotRenderer::pose(int frame) {
         posed_ = pose_scene(scene_, state);
     }
     updating = Clock::now();
-    embree_step([&] {
-        fault_point("update-throws", frame);
-        embree_->update(posed_);
-    });
+    fault_point("update-throws", frame);
+    embree_->update(posed_);
     const auto end = Clock::now();
     t.state_at = seconds_between(start, posing);
     t.pose_scene = seconds_between(posing, updating);
@@ -115,7 +101,7 @@ void ShotRenderer::render(int frame, ShotFrame& out, const std::atomic<bool>* ca
     const auto start = Clock::now();
     const RenderCamera camera = camera_.at(posed_, settings_.width, settings_.height);
     const std::vector<RenderLight> lights = frame_lights(*embree_, camera);
-    check_frame_extent(*embree_, lights, camera);
+    check_render_extent(*embree_, lights, camera);
 
     RenderSettings trace;
     trace.spp = settings_.spp;

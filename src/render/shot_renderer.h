@@ -49,11 +49,6 @@ struct FrameTimes {
 // (default_light).
 std::vector<RenderLight> frame_lights(const EmbreeScene& embree, const RenderCamera& camera);
 
-// Throws an input Error when something to render (geometry, a light, the
-// camera) lies beyond the coordinates that can be ray-traced
-// (check_render_extent).
-void check_frame_extent(const EmbreeScene& embree, const std::vector<RenderLight>& lights, const RenderCamera& camera);
-
 struct ShotFrame {
     Film film;  // incomplete when the render was cancelled: never to be written
     // What write_image records, but for what only the command knows:
@@ -96,9 +91,7 @@ public:
     const ShotCamera& camera() const { return camera_; }
     // The scene has no light: every frame is lit by the default headlight.
     bool default_lighting() const { return default_lighting_; }
-    const EmbreeScene& embree() const { return *embree_; }
-    // The pose of the frame posed last.
-    const PosedScene& posed() const { return posed_; }
+    const EmbreeScene& embree() const { return *embree_; }  // for statistics
 
 private:
     const Scene& scene_;
