@@ -80,7 +80,7 @@ struct Scene {
     RenderMesh mesh = triangle_mesh();
     EmbreeDevice device;
     Scene() {
-        device.add_mesh(mesh);
+        device.add_meshes({&mesh, 1});
         device.add_instance(0, {0});
         device.move_instance(0, Imath::M44d());
         device.commit_scenes();

@@ -511,8 +511,10 @@ TEST(Film, AHitFarOutHasAFiniteDepth) {
     const Film f = render_image(scene, scene.lights(), cam, settings);
     // The square fills the view's middle, in a plane 3e14 cm down the view axis.
     ASSERT_EQ(f.segment_id[static_cast<size_t>(kMid) * kSize + kMid], 1.0f);
-    for (size_t p = 0; p < f.pixels(); ++p)
-        if (f.segment_id[p] != 0) ASSERT_NEAR(f.z[p], 3e14, 3e14 * 1e-6) << "pixel " << p;
+    for (size_t p = 0; p < f.pixels(); ++p) {
+        if (f.segment_id[p] == 0) continue;
+        ASSERT_NEAR(f.z[p], 3e14, 3e14 * 1e-6) << "pixel " << p;
+    }
 }
 
 // Shadow-ray origins (docs/rendering.md "Shadow rays"). A floor through the

@@ -2,10 +2,12 @@
 
 #include <embree3/rtcore.h>
 #include <fmt/format.h>
+#include <tbb/parallel_for.h>
 
 #include <chrono>
 #include <cstddef>
 #include <limits>
+#include <mutex>
 
 #include "core/error.h"
 
@@ -27,9 +29,18 @@ static_assert(kNoHit == RTC_INVALID_GEOMETRY_ID);
 
 namespace {
 
+// What Embree's error callback records: the first error, from whichever
+// thread (bottom-level builds run several at once).
+struct ErrorRecord {
+    std::mutex mutex;
+    std::string first;
+};
+
 void on_embree_error(void* user, RTCError code, const char* message) {
-    auto* error = static_cast<std::string*>(user);
-    if (error->empty()) *error = fmt::format("Embree error {}: {}", static_cast<int>(code), message ? message : "");
+    auto* error = static_cast<ErrorRecord*>(user);
+    const std::lock_guard lock(error->mutex);
+    if (error->first.empty())
+        error->first = fmt::format("Embree error {}: {}", static_cast<int>(code), message ? message : "");
 }
 
 RTCDevice new_device() {
@@ -98,12 +109,13 @@ struct EmbreeDevice::Handles {
     std::vector<RTCScene> blas;
     std::vector<RTCGeometry> instances;
     std::vector<RTCScene> top;  // top[0]: every instance
-    std::string error;          // written by Embree's error callback
+    ErrorRecord error;          // written by Embree's error callback
 
     ~Handles() {
         for (RTCScene s : top) rtcReleaseScene(s);
         for (RTCGeometry g : instances) rtcReleaseGeometry(g);
-        for (RTCScene s : blas) rtcReleaseScene(s);
+        for (RTCScene s : blas)
+            if (s) rtcReleaseScene(s);
         if (device) rtcReleaseDevice(device);
     }
 };
@@ -118,18 +130,21 @@ EmbreeDevice::EmbreeDevice() : h_(std::make_unique<Handles>()) {
 EmbreeDevice::~EmbreeDevice() = default;
 
 void EmbreeDevice::check(const char* what) const {
-    if (!h_->error.empty()) throw Error(fmt::format("{}: {}", what, h_->error));
+    const std::lock_guard lock(h_->error.mutex);
+    if (!h_->error.first.empty()) throw Error(fmt::format("{}: {}", what, h_->error.first));
 }
 
-uint32_t EmbreeDevice::add_mesh(const RenderMesh& mesh) {
-    RTCScene blas = rtcNewScene(h_->device);
+namespace {
+
+RTCScene build_mesh(RTCDevice device, const RenderMesh& mesh) {
+    RTCScene blas = rtcNewScene(device);
     // Robust traversal keeps rays from slipping through the shared edge of
     // two triangles of a fan; psurf meshes are closed and this matters more
     // than the few percent it costs.
     rtcSetSceneFlags(blas, RTC_SCENE_FLAG_ROBUST);
     rtcSetSceneBuildQuality(blas, RTC_BUILD_QUALITY_HIGH);
     if (mesh.triangle_count() > 0) {
-        RTCGeometry geom = rtcNewGeometry(h_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+        RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
         rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, mesh.positions.data(), 0,
                                    3 * sizeof(float), (mesh.positions.size() - 1) / 3);
         rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, mesh.indices.data(), 0,
@@ -140,9 +155,20 @@ uint32_t EmbreeDevice::add_mesh(const RenderMesh& mesh) {
         rtcReleaseGeometry(geom);
     }
     rtcCommitScene(blas);
-    h_->blas.push_back(blas);
+    return blas;
+}
+
+}  // namespace
+
+void EmbreeDevice::add_meshes(std::span<const RenderMesh> meshes) {
+    const size_t first = h_->blas.size();
+    h_->blas.resize(first + meshes.size(), nullptr);
+    // Each build runs its own parallel loops inside this one, in the same
+    // oneTBB arena; a scene's tree does not depend on how many threads
+    // built it.
+    tbb::parallel_for(size_t{0}, meshes.size(),
+                      [&](size_t i) { h_->blas[first + i] = build_mesh(h_->device, meshes[i]); });
     check("building a mesh");
-    return static_cast<uint32_t>(h_->blas.size() - 1);
 }
 
 uint32_t EmbreeDevice::add_scene() {

@@ -25,6 +25,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -81,10 +82,12 @@ public:
     EmbreeDevice(const EmbreeDevice&) = delete;
     EmbreeDevice& operator=(const EmbreeDevice&) = delete;
 
-    // Builds the bottom-level scene of `mesh`, which must stay alive and
-    // unmoved as long as the device (its buffers are shared, not copied).
-    // Returns its index; a mesh without triangles gets an empty scene.
-    uint32_t add_mesh(const RenderMesh& mesh);
+    // Builds the bottom-level scene of each of `meshes`, several at once
+    // (a build of a small mesh keeps few threads busy). The meshes must
+    // stay alive and unmoved as long as the device (their buffers are
+    // shared, not copied). Their indices follow on from the meshes added
+    // before, in order; a mesh without triangles gets an empty scene.
+    void add_meshes(std::span<const RenderMesh> meshes);
     // A new, empty top-level scene; returns its index (scene 0 is made with
     // the device).
     uint32_t add_scene();

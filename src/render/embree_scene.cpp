@@ -6,6 +6,7 @@
 #include <map>
 
 #include <fmt/format.h>
+#include <tbb/parallel_for.h>
 
 #include "core/error.h"
 #include "render/ray_offset.h"
@@ -42,15 +43,24 @@ ShadingMaterial shading_material(const Material& m) {
 }
 
 EmbreeScene::EmbreeScene(const PosedScene& posed) {
+    // Each distinct psurf once, in the order first used; their meshes are
+    // built several at once (triangulating a large psurf takes a while).
     std::map<const Psurf*, uint32_t> mesh_of;
+    std::vector<const Psurf*> psurfs;
+    for (const PosedFigure& fig : posed.figures)
+        for (const PosedSegment& seg : fig.segments)
+            if (seg.psurf && mesh_of.emplace(seg.psurf.get(), static_cast<uint32_t>(psurfs.size())).second)
+                psurfs.push_back(seg.psurf.get());
+    meshes_.resize(psurfs.size());
+    tbb::parallel_for(size_t{0}, psurfs.size(), [&](size_t i) { meshes_[i] = build_render_mesh(*psurfs[i]); });
+
     materials_.push_back(shading_material(material_of(Attribute{})));
     for (size_t f = 0; f < posed.figures.size(); ++f) {
         const PosedFigure& fig = posed.figures[f];
         for (size_t s = 0; s < fig.segments.size(); ++s) {
             const PosedSegment& seg = fig.segments[s];
             if (!seg.psurf) continue;
-            auto [it, added] = mesh_of.emplace(seg.psurf.get(), static_cast<uint32_t>(meshes_.size()));
-            if (added) meshes_.push_back(build_render_mesh(*seg.psurf));
+            const auto it = mesh_of.find(seg.psurf.get());
             if (meshes_[it->second].triangle_count() == 0) continue;
             RenderInstance inst;
             inst.figure = static_cast<uint32_t>(f);
@@ -76,10 +86,8 @@ EmbreeScene::EmbreeScene(const PosedScene& posed) {
     // The meshes are complete (and will not move) before Embree shares
     // their buffers.
     auto start = std::chrono::steady_clock::now();
-    for (const RenderMesh& mesh : meshes_) {
-        device_.add_mesh(mesh);
-        stats_.triangles += mesh.triangle_count();
-    }
+    device_.add_meshes(meshes_);
+    for (const RenderMesh& mesh : meshes_) stats_.triangles += mesh.triangle_count();
     stats_.blas_build_ms = ms_since(start);
 
     for (const PosedLight& l : posed.lights) {

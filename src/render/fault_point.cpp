@@ -28,11 +28,14 @@ constexpr Point kPoints[] = {
 
 }  // namespace
 
-void fault_point(const char* point, int frame) {
+bool fault_point_armed(const char* point, int frame) {
     const char* spec = std::getenv("PEABODY_TEST_STOP_AT");
-    if (!spec) return;
+    return spec && std::string(point) + ":" + std::to_string(frame) == spec;
+}
+
+void fault_point(const char* point, int frame) {
+    if (!fault_point_armed(point, frame)) return;
     const std::string want = std::string(point) + ":" + std::to_string(frame);
-    if (want != spec) return;
     // Once: after the stop the variable no longer matches, so a frame's
     // second output (or a resumed frame) runs on.
     ::unsetenv("PEABODY_TEST_STOP_AT");

@@ -7,7 +7,8 @@
 // raises SIGSTOP on itself when it reaches POINT of frame FRAME, once; the
 // test waits for it to stop (waitpid with WUNTRACED), sends the signal it
 // tests, then SIGCONT. The points:
-//   before-frame   before the frame is posed and traced
+//   before-frame   before the frame is posed and traced, once the frames
+//                  before it are written
 //   mid-write      an output's temporary file is open, no pixels written
 //                  yet (its header may still be in the writer's buffer)
 //   before-rename  an output's temporary file is whole and flushed, not yet
@@ -23,6 +24,11 @@
 namespace peabody {
 
 void fault_point(const char* point, int frame);
+
+// Whether fault_point(point, frame) would stop or throw: where a stop is to
+// find something finished first (the frame loop finishes writing the frames
+// before "before-frame" of the next, which it otherwise overlaps).
+bool fault_point_armed(const char* point, int frame);
 
 // Throws an input Error when PEABODY_TEST_STOP_AT is set but would never
 // stop a render of `frames`: not POINT:FRAME, an unknown point, or a frame

@@ -138,7 +138,10 @@ constexpr const char* kDigestedExrNumbers[] = {"peabody:frame", "peabody:spp",  
 // without an error (an EXR has no checksum). Channel by channel in name
 // order: OpenEXR stores channels sorted by name and gives them back in
 // another order than they were written in.
-std::string frame_digest(const OIIO::ImageSpec& spec, const unsigned char* native, int frame, bool exr) {
+//
+// `hashed` is the caller's buffer for what is hashed, reused from call to call.
+std::string frame_digest(const OIIO::ImageSpec& spec, const unsigned char* native, int frame, bool exr,
+                         std::vector<unsigned char>& hashed) {
     std::string head = fmt::format("frame={}\n", frame);
     for (const char* key : kDigestedText) {
         const OIIO::ParamValue* p = spec.find_attribute(key, OIIO::TypeDesc::STRING);
@@ -163,26 +166,32 @@ std::string frame_digest(const OIIO::ImageSpec& spec, const unsigned char* nativ
     for (size_t c = 1; c < nch; ++c) offset[c] = offset[c - 1] + spec.channelformat(static_cast<int>(c - 1)).size();
     for (size_t c = 0; c < nch; ++c) order[c] = c;
     std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return spec.channel_name(a) < spec.channel_name(b); });
-    std::vector<unsigned char> bytes(head.begin(), head.end());
-    bytes.reserve(head.size() + pixels * pixel_bytes + nch * 16);
-    for (size_t c : order) {
-        const std::string channel = fmt::format("{}:{}:", spec.channel_name(static_cast<int>(c)), spec.channelformat(static_cast<int>(c)).c_str());
-        bytes.insert(bytes.end(), channel.begin(), channel.end());
-        const size_t size = spec.channelformat(static_cast<int>(c)).size();
-        for (size_t p = 0; p < pixels; ++p) {
-            const unsigned char* v = native + p * pixel_bytes + offset[c];
-            bytes.insert(bytes.end(), v, v + size);
-        }
+    std::vector<std::string> labels(nch);  // "NAME:FORMAT:" before each channel's values
+    size_t total = head.size() + pixels * pixel_bytes;
+    for (size_t c = 0; c < nch; ++c) {
+        labels[c] = fmt::format("{}:{}:", spec.channel_name(static_cast<int>(c)),
+                                spec.channelformat(static_cast<int>(c)).c_str());
+        total += labels[c].size();
     }
-    return fmt::format("{:016x}", OIIO::farmhash::Fingerprint64(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+    // Sized once and written in place: resizing a reused buffer to the size
+    // it had costs nothing.
+    hashed.resize(total);
+    unsigned char* at = std::copy(head.begin(), head.end(), hashed.data());
+    for (size_t c : order) {
+        at = std::copy(labels[c].begin(), labels[c].end(), at);
+        const size_t size = spec.channelformat(static_cast<int>(c)).size();
+        const unsigned char* v = native + offset[c];
+        for (size_t p = 0; p < pixels; ++p, v += pixel_bytes, at += size) std::memcpy(at, v, size);
+    }
+    return fmt::format("{:016x}", OIIO::farmhash::Fingerprint64(reinterpret_cast<const char*>(hashed.data()), hashed.size()));
 }
 
-// `pixels` (float, interleaved) in the file's own channel formats, converted
-// by OIIO as write_image would convert them.
-std::vector<unsigned char> to_native(const OIIO::ImageSpec& spec, const std::vector<float>& pixels) {
+// `pixels` (float, interleaved) into `native` in the file's own channel
+// formats, converted by OIIO as write_image would convert them.
+void to_native(const OIIO::ImageSpec& spec, const std::vector<float>& pixels, std::vector<unsigned char>& native) {
     const size_t nch = static_cast<size_t>(spec.nchannels);
     const size_t pixel_bytes = spec.pixel_bytes(true);
-    std::vector<unsigned char> native(pixel_bytes * spec.width * spec.height);
+    native.resize(pixel_bytes * spec.width * spec.height);
     size_t offset = 0;
     for (size_t c = 0; c < nch; ++c) {
         const OIIO::TypeDesc format = spec.channelformat(static_cast<int>(c));
@@ -193,16 +202,31 @@ std::vector<unsigned char> to_native(const OIIO::ImageSpec& spec, const std::vec
                             native_x * spec.width, OIIO::AutoStride);
         offset += format.size();
     }
-    return native;
 }
 
-void write_pixels(const fs::path& target, Output out, OIIO::ImageSpec spec, const std::vector<float>& pixels) {
+}  // namespace
+
+// What a write converts a film through, kept from one write to the next: a
+// frame's buffers are megabytes, and on Linux fresh ones come from the
+// kernel page by page (a page fault each), which cost more than the
+// conversions themselves.
+struct WriteBuffers {
+    std::vector<float> rgb, pixels, rgba;
+    std::vector<unsigned char> native, digest;
+};
+
+namespace {
+
+void write_pixels(const fs::path& target, Output out, OIIO::ImageSpec spec, const std::vector<float>& pixels,
+                  WriteBuffers& buffers) {
     const fs::path temp = temporary_path(target);
-    const std::vector<unsigned char> native = to_native(spec, pixels);
+    std::vector<unsigned char>& native = buffers.native;
+    to_native(spec, pixels, native);
     // The frame the metadata names: the digest's, and the test hooks'
     // (fault_point.h).
     const int frame = spec.get_int_attribute("peabody:frame", 0);
-    spec.attribute("peabody:digest", frame_digest(spec, native.data(), frame, std::string(out->format_name()) == "openexr"));
+    spec.attribute("peabody:digest", frame_digest(spec, native.data(), frame, std::string(out->format_name()) == "openexr",
+                                                  buffers.digest));
     errno = 0;
     bool ok = out->open(temp.string(), spec);
     if (ok) fault_point("mid-write", frame);
@@ -230,7 +254,7 @@ void write_pixels(const fs::path& target, Output out, OIIO::ImageSpec spec, cons
 }
 
 void write_scene_linear(const fs::path& target, Output out, const Film& film, const ImageMetadata& meta,
-                        const ImageOptions& options) {
+                        const ImageOptions& options, WriteBuffers& buffers) {
     Channels ch;
     if (is_exr(target.string())) {
         ch = exr_channels(film, options.float_exr);
@@ -252,10 +276,11 @@ void write_scene_linear(const fs::path& target, Output out, const Film& film, co
     spec.alpha_channel = nch > 3 ? 3 : -1;
     spec.z_channel = -1;
     add_metadata(spec, meta, "Linear Rec.709 (sRGB)", is_exr(target.string()));
-    std::vector<float> pixels(film.pixels() * nch);
+    std::vector<float>& pixels = buffers.pixels;
+    pixels.resize(film.pixels() * nch);
     for (size_t p = 0; p < film.pixels(); ++p)
         for (size_t c = 0; c < nch; ++c) pixels[p * nch + c] = ch.sources[c][p * ch.strides[c]];
-    write_pixels(target, std::move(out), spec, pixels);
+    write_pixels(target, std::move(out), spec, pixels, buffers);
 }
 
 // Adds the metadata of a display-referred file, given the colour space its
@@ -264,7 +289,7 @@ using DisplayMetadata = std::function<void(OIIO::ImageSpec& spec, const std::str
 
 // `rgba`: width * height premultiplied scene-linear pixels.
 void write_display(const fs::path& target, Output out, int width, int height, const float* rgba,
-                   const DisplayMetadata& add_meta, const ImageOptions& options) {
+                   const DisplayMetadata& add_meta, const ImageOptions& options, WriteBuffers& buffers) {
     std::string encoding;
     OCIO::ConstCPUProcessorRcPtr proc = display_processor(options.display, options.view, &encoding);
     const bool alpha = out->supports("alpha");
@@ -272,7 +297,8 @@ void write_display(const fs::path& target, Output out, int width, int height, co
     // itself: un-premultiply first, and tell OIIO the alpha is unassociated.
     // Without alpha the image is the render over black: premultiplied colour.
     const size_t n = static_cast<size_t>(width) * height;
-    std::vector<float> rgb(n * 3);
+    std::vector<float>& rgb = buffers.rgb;
+    rgb.resize(n * 3);
     for (size_t p = 0; p < n; ++p) {
         const float a = rgba[4 * p + 3];
         const float k = alpha && a > 0 ? 1.0f / a : 1.0f;
@@ -285,7 +311,8 @@ void write_display(const fs::path& target, Output out, int width, int height, co
         throw Error(fmt::format("OpenColorIO: {}", e.what()));
     }
     const int nch = alpha ? 4 : 3;
-    std::vector<float> pixels(n * nch);
+    std::vector<float>& pixels = buffers.pixels;
+    pixels.resize(n * nch);
     for (size_t p = 0; p < n; ++p) {
         for (int c = 0; c < 3; ++c) pixels[p * nch + c] = std::clamp(rgb[3 * p + c], 0.0f, 1.0f);
         if (alpha) pixels[p * nch + 3] = std::clamp(rgba[4 * p + 3], 0.0f, 1.0f);
@@ -293,7 +320,7 @@ void write_display(const fs::path& target, Output out, int width, int height, co
     OIIO::ImageSpec spec(width, height, nch, OIIO::TypeDesc::UINT8);
     if (alpha) spec.attribute("oiio:UnassociatedAlpha", 1);
     add_meta(spec, encoding);
-    write_pixels(target, std::move(out), spec, pixels);
+    write_pixels(target, std::move(out), spec, pixels, buffers);
 }
 
 }  // namespace
@@ -322,17 +349,27 @@ void check_image_output(const std::string& path, const ImageOptions& options) {
         display_processor(options.display, options.view);
 }
 
-void write_image(const std::string& path, const Film& film, const ImageMetadata& meta, const ImageOptions& options) {
+ImageWriter::ImageWriter(ImageOptions options) : options_(std::move(options)), buffers_(std::make_unique<WriteBuffers>()) {}
+
+ImageWriter::~ImageWriter() = default;
+
+void ImageWriter::write(const std::string& path, const Film& film, const ImageMetadata& meta) {
+    const ImageOptions& options = options_;
     const fs::path target(path);
     create_parent_folder(target);
     // One ImageOutput per file: it says what the format supports, then writes.
     Output out = OIIO::ImageOutput::create(path);
     if (!out) throw Error(fmt::format("cannot write '{}': {}", path, OIIO::geterror()));
-    if (is_scene_linear_format(path)) return write_scene_linear(target, std::move(out), film, meta, options);
+    if (is_scene_linear_format(path))
+        return write_scene_linear(target, std::move(out), film, meta, options, *buffers_);
     write_display(
         target, std::move(out), film.width, film.height, film.rgba.data(),
         [&](OIIO::ImageSpec& spec, const std::string& encoding) { add_metadata(spec, meta, encoding, false); },
-        options);
+        options, *buffers_);
+}
+
+void write_image(const std::string& path, const Film& film, const ImageMetadata& meta, const ImageOptions& options) {
+    ImageWriter(options).write(path, film, meta);
 }
 
 bool image_complete(const std::string& path, int frame, int width, int height, const std::string& fingerprint) {
@@ -359,7 +396,8 @@ bool image_complete(const std::string& path, int frame, int width, int height, c
         in->geterror();  // clear it
         return false;
     }
-    return frame_digest(spec, native.data(), frame, std::string(in->format_name()) == "openexr") == recorded;
+    std::vector<unsigned char> hashed;
+    return frame_digest(spec, native.data(), frame, std::string(in->format_name()) == "openexr", hashed) == recorded;
 }
 
 struct ImageHeader {
@@ -434,13 +472,14 @@ void write_layered_image(const std::string& path, const LayeredImage& image, con
     create_parent_folder(target);
     Output out = OIIO::ImageOutput::create(path);
     if (!out) throw Error(fmt::format("cannot write '{}': {}", path, OIIO::geterror()));
+    WriteBuffers buffers;
     if (is_exr(path)) {
         OIIO::ImageSpec spec = image.header->spec;
         for (const auto& [name, value] : image.replaced_strings) spec.attribute(name, value);
         // As in add_metadata: without a DateTime OIIO stamps capDate with the
         // current time, and identical inputs would give different files.
         if (!spec.find_attribute("DateTime")) spec.attribute("DateTime", "");
-        return write_pixels(target, std::move(out), spec, image.pixels);
+        return write_pixels(target, std::move(out), spec, image.pixels, buffers);
     }
     const OIIO::ImageSpec& in = image.header->spec;
     const int r = in.channelindex("R"), g = in.channelindex("G"), b = in.channelindex("B");
@@ -448,7 +487,8 @@ void write_layered_image(const std::string& path, const LayeredImage& image, con
     if (r < 0 || g < 0 || b < 0)
         throw Error(fmt::format("cannot write '{}': the image has no R, G and B channels", path));
     const size_t n = image.pixel_count();
-    std::vector<float> rgba(n * 4);
+    std::vector<float>& rgba = buffers.rgba;
+    rgba.resize(n * 4);
     for (size_t p = 0; p < n; ++p) {
         const float* px = &image.pixels[p * nch];
         rgba[4 * p] = px[r];
@@ -469,7 +509,7 @@ void write_layered_image(const std::string& path, const LayeredImage& image, con
             for (const auto& [name, value] : image.replaced_strings) spec.attribute(name, value);
             spec.attribute("oiio:ColorSpace", encoding);
         },
-        options);
+        options, buffers);
 }
 
 std::string describe_displays() {

@@ -63,8 +63,27 @@ bool is_scene_linear_format(const std::string& path);
 // input Error saying what is wrong.
 void check_image_output(const std::string& path, const ImageOptions& options);
 
-// Writes `film` to `path`. Throws an Error ("cannot write 'PATH': REASON")
-// when it cannot, and leaves nothing under `path` then.
+// Writes films to image files with `options`, keeping its conversion
+// buffers from one write to the next (a sequence's frames). One write at a
+// time: a writer is not to be shared between threads.
+struct WriteBuffers;
+class ImageWriter {
+public:
+    explicit ImageWriter(ImageOptions options);
+    ~ImageWriter();
+    ImageWriter(const ImageWriter&) = delete;
+    ImageWriter& operator=(const ImageWriter&) = delete;
+
+    // Writes `film` to `path`. Throws an Error ("cannot write 'PATH':
+    // REASON") when it cannot, and leaves nothing under `path` then.
+    void write(const std::string& path, const Film& film, const ImageMetadata& meta);
+
+private:
+    ImageOptions options_;
+    std::unique_ptr<WriteBuffers> buffers_;
+};
+
+// One film written by a writer of its own (ImageWriter::write).
 void write_image(const std::string& path, const Film& film, const ImageMetadata& meta, const ImageOptions& options);
 
 // Whether `path` holds frame `frame` at that size, whose peabody:fingerprint

@@ -2,12 +2,15 @@
 
 #include <fmt/chrono.h>
 #include <fmt/format.h>
+#include <tbb/task_group.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <ctime>
 #include <cstdio>
 #include <memory>
+#include <optional>
 
 #include "cli_common.h"
 #include "core/error.h"
@@ -61,8 +64,58 @@ int render_frames(const FrameJob& job, const std::vector<int>& frames) {
             for (const std::string& pattern : job.outputs) outputs.push_back(expand_frame_pattern(pattern, frame));
         remove_stale_temporaries(outputs);
     }
-    // One frame's results, its film reused from frame to frame.
-    auto shot = std::make_unique<ShotFrame>();
+    // A traced frame's outputs are written on a oneTBB worker while the next
+    // frame is posed and traced: encoding and writing an image (the colour
+    // transform, zlib, fsync) is serial work that would otherwise leave the
+    // other cores idle. Two frames' results alternate, each film reused; at
+    // most one write is in flight, and its frame is reported (progress,
+    // messages) before anything about a later frame, so the output reads as
+    // if frames were written one after another.
+    ImageWriter writer(job.image_options);
+    std::array<std::unique_ptr<ShotFrame>, 2> shots{std::make_unique<ShotFrame>(), std::make_unique<ShotFrame>()};
+    size_t next_shot = 0;
+    struct Writing {
+        bool active = false;
+        const ShotFrame* shot = nullptr;
+        FrameReport report;
+        std::chrono::steady_clock::time_point frame_start;
+        bool chatty = false;
+        std::vector<std::optional<Error>> errors;  // by output: why it was not written
+    } writing;
+    tbb::task_group writes;
+    // Waits for the write in flight, then reports its frame.
+    auto finish_writing = [&] {
+        if (!writing.active) return;
+        writes.wait();
+        writing.active = false;
+        FrameReport& report = writing.report;
+        bool any_written = false;
+        for (size_t i = 0; i < report.outputs.size(); ++i) {
+            if (!writing.errors[i]) {
+                any_written = true;
+                if (writing.chatty) std::printf("wrote %s\n", report.outputs[i].c_str());
+                continue;
+            }
+            // One output not written stops neither the frame's others nor
+            // the frames after.
+            not_written[i].push_back(report.frame);
+            progress.interrupt_line();
+            const Error error =
+                sequence ? writing.errors[i]->within(fmt::format("frame {}: ", report.frame)) : *writing.errors[i];
+            report_error(job.command, error);
+            report.status = "failed";
+            report.error = report.error.empty() ? error.what() : report.error + "; " + error.what();
+        }
+        if (report.status == "failed" && exit_status == kExitOk) exit_status = kExitFailure;
+        if (any_written) {
+            ++rendered;
+            mrays_sum += report.mrays_per_s;
+        } else {
+            failed.push_back(report.frame);
+        }
+        report.seconds = seconds_since(writing.frame_start);
+        progress.report(report);
+    };
     for (int frame : frames) {
         if (interrupt.interrupted()) break;
         const auto frame_start = std::chrono::steady_clock::now();
@@ -73,6 +126,7 @@ int render_frames(const FrameJob& job, const std::vector<int>& frames) {
         if (job.resume && std::all_of(report.outputs.begin(), report.outputs.end(), [&](const std::string& p) {
                 return image_complete(p, frame, settings.width, settings.height, job.fingerprint);
             })) {
+            finish_writing();
             report.status = "skipped";
             ++skipped;
             progress.report(report);
@@ -82,11 +136,15 @@ int render_frames(const FrameJob& job, const std::vector<int>& frames) {
                     std::printf("skipped %s: already written (--resume)\n", path.c_str());
             continue;
         }
+        // The test hook's stop finds the frames before this one on disk.
+        if (fault_point_armed("before-frame", frame)) finish_writing();
         fault_point("before-frame", frame);
+        ShotFrame& shot = *shots[next_shot];
         try {
-            job.shot.render(frame, *shot, &interrupt.flag());
+            job.shot.render(frame, shot, &interrupt.flag());
         } catch (const std::exception& e) {
             // Whatever posing, Embree or tracing threw fails this frame only.
+            finish_writing();
             const Error error = as_error(e);
             progress.interrupt_line();
             const int status = report_error(job.command, error.within(fmt::format("frame {}: ", frame)));
@@ -99,13 +157,17 @@ int render_frames(const FrameJob& job, const std::vector<int>& frames) {
             progress.report(report);
             continue;
         }
-        if (interrupt.interrupted()) break;  // an unfinished film is never written
+        finish_writing();
+        // An unfinished film is never written, nor is a finished one once a
+        // signal asked to stop (it may have come while the previous frame
+        // was being written).
+        if (interrupt.interrupted()) break;
 
-        ImageMetadata& meta = shot->metadata;
+        ImageMetadata& meta = shot.metadata;
         meta.fingerprint = job.fingerprint;
         meta.stamped = job.stamp;
         if (job.stamp) meta.date_time = fmt::format("{:%Y:%m:%d %H:%M:%S}", fmt::localtime(std::time(nullptr)));
-        const RenderStats& stats = shot->stats;
+        const RenderStats& stats = shot.stats;
         report.mrays_per_s = (stats.primary_rays + stats.shadow_rays) / std::max(stats.seconds, 1e-9) / 1e6;
         // Under --progress json stdout carries JSON only.
         const bool chatty = !sequence && !job.quiet && job.progress != ProgressMode::Json;
@@ -116,34 +178,24 @@ int render_frames(const FrameJob& job, const std::vector<int>& frames) {
                         job.shot.camera().name.c_str(), stats.seconds, report.mrays_per_s, job.threads);
         report.status = "rendered";
         ++traced;
-        bool any_written = false;
-        for (size_t i = 0; i < report.outputs.size(); ++i) {
-            const std::string& path = report.outputs[i];
-            try {
-                write_image(path, shot->film, meta, job.image_options);
-                any_written = true;
-                if (chatty) std::printf("wrote %s\n", path.c_str());
-            } catch (const std::exception& e) {
-                // One output not written stops neither the frame's others
-                // nor the frames after.
-                not_written[i].push_back(frame);
-                progress.interrupt_line();
-                const Error error = sequence ? as_error(e).within(fmt::format("frame {}: ", frame)) : as_error(e);
-                report_error(job.command, error);
-                report.status = "failed";
-                report.error = report.error.empty() ? error.what() : report.error + "; " + error.what();
+        writing.active = true;
+        writing.shot = &shot;
+        writing.report = std::move(report);
+        writing.frame_start = frame_start;
+        writing.chatty = chatty;
+        writing.errors.assign(writing.report.outputs.size(), std::nullopt);
+        writes.run([&writer, &writing] {
+            for (size_t i = 0; i < writing.report.outputs.size(); ++i) {
+                try {
+                    writer.write(writing.report.outputs[i], writing.shot->film, writing.shot->metadata);
+                } catch (const std::exception& e) {
+                    writing.errors[i] = as_error(e);
+                }
             }
-        }
-        if (report.status == "failed" && exit_status == kExitOk) exit_status = kExitFailure;
-        if (any_written) {
-            ++rendered;
-            mrays_sum += report.mrays_per_s;
-        } else {
-            failed.push_back(frame);
-        }
-        report.seconds = seconds_since(frame_start);
-        progress.report(report);
+        });
+        next_shot = 1 - next_shot;
     }
+    finish_writing();
     progress.finish();
     std::fflush(stdout);
 
