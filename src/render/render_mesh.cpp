@@ -34,6 +34,17 @@ RenderMesh build_render_mesh(const Psurf& psurf) {
     // Faces that cross themselves are cut at points on their edges
     // (render/triangulate.h): vertices after the nodes, each mixed from the
     // nodes of its edge (of both edges, where two cross).
+    // A face of n corners gives n - 2 triangles unless it crosses itself:
+    // reserved up front, as growing multi-megabyte vectors costs a copy and
+    // fresh pages each time.
+    size_t expected = 0;
+    for (size_t f = 0; f < faces; ++f)
+        if (face_normal[f].length() > 0) expected += psurf.face_start[f + 1] - psurf.face_start[f] - 2;
+    mesh.indices.reserve(3 * expected);
+    mesh.corner_normal.reserve(3 * expected);
+    mesh.triangle_face.reserve(expected);
+    mesh.triangle_attribute.reserve(expected);
+    mesh.triangle_normal.reserve(expected);
     std::vector<EdgePoint> extra;  // with node numbers for the face's corners
     std::vector<EdgePoint> edge_points;
     const uint32_t node_count = static_cast<uint32_t>(psurf.nodes.size());
