@@ -736,6 +736,7 @@ struct Fixture {
     EmbreeStats first_stats;  // of the first construction, in a fresh process
     RenderCamera camera;
     Film film;
+    RenderWorkspace workspace;
     PrimaryRays primary;
     ShadowRays shadow;
     uint64_t primary_rays = 0, shadow_rays = 0;    // the renderer's counts
@@ -760,11 +761,12 @@ RenderSettings settings_with(AovSelection aovs) {
 void bench_render(benchmark::State& state, AovSelection aovs) {
     const RenderSettings settings = settings_with(aovs);
     RenderStats stats;
-    // One film for every frame, as a sequence renders: the fixture's, which
-    // outlives the repetitions (each may be a single iteration).
+    // One film and one workspace for every frame, as a sequence renders:
+    // the fixture's, which outlive the repetitions (each may be a single
+    // iteration).
     Film& film = g->film;
     for (auto _ : state) {
-        render_image(*g->embree, g->embree->lights(), g->camera, settings, film, &stats);
+        render_image(*g->embree, g->embree->lights(), g->camera, settings, film, g->workspace, &stats);
         benchmark::DoNotOptimize(film.rgba.data());
         state.SetIterationTime(stats.seconds);
     }

@@ -424,8 +424,22 @@ RenderLight default_light(const RenderCamera& camera) {
     return l;
 }
 
+struct RenderWorkspace::PerThread {
+    tbb::enumerable_thread_specific<Scratch> scratch;
+};
+
+RenderWorkspace::RenderWorkspace() : per_thread_(std::make_unique<PerThread>()) {}
+
+RenderWorkspace::~RenderWorkspace() = default;
+
 void render_image(const EmbreeScene& scene, const std::vector<RenderLight>& lights, const RenderCamera& camera,
                   const RenderSettings& settings, Film& film, RenderStats* stats) {
+    RenderWorkspace workspace;
+    render_image(scene, lights, camera, settings, film, workspace, stats);
+}
+
+void render_image(const EmbreeScene& scene, const std::vector<RenderLight>& lights, const RenderCamera& camera,
+                  const RenderSettings& settings, Film& film, RenderWorkspace& workspace, RenderStats* stats) {
     auto start = std::chrono::steady_clock::now();
     std::vector<std::string> names;
     for (const RenderLight& l : lights) names.push_back(l.name);
@@ -435,7 +449,7 @@ void render_image(const EmbreeScene& scene, const std::vector<RenderLight>& ligh
     const int tiles_x = (camera.width + kTile - 1) / kTile, tiles_y = (camera.height + kTile - 1) / kTile;
     if (settings.ray_log) settings.ray_log->tiles.assign(static_cast<size_t>(tiles_x) * tiles_y, {});
     std::atomic<uint64_t> primary{0}, shadow{0};
-    tbb::enumerable_thread_specific<Scratch> scratch;
+    tbb::enumerable_thread_specific<Scratch>& scratch = workspace.per_thread_->scratch;
     tbb::parallel_for(
         tbb::blocked_range<int>(0, tiles_x * tiles_y, 1),
         [&](const tbb::blocked_range<int>& range) {

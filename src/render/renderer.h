@@ -10,6 +10,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -78,6 +79,31 @@ void check_render_extent(const EmbreeScene& scene, const std::vector<RenderLight
 // arena.
 void render_image(const EmbreeScene& scene, const std::vector<RenderLight>& lights, const RenderCamera& camera,
                   const RenderSettings& settings, Film& film, RenderStats* stats = nullptr);
+
+// The working memory render_image's threads use (each its tile's sums, ray
+// packets, hit and shadow batches), kept by a caller that renders frame
+// after frame, so that each frame finds it allocated: fresh memory comes
+// from the kernel a page fault at a time. Not to be used by two renders at
+// once.
+class RenderWorkspace {
+public:
+    RenderWorkspace();
+    ~RenderWorkspace();
+    RenderWorkspace(const RenderWorkspace&) = delete;
+    RenderWorkspace& operator=(const RenderWorkspace&) = delete;
+
+    struct PerThread;  // renderer.cpp's
+
+private:
+    friend void render_image(const EmbreeScene&, const std::vector<RenderLight>&, const RenderCamera&,
+                             const RenderSettings&, Film&, RenderWorkspace&, RenderStats*);
+    std::unique_ptr<PerThread> per_thread_;
+};
+
+// render_image with the working memory of `workspace`.
+void render_image(const EmbreeScene& scene, const std::vector<RenderLight>& lights, const RenderCamera& camera,
+                  const RenderSettings& settings, Film& film, RenderWorkspace& workspace,
+                  RenderStats* stats = nullptr);
 Film render_image(const EmbreeScene& scene, const std::vector<RenderLight>& lights, const RenderCamera& camera,
                   const RenderSettings& settings, RenderStats* stats = nullptr);
 

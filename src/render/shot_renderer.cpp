@@ -110,7 +110,7 @@ void ShotRenderer::render(int frame, ShotFrame& out, const std::atomic<bool>* ca
     trace.aovs = settings_.aovs;
     trace.cancel = cancel;
     RenderStats stats;
-    render_image(*embree_, lights, camera, trace, out.film, &stats);
+    render_image(*embree_, lights, camera, trace, out.film, workspace_, &stats);
 
     ImageMetadata m = metadata_;
     m.frame = frame;

@@ -101,6 +101,7 @@ private:
     ShotCamera camera_;
     bool default_lighting_ = false;
     PosedScene posed_;
+    RenderWorkspace workspace_;  // the render's working memory, kept from frame to frame
     ImageMetadata metadata_;  // what every frame's metadata shares
 };
 
