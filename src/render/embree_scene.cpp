@@ -132,6 +132,8 @@ void EmbreeScene::place_instances(const PosedScene& posed) {
         if (inst.figure >= posed.figures.size() || inst.segment >= posed.figures[inst.figure].segments.size())
             throw Error("the posed scene no longer has the segments the Embree scene was built for");
         inst.object_to_world = posed.figures[inst.figure].segments[inst.segment].global;
+        const auto& m = inst.object_to_world.x;
+        inst.affine = m[0][3] == 0 && m[1][3] == 0 && m[2][3] == 0 && m[3][3] == 1;
         inst.normal_to_world = normal_matrix(inst.object_to_world);
         inst.stretch = stretch_bound<double>(inst.object_to_world);
         inst.inverse_stretch = stretch_bound<double>(inst.normal_to_world);

@@ -32,6 +32,10 @@ struct RenderInstance {
     uint32_t mesh = 0;                 // index into EmbreeScene::meshes()
     uint32_t segment_id = 0;           // 1-based across the scene (0 is no segment)
     Imath::M44d object_to_world;
+    // Whether object_to_world's last column is exactly (0, 0, 0, 1), as for
+    // every transform peabody's functions make: then a point needs no
+    // division by w (to_world).
+    bool affine = true;
     Imath::M33d normal_to_world;  // inverse transpose of the linear part
     // Bounds on how much the linear part and its inverse lengthen a vector
     // (render/ray_offset.h): 1 and 1 for a rigid segment.
@@ -43,6 +47,18 @@ struct RenderInstance {
     // psurf: a face whose attribute index the segment lacks is drawn with the
     // default material, entry 0 (resolve warns about the mismatch).
     uint32_t material(uint32_t a) const { return a < material_count ? material_base + a : 0; }
+
+    // A point of the segment's mesh in the world: what p * object_to_world
+    // gives, bit for bit. For an affine transform and a finite point, w is
+    // exactly 1 and dividing by it changes nothing, so the division (whose
+    // latency a hit's shading waits on) is left out.
+    Imath::V3d to_world(const Imath::V3d& p) const {
+        if (!affine) return p * object_to_world;
+        const auto& m = object_to_world.x;
+        return Imath::V3d(p.x * m[0][0] + p.y * m[1][0] + p.z * m[2][0] + m[3][0],
+                          p.x * m[0][1] + p.y * m[1][1] + p.z * m[2][1] + m[3][1],
+                          p.x * m[0][2] + p.y * m[1][2] + p.z * m[2][2] + m[3][2]);
+    }
 };
 
 // A material as shading reads it, in float: ambient, diffuse and specular

@@ -66,12 +66,27 @@ void add3(std::vector<double>& v, size_t i, const Imath::V3d& c) {
     v[3 * i + 2] += c.z;
 }
 
+// What a lane's primary ray hit, in double.
+struct Hit {
+    const RenderInstance* instance = nullptr;
+    const RenderMesh* mesh = nullptr;
+    uint32_t triangle = 0;
+    double u = 0, v = 0;
+    Imath::V3d geometric_normal;  // unit, world space
+    bool front = false;           // the camera sees the side the normal points to
+    Imath::V3d shading_normal;    // shade_normal()
+    Imath::V3d position, local_position;  // place()
+    Imath::V3d to_eye;                    // unit, towards the camera
+    double shadow_offset = 0;                     // place(): cm along geometric_normal
+};
+
 // One thread's working memory, reused from tile to tile.
 struct Scratch {
     TileSums sums;
     std::array<PixelBlock, kBlocksPerTile> blocks;
     RayPacket packet;
     alignas(64) float offset2[kPacketWidth];
+    std::array<Hit, kPacketWidth> lane_hits;  // what each lane of the packet in hand hit
     HitBatch hits;                   // the lit hits of one sample pass over the tile
     std::vector<uint16_t> hit_pixel;  // each one's pixel in the tile
     ShadowStream shadow;
@@ -84,18 +99,6 @@ struct Scratch {
     }
 };
 
-// What a lane's primary ray hit, in double.
-struct Hit {
-    const RenderInstance* instance = nullptr;
-    const RenderMesh* mesh = nullptr;
-    uint32_t triangle = 0;
-    double u = 0, v = 0;
-    Imath::V3d geometric_normal;  // unit, world space
-    bool front = false;           // the camera sees the side the normal points to
-    Imath::V3d shading_normal;    // shade_normal()
-    Imath::V3d position, local_position, to_eye;  // place()
-    double shadow_offset = 0;                     // place(): cm along geometric_normal
-};
 
 class TileRenderer {
 public:
@@ -162,24 +165,48 @@ private:
             __builtin_prefetch(&mesh.triangle_attribute[t]);
             __builtin_prefetch(&mesh.indices[3 * t]);
         }
-        Hit h;
+        // Lane by lane in passes, each short: the lanes' chains of square
+        // roots and divisions are independent, and a short loop lets the
+        // processor overlap them where one long one would wait on each.
+        // Each lane is its own pixel, so the order of the passes changes no
+        // sum.
+        std::array<Hit, kPacketWidth>& hits = sc.lane_hits;
+        std::array<size_t, kPacketWidth> pixel;
+        std::array<bool, kPacketWidth> hit{}, lit{};
         for (int lane = 0; lane < kPacketWidth; ++lane) {
             if (!block.valid[lane]) continue;
             ++primary;
-            const size_t i = static_cast<size_t>(block.y0 - acc.y0 + lane / kBlock) * acc.w +
-                             static_cast<size_t>(block.x0 - acc.x0 + lane % kBlock);
-            const bool hit = rays.inst[lane] != kNoHit;
-            if (hit) find_hit(rays, lane, h);
-            if (data && sc.offset2[lane] < acc.nearest[i]) {
+            pixel[lane] = static_cast<size_t>(block.y0 - acc.y0 + lane / kBlock) * acc.w +
+                          static_cast<size_t>(block.x0 - acc.x0 + lane % kBlock);
+            hit[lane] = rays.inst[lane] != kNoHit;
+            if (hit[lane]) find_hit(rays, lane, hits[lane]);
+        }
+        if (data)
+            for (int lane = 0; lane < kPacketWidth; ++lane) {
+                if (!block.valid[lane]) continue;
+                const size_t i = pixel[lane];
+                if (sc.offset2[lane] >= acc.nearest[i]) continue;
+                Hit& h = hits[lane];
                 acc.nearest[i] = sc.offset2[lane];
-                acc.z[i] = hit ? static_cast<float>(depth(h, rays, lane)) : std::numeric_limits<float>::infinity();
-                acc.segment_id[i] = hit ? static_cast<float>(h.instance->segment_id) : 0;
-                acc.figure_id[i] = hit ? static_cast<float>(h.instance->figure + 1) : 0;
+                acc.z[i] = hit[lane] ? static_cast<float>(depth(h, rays, lane)) : std::numeric_limits<float>::infinity();
+                acc.segment_id[i] = hit[lane] ? static_cast<float>(h.instance->segment_id) : 0;
+                acc.figure_id[i] = hit[lane] ? static_cast<float>(h.instance->figure + 1) : 0;
             }
-            if (!hit) continue;
+        for (int lane = 0; lane < kPacketWidth; ++lane) {
+            if (!hit[lane]) continue;
+            Hit& h = hits[lane];
+            lit[lane] = h.front && !lights_.empty() && !h.mesh->node_colored();
+            if (lit[lane] || settings_.aovs.normal) shade_normal(h);
+        }
+        for (int lane = 0; lane < kPacketWidth; ++lane)
+            if (lit[lane]) place(hits[lane]);
+        for (int lane = 0; lane < kPacketWidth; ++lane)
+            if (lit[lane]) hits[lane].to_eye = -unit(Imath::V3d(rays.dir_x[lane], rays.dir_y[lane], rays.dir_z[lane]));
+        for (int lane = 0; lane < kPacketWidth; ++lane) {
+            if (!hit[lane]) continue;
+            const Hit& h = hits[lane];
+            const size_t i = pixel[lane];
             acc.coverage[i] += 1;
-            const bool lit = h.front && !lights_.empty() && !h.mesh->node_colored();
-            if (lit || settings_.aovs.normal) shade_normal(h);
             if (settings_.aovs.normal) add3(acc.normal, i, h.shading_normal);
             if (h.mesh->node_colored()) {
                 const Imath::V3d c = node_color(h);
@@ -196,10 +223,7 @@ private:
             add3(acc.rgb, i, amb);
             if (settings_.aovs.ambient) add3(acc.ambient, i, amb);
             if (settings_.aovs.albedo) add3(acc.albedo, i, Imath::V3d(m.diffuse[0], m.diffuse[1], m.diffuse[2]));
-            if (lit) {
-                place(h, rays, lane);
-                add_lit_hit(sc, h, m, i);
-            }
+            if (lit[lane]) add_lit_hit(sc, h, m, i);
         }
     }
 
@@ -305,8 +329,8 @@ private:
         h.shading_normal = ns.length2() > 0 ? unit(ns * h.instance->normal_to_world) : h.geometric_normal;
     }
 
-    // The hit point and the direction to the eye.
-    void place(Hit& h, const RayPacket& rays, int lane) const {
+    // The hit point and where its shadow rays start.
+    void place(Hit& h) const {
         // The hit point from the triangle's corners and the hit's barycentric
         // coordinates, not as the camera's origin plus t times the ray's
         // direction: Embree's t is a float, so that point's error grows with
@@ -322,8 +346,7 @@ private:
         };
         const Imath::V3d c[3] = {corner(0), corner(1), corner(2)};
         h.local_position = c[0] * (1 - h.u - h.v) + c[1] * h.u + c[2] * h.v;
-        h.position = h.local_position * h.instance->object_to_world;
-        h.to_eye = -unit(Imath::V3d(rays.dir_x[lane], rays.dir_y[lane], rays.dir_z[lane]));
+        h.position = h.instance->to_world(h.local_position);
         // Where shadow rays start: pushed off the surface along the geometric
         // normal by a bound on how far Embree, in float, may find the ray's
         // own triangle in front of it (render/ray_offset.h): no acne, and no
@@ -343,7 +366,7 @@ private:
         const double t = rays.tfar[lane];
         const Imath::V3d dir(rays.dir_x[lane], rays.dir_y[lane], rays.dir_z[lane]);
         if (std::isfinite(t)) return t * dir.dot(forward_);
-        place(h, rays, lane);
+        place(h);
         return (h.position - camera_.origin()).dot(forward_);
     }
 
