@@ -264,6 +264,37 @@ motion out { figure = (figure)box; type = "figure"; starttime = 0sec; duration =
             << "frame " << f;
 }
 
+// Layers are held only by OpenEXR: a PNG is the same file whatever --aov
+// asks for, and --resume keeps it across --aov changes, while an EXR is
+// rendered again for another list (it holds other layers).
+TEST(Sequence, LayersAskedForChangeOnlyTheFilesThatHoldThem) {
+    TempDir all, none;
+    auto png = [](const fs::path& dir, const std::string& aovs, std::vector<std::string> extra = {}) {
+        std::vector<std::string> args = {"render", kShot, "-o", (dir / "f.####.png").string(), "--res", "48x27",
+                                         "--spp", "2", "--frames", "0-1", "-q", "--aov", aovs};
+        args.insert(args.end(), extra.begin(), extra.end());
+        return run_peabody(args);
+    };
+    ASSERT_EQ(png(all.path(), "all").exit_code, 0);
+    ASSERT_EQ(png(none.path(), "none").exit_code, 0);
+    for (int f = 0; f <= 1; ++f) {
+        const std::string name = fmt::format("f.{:04d}.png", f);
+        EXPECT_EQ(peabody::test::read_text((all.path() / name).string()),
+                  peabody::test::read_text((none.path() / name).string()))
+            << name;
+    }
+    const RunResult kept = png(all.path(), "Z,N", {"--resume", "--progress", "json"});
+    ASSERT_EQ(kept.exit_code, 0) << kept.err;
+    EXPECT_EQ(std::count(kept.out.begin(), kept.out.end(), '\n'), 2);
+    EXPECT_EQ(kept.out.find("\"rendered\""), std::string::npos) << kept.out;
+
+    TempDir exr;
+    ASSERT_EQ(render(exr.path(), {"--frames", "0-1", "--aov", "all"}).exit_code, 0);
+    const RunResult again = render(exr.path(), {"--frames", "0-1", "--aov", "Z", "--resume", "--progress", "json"});
+    ASSERT_EQ(again.exit_code, 0) << again.err;
+    EXPECT_EQ(again.out.find("\"skipped\""), std::string::npos) << again.out;
+}
+
 // A frame damaged after it was written, under its final name (a copy that
 // broke off, a disk that flipped a bit, a frame from another render copied
 // over it), is rendered again by --resume: each image records a digest of

@@ -325,6 +325,8 @@ void write_display(const fs::path& target, Output out, int width, int height, co
 
 }  // namespace
 
+bool holds_layers(const std::string& path) { return is_exr(path); }
+
 bool is_scene_linear_format(const std::string& path) {
     const std::string ext = lower_extension(path);
     return ext == ".exr" || ext == ".sxr" || ext == ".hdr";

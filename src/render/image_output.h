@@ -58,6 +58,10 @@ struct ImageOptions {
 // Whether `path`'s extension names a scene-linear format.
 bool is_scene_linear_format(const std::string& path);
 
+// Whether the format of `path` holds layers besides RGBA (OpenEXR: .exr,
+// .sxr), so that a film's AOVs are written to it.
+bool holds_layers(const std::string& path);
+
 // Checks, before any rendering, that `path` can be written: OIIO knows its
 // format, the display and view exist, the compression is known. Throws an
 // input Error saying what is wrong.

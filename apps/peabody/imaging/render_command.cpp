@@ -1,5 +1,6 @@
 #include "render_command.h"
 
+#include <algorithm>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -61,6 +62,11 @@ int render(const RenderOptions& o, std::optional<ShotScene>& loaded) {
         o.resolution, o.spp, o.fps, o.fov_deg, o.falloff, o.camera_given ? std::optional(o.camera) : std::nullopt,
         o.camera_xform_given ? std::optional(o.camera_xform) : std::nullopt, limits);
     settings.aovs = parse_aovs(o.aovs);
+    // Only OpenEXR holds the layers: when no output is one, none is
+    // accumulated (and none is part of the fingerprint, as none changes
+    // the files).
+    if (std::none_of(o.outputs.begin(), o.outputs.end(), [](const std::string& p) { return holds_layers(p); }))
+        settings.aovs = AovSelection::none();
     if (o.frame_given && o.frames_given) throw input_error("give --frame (one frame) or --frames (a list), not both");
     ImageOptions image_options;
     image_options.float_exr = o.float_exr;
