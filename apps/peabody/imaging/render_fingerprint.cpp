@@ -1,5 +1,6 @@
 #include "render_fingerprint.h"
 
+#include <OpenImageIO/hash.h>
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -17,23 +18,21 @@ namespace peabody::cli {
 
 namespace {
 
-// 64-bit FNV-1a over parts, each prefixed by its length so that no two
-// different lists of parts run together into the same bytes.
+// A digest of a list of parts: FarmHash's Fingerprint64 (through
+// OpenImageIO, as the images' own digests) of each part, chained with its
+// length into the digest so far, so that no two different lists of parts
+// give the same input.
 class Digest {
 public:
     Digest& add(std::string_view part) {
-        const std::string length = fmt::format("{}:", part.size());
-        bytes(length);
-        bytes(part);
+        const uint64_t chain[3] = {hash_, part.size(), OIIO::farmhash::Fingerprint64(part.data(), part.size())};
+        hash_ = OIIO::farmhash::Fingerprint64(reinterpret_cast<const char*>(chain), sizeof chain);
         return *this;
     }
     std::string hex() const { return fmt::format("{:016x}", hash_); }
 
 private:
-    void bytes(std::string_view s) {
-        for (unsigned char c : s) hash_ = (hash_ ^ c) * 0x100000001b3ULL;
-    }
-    uint64_t hash_ = 0xcbf29ce484222325ULL;
+    uint64_t hash_ = 0;
 };
 
 }  // namespace
