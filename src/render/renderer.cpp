@@ -84,7 +84,8 @@ struct Hit {
 struct Scratch {
     TileSums sums;
     std::array<PixelBlock, kBlocksPerTile> blocks;
-    RayPacket packet;
+    RayPacket packet;         // primary rays
+    RayPacket shadow_packet;  // shadow rays: what is the same for every one set once
     alignas(64) float offset2[kPacketWidth];
     std::array<Hit, kPacketWidth> lane_hits;  // what each lane of the packet in hand hit
     HitBatch hits;                   // the lit hits of one sample pass over the tile
@@ -93,6 +94,13 @@ struct Scratch {
     LaneMask shadow_valid;
 
     Scratch() {
+        for (int k = 0; k < kPacketWidth; ++k) {
+            shadow_packet.tnear[k] = 0;
+            shadow_packet.time[k] = 0;
+            shadow_packet.mask[k] = 0xffffffffu;
+            shadow_packet.id[k] = static_cast<uint32_t>(k);
+            shadow_packet.flags[k] = 0;
+        }
         hits.reserve(kTilePixels);
         hit_pixel.resize(kTilePixels);
         shadow.reserve(kTilePixels);
@@ -264,7 +272,9 @@ private:
         TileSums& acc = sc.sums;
         const uint32_t scene = scene_.shadow_scene(l);
         const Imath::V3d& color = lights_[l].color;
-        RayPacket& rays = sc.packet;
+        // Occlusion queries write only tfar, so the packet's other fields
+        // stay as Scratch set them.
+        RayPacket& rays = sc.shadow_packet;
         for (size_t j0 = 0; j0 < st.count; j0 += kPacketWidth) {
             const size_t n = std::min<size_t>(kPacketWidth, st.count - j0);
             // The stream's arrays hold the packet's lanes side by side; a
@@ -280,15 +290,7 @@ private:
             copy(rays.dir_y, st.dy);
             copy(rays.dir_z, st.dz);
             copy(rays.tfar, st.tfar);
-            for (size_t k = 0; k < static_cast<size_t>(kPacketWidth); ++k) {
-                sc.shadow_valid[k] = k < n ? -1 : 0;
-                // What camera_packet also writes: the same for every ray.
-                rays.tnear[k] = 0;
-                rays.time[k] = 0;
-                rays.mask[k] = 0xffffffffu;
-                rays.id[k] = static_cast<uint32_t>(k);
-                rays.flags[k] = 0;
-            }
+            for (size_t k = 0; k < static_cast<size_t>(kPacketWidth); ++k) sc.shadow_valid[k] = k < n ? -1 : 0;
             if (log) log->shadow.push_back({rays, sc.shadow_valid, scene});
             scene_.device().occluded(sc.shadow_valid, scene, rays);
             for (size_t k = 0; k < n; ++k) {
