@@ -53,6 +53,7 @@
 #include "render/embree_scene.h"
 #include "render/renderer.h"
 #include "render/sampling.h"
+#include "box_cells.h"
 #include "summary_reporter.h"
 
 namespace {
@@ -156,37 +157,16 @@ Psurf make_torus(double major, double minor, uint32_t around, uint32_t across, d
 // Nodes are shared along the edges, so the box is closed.
 Psurf make_box(const Imath::V3d& half, uint32_t n) {
     Psurf p;
-    std::vector<uint32_t> lattice(static_cast<size_t>(n + 1) * (n + 1) * (n + 1), UINT32_MAX);
-    auto node = [&](std::array<uint32_t, 3> c) {
-        uint32_t& id = lattice[(static_cast<size_t>(c[0]) * (n + 1) + c[1]) * (n + 1) + c[2]];
-        if (id == UINT32_MAX) {
-            id = static_cast<uint32_t>(p.nodes.size());
+    peabody::bench::box_cells(
+        n,
+        [&](const std::array<uint32_t, 3>& c) {
             p.nodes.emplace_back(half.x * (2.0 * c[0] / n - 1), half.y * (2.0 * c[1] / n - 1),
                                  half.z * (2.0 * c[2] / n - 1));
-        }
-        return id;
-    };
-    for (int axis = 0; axis < 3; ++axis)
-        for (int side = 0; side < 2; ++side) {
-            // Cells span the two following axes b, c, with e_b x e_c = e_axis:
-            // in that order on the + side, reversed on the - side.
-            const int b = (axis + 1) % 3, c = (axis + 2) % 3;
-            for (uint32_t j = 0; j < n; ++j)
-                for (uint32_t k = 0; k < n; ++k) {
-                    auto at = [&](uint32_t jb, uint32_t kc) {
-                        std::array<uint32_t, 3> l{};
-                        l[axis] = side ? n : 0;
-                        l[b] = jb;
-                        l[c] = kc;
-                        return node(l);
-                    };
-                    const bool split = (j + k) % 2 == 0;
-                    if (side)
-                        add_cell(p, at(j, k), at(j + 1, k), at(j + 1, k + 1), at(j, k + 1), split, false);
-                    else
-                        add_cell(p, at(j, k), at(j, k + 1), at(j + 1, k + 1), at(j + 1, k), split, false);
-                }
-        }
+            return static_cast<uint32_t>(p.nodes.size() - 1);
+        },
+        [&](uint32_t a, uint32_t b, uint32_t c, uint32_t d, uint32_t j, uint32_t k) {
+            add_cell(p, a, b, c, d, (j + k) % 2 == 0, false);
+        });
     return p;
 }
 

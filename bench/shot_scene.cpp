@@ -9,6 +9,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "box_cells.h"
+
 namespace peabody::bench {
 
 namespace {
@@ -67,36 +69,14 @@ Mesh ellipsoid(std::array<double, 3> c, std::array<double, 3> r, uint32_t k) {
 // (a closed surface): 12 n^2 triangles.
 Mesh box(std::array<double, 3> lo, std::array<double, 3> hi, uint32_t n) {
     Mesh m;
-    std::vector<uint32_t> lattice(static_cast<size_t>(n + 1) * (n + 1) * (n + 1), UINT32_MAX);
-    auto node = [&](const std::array<uint32_t, 3>& l) {
-        uint32_t& id = lattice[(static_cast<size_t>(l[0]) * (n + 1) + l[1]) * (n + 1) + l[2]];
-        if (id == UINT32_MAX) {
-            id = static_cast<uint32_t>(m.nodes.size());
+    peabody::bench::box_cells(
+        n,
+        [&](const std::array<uint32_t, 3>& l) {
             m.nodes.push_back({lo[0] + (hi[0] - lo[0]) * l[0] / n, lo[1] + (hi[1] - lo[1]) * l[1] / n,
                                lo[2] + (hi[2] - lo[2]) * l[2] / n});
-        }
-        return id;
-    };
-    for (int axis = 0; axis < 3; ++axis)
-        for (int side = 0; side < 2; ++side) {
-            // Cells span the two following axes b, c with e_b x e_c = e_axis:
-            // in that order on the + side, reversed on the - side.
-            const int b = (axis + 1) % 3, c = (axis + 2) % 3;
-            for (uint32_t j = 0; j < n; ++j)
-                for (uint32_t k = 0; k < n; ++k) {
-                    auto at = [&](uint32_t jb, uint32_t kc) {
-                        std::array<uint32_t, 3> l{};
-                        l[axis] = side ? n : 0;
-                        l[b] = jb;
-                        l[c] = kc;
-                        return node(l);
-                    };
-                    if (side)
-                        m.faces.push_back({{at(j, k), at(j + 1, k), at(j + 1, k + 1), at(j, k + 1)}});
-                    else
-                        m.faces.push_back({{at(j, k), at(j, k + 1), at(j + 1, k + 1), at(j + 1, k)}});
-                }
-        }
+            return static_cast<uint32_t>(m.nodes.size() - 1);
+        },
+        [&](uint32_t a, uint32_t b, uint32_t c, uint32_t d, uint32_t, uint32_t) { m.faces.push_back({{a, b, c, d}}); });
     return m;
 }
 

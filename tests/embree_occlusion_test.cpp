@@ -95,13 +95,23 @@ int lanes_blocked(const RayPacket& rays) {
     return n;
 }
 
-TEST(EmbreeOcclusion, PeabodysShadowQueriesReturnWhateverTheStackHolds) {
-    const Outcome o = in_child([] {
+// Runs query(scene, rays, valid) in a child process, the packet aimed at
+// the triangle and the stack below poisoned first; what it returns is
+// whether the query found what it should.
+template <class Query>
+Outcome query_on_poisoned_stack(Query query) {
+    return in_child([&] {
         Scene s;
         RayPacket rays;
         LaneMask valid;
         aim(rays, valid);
         fill_stack_below(0xff);
+        return query(s, rays, valid);
+    });
+}
+
+TEST(EmbreeOcclusion, PeabodysShadowQueriesReturnWhateverTheStackHolds) {
+    const Outcome o = query_on_poisoned_stack([](Scene& s, RayPacket& rays, const LaneMask& valid) {
         s.device.occluded(valid, 0, rays);
         return lanes_blocked(rays) > 0;
     });
@@ -110,12 +120,7 @@ TEST(EmbreeOcclusion, PeabodysShadowQueriesReturnWhateverTheStackHolds) {
 }
 
 TEST(EmbreeOcclusion, PeabodysCameraQueriesReturnWhateverTheStackHolds) {
-    const Outcome o = in_child([] {
-        Scene s;
-        RayPacket rays;
-        LaneMask valid;
-        aim(rays, valid);
-        fill_stack_below(0xff);
+    const Outcome o = query_on_poisoned_stack([](Scene& s, RayPacket& rays, const LaneMask& valid) {
         s.device.intersect(valid, rays);
         int hits = 0;
         for (int l = 0; l < kPacketWidth; ++l) hits += rays.inst[l] != kNoHit;
@@ -132,15 +137,10 @@ TEST(EmbreeOcclusion, TheDocumentedBugIsStillThere) {
     const EmbreeBuild build = embree_build();
     if (build.isa != "AVX512") GTEST_SKIP() << "Embree uses its " << build.isa << " kernels here, which are not affected";
     if (build.version != "3.13.5") GTEST_SKIP() << "Embree " << build.version << " is not the version the bug was found in";
-    const Outcome o = in_child([] {
-        Scene s;
-        RayPacket rays;
-        LaneMask valid;
-        aim(rays, valid);
+    const Outcome o = query_on_poisoned_stack([](Scene& s, RayPacket& rays, const LaneMask& valid) {
         RTCIntersectContext ctx;
         rtcInitIntersectContext(&ctx);
         ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-        fill_stack_below(0xff);
         rtcOccluded16(valid.lane, s.device.raw_scene(0), &ctx, reinterpret_cast<RTCRay16*>(&rays));
         return true;
     });
