@@ -277,11 +277,12 @@ TEST_F(Faults, OneThreadAndTwoThreadsWriteIdenticalFiles) {
 // Checks a run whose every write fails: an error naming each frame and its
 // file, exit 1, the failed frames listed, nothing under an output name and
 // no temporary left.
-void expect_every_frame_failed(const RunResult& r, const fs::path& dir, const std::string& reason) {
+void expect_every_frame_failed(const RunResult& r, const fs::path& dir, const std::string& reason,
+                               const std::string& extension = "exr") {
     EXPECT_EQ(r.exit_code, 1) << r.err;
     for (int frame : {0, 1, 2}) {
         const std::string line = "peabody render: error: frame " + std::to_string(frame) + ": cannot write '" +
-                                 (dir / ("f.000" + std::to_string(frame) + ".exr")).string() + "'";
+                                 (dir / ("f.000" + std::to_string(frame) + "." + extension)).string() + "'";
         EXPECT_NE(r.err.find(line), std::string::npos) << line << "\n" << r.err;
     }
     EXPECT_NE(r.err.find(reason), std::string::npos) << r.err;
@@ -290,9 +291,24 @@ void expect_every_frame_failed(const RunResult& r, const fs::path& dir, const st
         for (const auto& e : fs::directory_iterator(dir)) ADD_FAILURE() << e.path() << " left behind";
 }
 
-std::vector<std::string> three_exr_frames(const fs::path& dir) {
-    return {"render", kShot, "-o", (dir / "f.####.exr").string(), "--res", "240x135", "--spp", "1",
+std::vector<std::string> three_frames(const fs::path& dir, const std::string& extension) {
+    return {"render", kShot, "-o", (dir / ("f.####." + extension)).string(), "--res", "240x135", "--spp", "1",
             "--frames", "0-2", "-q"};
+}
+
+std::vector<std::string> three_exr_frames(const fs::path& dir) { return three_frames(dir, "exr"); }
+
+// The display formats' own libraries do not all report a failed write
+// (libpng's writer left a short file and said nothing, libjpeg's ended the
+// process), so each is encoded in memory and written by peabody: the same
+// clean failure as for EXR. Each of these frames is 11 to 22 KiB.
+TEST(DiskFull, FileSizeLimitFailsEachFrameOfADisplayFormatCleanly) {
+    for (const std::string extension : {"png", "jpg", "gif"}) {
+        TempDir dir;
+        const fs::path out = dir.path() / "out";
+        PeabodyProcess p(three_frames(out, extension), {}, {}, 4096);
+        expect_every_frame_failed(p.wait(120), out, "File too large", extension);
+    }
 }
 
 // A full disk, simulated where any user can: the file size limit makes every
@@ -329,6 +345,16 @@ TEST_F(MountedFolder, FullDiskFailsEachFrameCleanly) {
     if (!mounted_) return;
     const RunResult r = run_peabody(three_exr_frames(point_), {}, {}, 120);
     expect_every_frame_failed(r, point_, "No space left on device");
+}
+
+// A PNG of these is 21 KiB: the disk is filled to within 4 KiB first.
+TEST_F(MountedFolder, FullDiskFailsEachPngFrameCleanly) {
+    mount_tmpfs(false);
+    if (!mounted_) return;
+    std::ofstream(point_ / "filler", std::ios::binary) << std::string(60 * 1024, 'x');
+    const RunResult r = run_peabody(three_frames(point_, "png"), {}, {}, 120);
+    fs::remove(point_ / "filler");
+    expect_every_frame_failed(r, point_, "No space left on device", "png");
 }
 
 TEST_F(MountedFolder, ReadOnlyFolderFailsEachFrameCleanly) {

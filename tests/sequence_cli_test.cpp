@@ -295,6 +295,25 @@ TEST(Sequence, LayersAskedForChangeOnlyTheFilesThatHoldThem) {
     EXPECT_EQ(again.out.find("\"skipped\""), std::string::npos) << again.out;
 }
 
+// Any format OpenImageIO writes is written whole: each output reads back at
+// the frame's size (GIF once aborted inside OpenImageIO when handed the
+// pixels as "the file's own formats").
+TEST(Sequence, EveryDisplayFormatIsWrittenWhole) {
+    TempDir dir;
+    const std::vector<std::string> extensions = {"png", "jpg", "gif", "tif", "bmp", "tga", "ppm"};
+    std::vector<std::string> args = {"render", kShot, "--res", "48x27", "--spp", "1", "-f", "3", "-q"};
+    for (const std::string& e : extensions) args.insert(args.end(), {"-o", (dir.path() / ("f." + e)).string()});
+    const RunResult r = run_peabody(args);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    for (const std::string& e : extensions) {
+        const std::string path = (dir.path() / ("f." + e)).string();
+        const OIIO::ImageSpec spec = header(path);
+        EXPECT_EQ(spec.width, 48) << path;
+        EXPECT_EQ(spec.height, 27) << path;
+        EXPECT_EQ(pixels(path).size(), static_cast<size_t>(48 * 27 * spec.nchannels)) << path;
+    }
+}
+
 // A frame damaged after it was written, under its final name (a copy that
 // broke off, a disk that flipped a bit, a frame from another render copied
 // over it), is rendered again by --resume: each image records a digest of

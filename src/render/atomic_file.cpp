@@ -50,6 +50,29 @@ void create_parent_folder(const fs::path& target) {
                                 target.parent_path().string(), ec.message()));
 }
 
+void write_temporary(const fs::path& temp, const fs::path& target, std::span<const unsigned char> bytes,
+                     const std::function<void()>& after_create) {
+    auto fail = [&](int why, int fd) {
+        if (fd >= 0) ::close(fd);
+        std::error_code ignored;
+        fs::remove(temp, ignored);
+        throw Error(fmt::format("cannot write '{}': {}", target.string(), std::strerror(why)));
+    };
+    const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+    if (fd < 0) fail(errno, -1);
+    if (after_create) after_create();
+    size_t done = 0;
+    while (done < bytes.size()) {
+        const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+        if (n < 0 && errno == EINTR) continue;
+        // write() returning 0 for a non-empty request has no errno to give;
+        // it means the device took nothing, as when it is full.
+        if (n <= 0) fail(n < 0 ? errno : ENOSPC, fd);
+        done += static_cast<size_t>(n);
+    }
+    if (::close(fd) != 0) fail(errno, -1);
+}
+
 void commit_temporary(const fs::path& temp, const fs::path& target, const std::function<void()>& before_rename) {
     std::error_code ec;
     if (!sync_file(temp)) {

@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <span>
 #include <string>
 
 namespace peabody {
@@ -24,6 +25,14 @@ std::filesystem::path temporary_path(const std::filesystem::path& target);
 // Creates the missing folders of `target`. Throws an Error "cannot write
 // 'TARGET': cannot create the folder ..." when it cannot.
 void create_parent_folder(const std::filesystem::path& target);
+
+// Writes `bytes` to `temp` (a new file; write() checked byte for byte, so a
+// full disk is an error here, not a short file), closes it; on failure
+// removes `temp` and throws an Error "cannot write 'TARGET': REASON".
+// `after_create`, when given, runs once the file exists, before any byte is
+// written (a test hook: fault_point.h).
+void write_temporary(const std::filesystem::path& temp, const std::filesystem::path& target,
+                     std::span<const unsigned char> bytes, const std::function<void()>& after_create = {});
 
 // Flushes `temp` to disk and renames it to `target`; on failure removes
 // `temp` and throws an Error "cannot write 'TARGET': REASON". `before_rename`,
