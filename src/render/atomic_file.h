@@ -2,7 +2,8 @@
 // temporary name in its target's folder, flushed to disk, then renamed into
 // place, so a crash, a kill or a full disk never leaves a truncated file under
 // the final name (docs/rendering.md "Atomic writes"). Shared by every writer
-// of images, sheets, movies and difference pictures.
+// of images, sheets, movies and difference pictures (images through
+// image_file.h).
 #pragma once
 
 #include <filesystem>

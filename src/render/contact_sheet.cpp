@@ -21,6 +21,7 @@
 #include "core/error.h"
 #include "render/atomic_file.h"
 #include "render/color_management.h"
+#include "render/image_file.h"
 #include "render/image_output.h"
 
 namespace fs = std::filesystem;
@@ -273,25 +274,17 @@ void draw_label(Sheet& sheet, const std::string& text, int x0, int y, int w, int
 
 // ---- Files --------------------------------------------------------------
 
-// Writes float pixels in 0..1 as 8 bits (OIIO rounds to nearest) under a
-// temporary name, then renames it into place (atomic_file.h).
+// Writes float pixels in 0..1 as 8 bits (OIIO rounds to nearest), whole or
+// not at all (image_file.h).
 void write_8bit(const fs::path& target, long width, long height, int nch, const std::vector<float>& pixels) {
     create_parent_folder(target);
     auto out = OIIO::ImageOutput::create(target.string());  // the format comes from the target's extension
     if (!out) throw Error(fmt::format("cannot write '{}': {}", target.string(), OIIO::geterror()));
-    const fs::path temp = temporary_path(target);
     const OIIO::ImageSpec spec(static_cast<int>(width), static_cast<int>(height), nch, OIIO::TypeDesc::UINT8);
-    const bool ok =
-        out->open(temp.string(), spec) && out->write_image(OIIO::TypeDesc::FLOAT, pixels.data()) && out->close();
-    if (!ok) {
-        const std::string why = out->geterror();
-        out.reset();
-        std::error_code ignored;
-        fs::remove(temp, ignored);
-        throw Error(fmt::format("cannot write '{}': {}", target.string(), why.empty() ? "unknown error" : why));
-    }
-    out.reset();
-    commit_temporary(temp, target);
+    std::vector<unsigned char> encoded;
+    write_image_file(
+        std::move(out), target, spec,
+        [&](OIIO::ImageOutput& o) { return o.write_image(OIIO::TypeDesc::FLOAT, pixels.data()); }, encoded);
 }
 
 }  // namespace

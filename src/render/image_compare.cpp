@@ -12,6 +12,7 @@
 
 #include "core/error.h"
 #include "render/atomic_file.h"
+#include "render/image_file.h"
 
 namespace fs = std::filesystem;
 
@@ -33,17 +34,17 @@ double brightest(const OIIO::ImageBuf& image) {
     return m;
 }
 
-// Writes `image` under a hidden temporary name beside `target`, then renames
-// it into place (atomic_file.h): a reader never sees half a picture.
+// Writes `image` in `type` as `format`, whole or not at all (image_file.h):
+// a reader never sees half a picture.
 void write_atomically(const OIIO::ImageBuf& image, const std::string& target, OIIO::TypeDesc type, const char* format) {
     create_parent_folder(target);
-    const fs::path temp = temporary_path(target);
-    if (!image.write(temp.string(), type, format)) {
-        std::error_code ignored;
-        fs::remove(temp, ignored);
-        throw Error(fmt::format("cannot write '{}': {}", target, image.geterror()));
-    }
-    commit_temporary(temp, target);
+    auto out = OIIO::ImageOutput::create(format);
+    if (!out) throw Error(fmt::format("cannot write '{}': {}", target, OIIO::geterror()));
+    OIIO::ImageSpec spec = image.spec();
+    spec.set_format(type);
+    std::vector<unsigned char> encoded;
+    write_image_file(
+        std::move(out), target, spec, [&](OIIO::ImageOutput& o) { return image.write(&o); }, encoded);
 }
 
 }  // namespace

@@ -16,7 +16,6 @@
 #include <sstream>
 
 #include <OpenColorIO/OpenColorIO.h>
-#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/hash.h>
 #include <OpenImageIO/imageio.h>
 #include <fmt/format.h>
@@ -26,6 +25,7 @@
 #include "render/color_management.h"
 #include "render/exr_compression.h"
 #include "render/fault_point.h"
+#include "render/image_file.h"
 
 namespace fs = std::filesystem;
 
@@ -220,7 +220,6 @@ namespace {
 
 void write_pixels(const fs::path& target, Output out, OIIO::ImageSpec spec, const std::vector<float>& pixels,
                   WriteBuffers& buffers) {
-    const fs::path temp = temporary_path(target);
     std::vector<unsigned char>& native = buffers.native;
     to_native(spec, pixels, native);
     // The frame the metadata names: the digest's, and the test hooks'
@@ -228,44 +227,13 @@ void write_pixels(const fs::path& target, Output out, OIIO::ImageSpec spec, cons
     const int frame = spec.get_int_attribute("peabody:frame", 0);
     spec.attribute("peabody:digest", frame_digest(spec, native.data(), frame, std::string(out->format_name()) == "openexr",
                                                   buffers.digest));
-    // Encoded in memory, then written with every write() checked: image
-    // libraries do not all report a full disk (libpng's writer left a short
-    // file and said nothing; libjpeg's ended the process). A format OIIO
-    // cannot encode into memory is written to the file by OIIO itself.
-    std::vector<unsigned char>& encoded = buffers.encoded;
-    encoded.clear();
-    OIIO::Filesystem::IOVecOutput memory(encoded);
-    const bool in_memory = out->supports("ioproxy") != 0;
-    if (in_memory) out->set_ioproxy(&memory);
     // One format for every channel is given as such: OIIO's GIF writer, for
     // one, cannot convert from "the file's own formats".
     const OIIO::TypeDesc given = spec.channelformats.empty() ? spec.format : OIIO::TypeUnknown;
-    errno = 0;
-    bool ok = out->open(temp.string(), spec);
-    if (ok && !in_memory) fault_point("mid-write", frame);
-    ok = ok && out->write_image(given, native.data()) && out->close();
-    if (!ok) {
-        // OIIO's message for a failed write may not say why ("Failed to write
-        // pixel data"); the system's reason, when it is one a user can act on,
-        // is added.
-        const int why = errno;
-        std::string error = out->geterror();
-        // OIIO names the hidden temporary; the user knows the target.
-        for (size_t at = error.find(temp.string()); at != std::string::npos; at = error.find(temp.string(), at))
-            error.replace(at, temp.string().size(), target.string());
-        if (!in_memory &&
-            (why == ENOSPC || why == EFBIG || why == EDQUOT || why == EIO || why == EROFS || why == EACCES ||
-             why == EPERM) &&
-            error.find(std::strerror(why)) == std::string::npos)
-            error += fmt::format("{}{}", error.empty() ? "" : ": ", std::strerror(why));
-        out.reset();
-        std::error_code ignored;
-        if (!in_memory) fs::remove(temp, ignored);
-        throw Error(fmt::format("cannot write '{}': {}", target.string(), error.empty() ? "unknown error" : error));
-    }
-    if (in_memory) write_temporary(temp, target, encoded, [frame] { fault_point("mid-write", frame); });
-    out.reset();
-    commit_temporary(temp, target, [frame] { fault_point("before-rename", frame); });
+    write_image_file(
+        std::move(out), target, spec, [&](OIIO::ImageOutput& o) { return o.write_image(given, native.data()); },
+        buffers.encoded,
+        ImageFileHooks{[frame] { fault_point("mid-write", frame); }, [frame] { fault_point("before-rename", frame); }});
 }
 
 void write_scene_linear(const fs::path& target, Output out, const Film& film, const ImageMetadata& meta,
