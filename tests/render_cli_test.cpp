@@ -130,7 +130,8 @@ TEST(RenderCli, ExrLayersPrecisionAndMetadata) {
               std::filesystem::weakly_canonical(s / "wall.env").string());
     EXPECT_EQ(img.spec.get_string_attribute("peabody:camera"), "front");
     EXPECT_EQ(img.spec.get_int_attribute("peabody:frame"), 1);
-    EXPECT_EQ(img.spec.get_string_attribute("peabody:segment_ids"), "1=wall.s");
+    // Every segment has its id, the light's too (it has no geometry).
+    EXPECT_EQ(img.spec.get_string_attribute("peabody:segment_ids"), "1=wall.s;2=lamp.bulb");
     const OIIO::ParamValue* w2c = img.spec.find_attribute("worldToCamera", OIIO::TypeMatrix44);
     ASSERT_NE(w2c, nullptr);
     // The camera sits at z = 100 looking down -z; OpenEXR's camera space looks
@@ -151,6 +152,50 @@ TEST(RenderCli, ExrLayersPrecisionAndMetadata) {
     EXPECT_EQ(img.at(x, y, img.spec.channelindex("figure_id")), 1.0f);
     EXPECT_NEAR(img.at(x, y, img.spec.channelindex("N.Z")), 1.0f, 1e-3);
     EXPECT_EQ(img.at(x, y, img.spec.channelindex("light.lamp_bulb.R")), 0.0f) << "lit from behind";
+}
+
+// The ids number every segment of every figure in order, with geometry or
+// not, and each has its name: a light figure declared first and a segment
+// without a psurf before the wall's take ids 1 and 2, the wall's segment 3,
+// and the attribute names all three, so the segment_id layer's value at the
+// wall is the id of the name "wall.s".
+TEST(RenderCli, SegmentIdsNameSegmentsWithoutGeometryToo) {
+    TempDir dir;
+    dir.write("wall.pss", kWallPss);
+    dir.write("lit.env", R"(
+figure lamp {
+    light bulb { site base->location = trans(0,0,0); color = (1, 1, 1); ambient = (1, 1, 1); }
+    root = bulb.base;
+    location = trans(0cm, 0cm, 100cm);
+}
+figure wall {
+    segment handle { site base->location = trans(0,0,0); site tip->location = trans(0,0,0); }
+    segment s { psurf = "wall.pss"; site base->location = trans(0,0,0); }
+    joint grip { connect handle.tip to s.base; type = R(0,0,1); }
+    root = handle.base;
+}
+camera front { location = trans(0cm, 0cm, 100cm); fov = 10deg; }
+)");
+    const auto r = run_peabody({"render", "lit.env", "-o", "lit.exr", "--res", "32x24", "--spp", "1", "--aov", "ids"},
+                               dir.path().string());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const Image img = read_image(dir.path() / "lit.exr");
+    const std::string ids = img.spec.get_string_attribute("peabody:segment_ids");
+    EXPECT_EQ(ids, "1=lamp.bulb;2=wall.handle;3=wall.s");
+    // "ID=NAME" entries, each id the one after the last, no name empty.
+    std::vector<std::string> names;
+    std::stringstream entries(ids);
+    for (std::string entry; std::getline(entries, entry, ';');) {
+        const size_t eq = entry.find('=');
+        ASSERT_NE(eq, std::string::npos) << entry;
+        EXPECT_EQ(entry.substr(0, eq), std::to_string(names.size() + 1)) << ids;
+        names.push_back(entry.substr(eq + 1));
+        EXPECT_FALSE(names.back().empty()) << ids;
+    }
+    const float id = img.at(16, 12, img.spec.channelindex("segment_id"));
+    ASSERT_GE(id, 1.0f);
+    ASSERT_LE(id, static_cast<float>(names.size())) << ids;
+    EXPECT_EQ(names[static_cast<size_t>(id) - 1], "wall.s") << "the wall's pixel, id " << id;
 }
 
 TEST(RenderCli, FloatAovSelectionAndCompression) {

@@ -60,11 +60,11 @@ ShotRenderer::ShotRenderer(const Scene& scene, const Animation& animation, const
     m.camera = camera_.name;
     m.spp = settings_.spp;
     m.fps = settings_.fps;
-    for (const RenderInstance& inst : embree_->instances()) {
-        m.segment_names.resize(inst.segment_id);
-        m.segment_names[inst.segment_id - 1] =
-            scene_.figures[inst.figure].name + "." + scene_.figures[inst.figure].segments[inst.segment].name;
-    }
+    // Every segment of every figure in order, geometry or not: the numbering
+    // of RenderInstance::segment_id (the segment_id layer), which counts the
+    // segments without geometry too, so that each id has its name.
+    for (const Figure& f : scene_.figures)
+        for (const Segment& seg : f.segments) m.segment_names.push_back(f.name + "." + seg.name);
     for (const Figure& f : scene_.figures) m.figure_names.push_back(f.name);
 }
 
