@@ -170,6 +170,40 @@ TEST(FaultPoints, AMistypedStopIsAnError) {
     }
 }
 
+// A frame is a number however it is written: the check takes "03" for frame
+// 3, and so must the points, or a value the check lets through would never
+// stop (or throw) and its test would pass without testing anything.
+TEST(FaultPoints, AFrameWithLeadingZerosIsThatFrame) {
+    auto tiny = [](const fs::path& dir) {
+        return std::vector<std::string>{"render", kShot, "-o", (dir / "f.####.png").string(), "--res", "48x27",
+                                        "--spp", "1", "--frames", "0-4", "-q"};
+    };
+    // It throws at frame 2, written 02: that frame fails, the others render.
+    TempDir thrown;
+    const RunResult r = run_peabody(tiny(thrown.path()), {}, {"PEABODY_TEST_STOP_AT=update-throws:02"});
+    EXPECT_EQ(r.exit_code, 1) << r.err;
+    EXPECT_EQ(r.err,
+              "peabody render: error: frame 2: a test fault at update-throws:2 (PEABODY_TEST_STOP_AT)\n"
+              "peabody render: error: 1 frame failed: 2\n");
+    EXPECT_EQ(names_of(files_in(thrown.path())),
+              (std::set<std::string>{"f.0000.png", "f.0001.png", "f.0003.png", "f.0004.png"}));
+    // It stops at frame 3, written 003, as the frame's file is being
+    // written: the frames before it stand, its own does not yet.
+    TempDir stopped;
+    PeabodyProcess p(tiny(stopped.path()), {}, {"PEABODY_TEST_STOP_AT=mid-write:003"});
+    const bool stop = p.wait_until_stopped(120);
+    if (stop) {
+        EXPECT_EQ(names_of(files_in(stopped.path())).count("f.0003.png"), 0u);
+        for (int f = 0; f <= 2; ++f)
+            EXPECT_EQ(names_of(files_in(stopped.path())).count(fmt::format("f.{:04d}.png", f)), 1u) << f;
+        p.signal(SIGKILL);
+        p.signal(SIGCONT);
+    }
+    const RunResult end = p.wait(120);
+    EXPECT_TRUE(stop) << "never stopped at mid-write of frame 3; it ended with " << end.exit_code << ": " << end.err;
+    if (stop) EXPECT_EQ(end.exit_code, 128 + SIGKILL);
+}
+
 TEST_P(KilledAt, ResumesByteIdentical) {
     const std::string point = GetParam();
     TempDir dir;

@@ -6,6 +6,7 @@
 #include <charconv>
 #include <cstdlib>
 #include <iterator>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -26,11 +27,34 @@ struct Point {
 constexpr Point kPoints[] = {
     {"before-frame", false}, {"mid-write", false}, {"before-rename", false}, {"update-throws", true}};
 
+// PEABODY_TEST_STOP_AT's value split at its last colon: the point, and the
+// frame as a number when it is one (so "mid-write:03" names frame 3, as a
+// frame given anywhere else would).
+struct Spec {
+    std::string_view point, number;
+    std::optional<int> frame;
+};
+
+std::optional<Spec> parse_spec(std::string_view text) {
+    const size_t colon = text.rfind(':');
+    if (colon == std::string_view::npos) return std::nullopt;
+    Spec spec{text.substr(0, colon), text.substr(colon + 1), std::nullopt};
+    int frame = 0;
+    const char* last = spec.number.data() + spec.number.size();
+    const auto [end, ec] = std::from_chars(spec.number.data(), last, frame);
+    if (ec == std::errc() && end == last) spec.frame = frame;
+    return spec;
+}
+
 }  // namespace
 
 bool fault_point_armed(const char* point, int frame) {
-    const char* spec = std::getenv("PEABODY_TEST_STOP_AT");
-    return spec && std::string(point) + ":" + std::to_string(frame) == spec;
+    const char* text = std::getenv("PEABODY_TEST_STOP_AT");
+    if (!text) return false;
+    // The numbers compare, not their text: check_fault_points accepts any
+    // way of writing the frame, and what it accepts must stop.
+    const std::optional<Spec> spec = parse_spec(text);
+    return spec && spec->point == point && spec->frame == frame;
 }
 
 void fault_point(const char* point, int frame) {
@@ -47,25 +71,21 @@ void fault_point(const char* point, int frame) {
 }
 
 void check_fault_points(std::span<const int> frames) {
-    const char* spec = std::getenv("PEABODY_TEST_STOP_AT");
-    if (!spec) return;
-    const std::string_view text(spec);
+    const char* value = std::getenv("PEABODY_TEST_STOP_AT");
+    if (!value) return;
+    const std::string_view text(value);
     const std::string shown = "PEABODY_TEST_STOP_AT=" + std::string(text);
-    const size_t colon = text.rfind(':');
-    if (colon == std::string_view::npos)
-        throw input_error(shown + " is not POINT:FRAME (a test hook: docs/rendering.md, \"Test hooks\")");
-    const std::string_view point = text.substr(0, colon), number = text.substr(colon + 1);
-    if (std::none_of(std::begin(kPoints), std::end(kPoints), [&](const Point& p) { return p.name == point; })) {
+    const std::optional<Spec> spec = parse_spec(text);
+    if (!spec) throw input_error(shown + " is not POINT:FRAME (a test hook: docs/rendering.md, \"Test hooks\")");
+    if (std::none_of(std::begin(kPoints), std::end(kPoints), [&](const Point& p) { return p.name == spec->point; })) {
         std::vector<std::string> names;
         for (const Point& p : kPoints) names.emplace_back(p.name);
-        throw input_error(shown + ": unknown point '" + std::string(point) + "'; the points are " + and_list(names));
+        throw input_error(shown + ": unknown point '" + std::string(spec->point) + "'; the points are " +
+                          and_list(names));
     }
-    int frame = 0;
-    const auto [end, ec] = std::from_chars(number.data(), number.data() + number.size(), frame);
-    if (ec != std::errc() || end != number.data() + number.size())
-        throw input_error(shown + ": '" + std::string(number) + "' is not a frame number");
-    if (std::find(frames.begin(), frames.end(), frame) == frames.end())
-        throw input_error(shown + ": frame " + std::to_string(frame) +
+    if (!spec->frame) throw input_error(shown + ": '" + std::string(spec->number) + "' is not a frame number");
+    if (std::find(frames.begin(), frames.end(), *spec->frame) == frames.end())
+        throw input_error(shown + ": frame " + std::to_string(*spec->frame) +
                           " is not among the frames rendered, so it would never stop");
 }
 

@@ -3,7 +3,8 @@
 // sleep that hopes to land mid-frame, or makes a frame fail there as a
 // library error would (docs/rendering.md "Test hooks").
 //
-// With PEABODY_TEST_STOP_AT=POINT:FRAME in the environment, the process
+// With PEABODY_TEST_STOP_AT=POINT:FRAME in the environment (FRAME a whole
+// number, compared as a number: "mid-write:03" is frame 3), the process
 // raises SIGSTOP on itself when it reaches POINT of frame FRAME, once; the
 // test waits for it to stop (waitpid with WUNTRACED), sends the signal it
 // tests, then SIGCONT. The points:
