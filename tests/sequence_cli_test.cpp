@@ -295,6 +295,72 @@ TEST(Sequence, LayersAskedForChangeOnlyTheFilesThatHoldThem) {
     EXPECT_EQ(again.out.find("\"skipped\""), std::string::npos) << again.out;
 }
 
+// Each output's fingerprint is of what changes that file only, so a file's
+// bytes never depend on the other outputs of the run: a PNG is the same file
+// alone as beside an EXR, whatever --aov asks of the EXR; an EXR is the same
+// alone as beside a PNG, whatever --view asks of the PNG. So farm chunks run
+// with different -o lists agree, and --resume with only some of a run's
+// outputs, or another --aov, keeps the files that still match.
+TEST(Sequence, EachOutputsFingerprintIsOfWhatChangesThatFile) {
+    // The shot's frames 0-1, small, into DIR/f.####.EXT for each of `exts`.
+    auto run = [](const fs::path& dir, std::vector<std::string> exts, std::vector<std::string> extra) {
+        std::vector<std::string> args = {"render", kShot, "--res", "48x27", "--spp", "2", "--frames", "0-1", "-q"};
+        for (const std::string& ext : exts) args.insert(args.end(), {"-o", (dir / ("f.####." + ext)).string()});
+        args.insert(args.end(), extra.begin(), extra.end());
+        return run_peabody(args);
+    };
+    auto bytes = [](const fs::path& dir, int frame, const char* ext) {
+        return peabody::test::read_text(frame_name(dir, frame, ext));
+    };
+    auto statuses = [](const RunResult& r) {
+        std::vector<std::string> s;
+        std::istringstream lines(r.out);
+        for (std::string line; std::getline(lines, line);) s.push_back(nlohmann::json::parse(line)["status"]);
+        return s;
+    };
+    const std::vector<std::string> skipped{"skipped", "skipped"}, rendered{"rendered", "rendered"};
+    const std::vector<std::string> resume{"--resume", "--progress", "json"};
+    // `a`, then `b`.
+    auto with = [](std::vector<std::string> a, const std::vector<std::string>& b) {
+        a.insert(a.end(), b.begin(), b.end());
+        return a;
+    };
+
+    TempDir png_alone, exr_alone, both_all, both_none, both_z_raw;
+    ASSERT_EQ(run(png_alone.path(), {"png"}, {}).exit_code, 0);
+    ASSERT_EQ(run(exr_alone.path(), {"exr"}, {"--aov", "Z"}).exit_code, 0);
+    ASSERT_EQ(run(both_all.path(), {"exr", "png"}, {"--aov", "all"}).exit_code, 0);
+    ASSERT_EQ(run(both_none.path(), {"exr", "png"}, {"--aov", "none"}).exit_code, 0);
+    ASSERT_EQ(run(both_z_raw.path(), {"exr", "png"}, {"--aov", "Z", "--view", "Raw"}).exit_code, 0);
+    for (int f = 0; f <= 1; ++f) {
+        // The PNG: alone, beside an EXR of every layer, beside one of none.
+        const std::string png = bytes(png_alone.path(), f, "png");
+        EXPECT_TRUE(png == bytes(both_all.path(), f, "png")) << "frame " << f;
+        EXPECT_TRUE(png == bytes(both_none.path(), f, "png")) << "frame " << f;
+        // The EXR of Z: alone and beside a PNG of another view.
+        EXPECT_TRUE(bytes(exr_alone.path(), f, "exr") == bytes(both_z_raw.path(), f, "exr")) << "frame " << f;
+    }
+    // What changes a file still does: the comparisons above can fail.
+    EXPECT_FALSE(bytes(both_z_raw.path(), 0, "png") == bytes(both_all.path(), 0, "png")) << "--view Raw";
+    EXPECT_FALSE(bytes(both_z_raw.path(), 0, "exr") == bytes(both_all.path(), 0, "exr")) << "--aov Z";
+
+    // After an EXR and PNG run, each output alone is kept by --resume.
+    const fs::path dir = both_all.path();
+    EXPECT_EQ(statuses(run(dir, {"png"}, resume)), skipped);
+    EXPECT_EQ(statuses(run(dir, {"exr"}, with(resume, {"--aov", "all"}))), skipped);
+    // Another --aov renders the EXRs again and rewrites the PNGs as they
+    // were; the PNGs alone are then kept whatever --aov says, and both
+    // under the new one.
+    const std::string png_before = bytes(dir, 0, "png");
+    EXPECT_EQ(statuses(run(dir, {"exr", "png"}, with(resume, {"--aov", "N"}))), rendered);
+    EXPECT_TRUE(bytes(dir, 0, "png") == png_before);
+    EXPECT_EQ(statuses(run(dir, {"png"}, with(resume, {"--aov", "albedo"}))), skipped);
+    EXPECT_EQ(statuses(run(dir, {"exr", "png"}, with(resume, {"--aov", "N"}))), skipped);
+    // Another --view keeps the EXRs and renders the PNGs again.
+    EXPECT_EQ(statuses(run(dir, {"exr"}, with(resume, {"--aov", "N", "--view", "Raw"}))), skipped);
+    EXPECT_EQ(statuses(run(dir, {"png"}, with(resume, {"--view", "Raw"}))), rendered);
+}
+
 // A frame damaged after it was written, under its final name (a copy that
 // broke off, a disk that flipped a bit, a frame from another render copied
 // over it), is rendered again by --resume: each image records a digest of

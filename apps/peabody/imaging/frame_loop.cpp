@@ -76,7 +76,7 @@ int render_frames(const FrameJob& job, const std::vector<int>& frames) {
     size_t next_shot = 0;
     struct Writing {
         bool active = false;
-        const ShotFrame* shot = nullptr;
+        ShotFrame* shot = nullptr;  // its metadata takes each output's fingerprint in turn
         FrameReport report;
         std::chrono::steady_clock::time_point frame_start;
         bool chatty = false;
@@ -123,9 +123,12 @@ int render_frames(const FrameJob& job, const std::vector<int>& frames) {
         report.frame = frame;
         report.time = frame_time(frame, settings.fps);
         for (const std::string& pattern : job.outputs) report.outputs.push_back(expand_frame_pattern(pattern, frame));
-        if (job.resume && std::all_of(report.outputs.begin(), report.outputs.end(), [&](const std::string& p) {
-                return image_complete(p, frame, settings.width, settings.height, job.fingerprint);
-            })) {
+        // Each output is compared with its own fingerprint: what changes
+        // its file, whatever the other outputs are.
+        bool complete = job.resume;
+        for (size_t i = 0; complete && i < report.outputs.size(); ++i)
+            complete = image_complete(report.outputs[i], frame, settings.width, settings.height, job.fingerprints[i]);
+        if (complete) {
             finish_writing();
             report.status = "skipped";
             ++skipped;
@@ -164,7 +167,6 @@ int render_frames(const FrameJob& job, const std::vector<int>& frames) {
         if (interrupt.interrupted()) break;
 
         ImageMetadata& meta = shot.metadata;
-        meta.fingerprint = job.fingerprint;
         meta.stamped = job.stamp;
         if (job.stamp) meta.date_time = fmt::format("{:%Y:%m:%d %H:%M:%S}", fmt::localtime(std::time(nullptr)));
         const RenderStats& stats = shot.stats;
@@ -184,9 +186,10 @@ int render_frames(const FrameJob& job, const std::vector<int>& frames) {
         writing.frame_start = frame_start;
         writing.chatty = chatty;
         writing.errors.assign(writing.report.outputs.size(), std::nullopt);
-        writes.run([&writer, &writing] {
+        writes.run([&writer, &writing, &job] {
             for (size_t i = 0; i < writing.report.outputs.size(); ++i) {
                 try {
+                    writing.shot->metadata.fingerprint = job.fingerprints[i];
                     writer.write(writing.report.outputs[i], writing.shot->film, writing.shot->metadata);
                 } catch (const std::exception& e) {
                     writing.errors[i] = as_error(e);

@@ -20,8 +20,10 @@ namespace peabody::cli {
 struct FrameJob {
     ShotRenderer& shot;
     const char* command = "peabody render";  // what messages begin with
-    std::string fingerprint;                 // peabody:fingerprint of every frame (--resume)
-    bool stamp = false;                      // --stamp: the date and the render time in each image
+    // By output: the peabody:fingerprint its files record and --resume
+    // compares (render_fingerprints), one for each of `outputs`.
+    std::vector<std::string> fingerprints;
+    bool stamp = false;  // --stamp: the date and the render time in each image
     ImageOptions image_options;
     std::vector<std::string> outputs;  // -o patterns
     bool resume = false, quiet = false;

@@ -120,7 +120,7 @@ int render_golden_frames(const GoldenOptions& o, const char* command, ShotScene&
         const std::vector<std::string> outputs{(into / m.files).string()};
         const FrameJob job{.shot = *shot,
                            .command = command,
-                           .fingerprint = render_fingerprint(*shot, image, outputs, loaded.sources(), loaded.scene()),
+                           .fingerprints = render_fingerprints(*shot, image, outputs, loaded.sources(), loaded.scene()),
                            .image_options = image,
                            .outputs = outputs,
                            .quiet = true,

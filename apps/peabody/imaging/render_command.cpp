@@ -63,8 +63,8 @@ int render(const RenderOptions& o, std::optional<ShotScene>& loaded) {
         o.camera_xform_given ? std::optional(o.camera_xform) : std::nullopt, limits);
     settings.aovs = parse_aovs(o.aovs);
     // Only OpenEXR holds the layers: when no output is one, none is
-    // accumulated (and none is part of the fingerprint, as none changes
-    // the files).
+    // accumulated. (The layers are part of the fingerprint of the outputs
+    // that hold them only: render_fingerprints.)
     if (std::none_of(o.outputs.begin(), o.outputs.end(), [](const std::string& p) { return holds_layers(p); }))
         settings.aovs = AovSelection::none();
     if (o.frame_given && o.frames_given) throw input_error("give --frame (one frame) or --frames (a list), not both");
@@ -98,7 +98,7 @@ int render(const RenderOptions& o, std::optional<ShotScene>& loaded) {
     const FrameJob job{
         .shot = *shot,
         .command = kCommand,
-        .fingerprint = render_fingerprint(*shot, image_options, o.outputs, loaded->sources(), loaded->scene()),
+        .fingerprints = render_fingerprints(*shot, image_options, o.outputs, loaded->sources(), loaded->scene()),
         .stamp = o.stamp,
         .image_options = image_options,
         .outputs = o.outputs,

@@ -3,9 +3,9 @@
 #include <OpenImageIO/hash.h>
 #include <fmt/format.h>
 
-#include <algorithm>
 #include <cstdint>
 #include <cstdlib>
+#include <optional>
 #include <string_view>
 #include <variant>
 
@@ -37,46 +37,66 @@ private:
 
 }  // namespace
 
-std::string render_fingerprint(const ShotRenderer& shot, const ImageOptions& image,
-                               const std::vector<std::string>& outputs, const SourceManager& sources,
-                               const Scene& scene) {
+std::vector<std::string> render_fingerprints(const ShotRenderer& shot, const ImageOptions& image,
+                                             const std::vector<std::string>& outputs, const SourceManager& sources,
+                                             const Scene& scene) {
+    // What every file depends on, digested once: the scene's files can be
+    // large.
     const ShotSettings& s = shot.settings();
-    const AovSelection& aovs = s.aovs;
-    Digest d;
-    d.add(kVersion);
-    d.add(fmt::format("res {}x{} spp {} fps {} falloff {}", s.width, s.height, s.spp, s.fps, falloff_name(s.falloff)));
-    d.add(fmt::format("aovs {}{}{}{}{}{}{}", aovs.z, aovs.normal, aovs.albedo, aovs.ids, aovs.ambient, aovs.unlit,
-                      aovs.lights));
-    d.add(fmt::format("float {} compression {}", image.float_exr, image.compression));
-    // The display transform changes display-referred files only. Its config
-    // counts by content, so that nodes mounting it at different paths agree.
-    if (std::any_of(outputs.begin(), outputs.end(), [](const std::string& p) { return !is_scene_linear_format(p); })) {
-        d.add(fmt::format("display {} view {}", image.display, image.view));
-        std::string config = "built-in";
-        if (const char* ocio = std::getenv("OCIO")) {
-            auto read = read_file(ocio);
-            config = std::holds_alternative<std::string>(read) ? std::get<std::string>(read)
-                                                               : fmt::format("unread {}", ocio);
-        }
-        d.add(config);
-    }
+    Digest common;
+    common.add(kVersion);
+    common.add(
+        fmt::format("res {}x{} spp {} fps {} falloff {}", s.width, s.height, s.spp, s.fps, falloff_name(s.falloff)));
     const ShotCamera& camera = shot.camera();
     std::string view =
         fmt::format("camera {} {} {} fov {}", static_cast<int>(camera.kind), camera.index, camera.name, camera.fov);
     if (camera.kind == ShotCamera::Fixed)
         for (int r = 0; r < 4; ++r)
             for (int c = 0; c < 4; ++c) view += fmt::format(" {}", camera.fixed[r][c]);
-    d.add(view);
+    common.add(view);
     std::vector<bool> seen;
     for (size_t i = 0; i < sources.inclusion_count(); ++i) {
         const uint32_t file = sources.inclusion(static_cast<uint32_t>(i)).file;
         if (file >= seen.size()) seen.resize(file + 1, false);
         if (seen[file]) continue;
         seen[file] = true;
-        d.add(sources.file(file).text);
+        common.add(sources.file(file).text);
     }
-    for (const PsurfEntry& p : scene.psurfs) d.add(p.psurf ? encode_bps(*p.psurf) : std::string());
-    return d.hex();
+    for (const PsurfEntry& p : scene.psurfs) common.add(p.psurf ? encode_bps(*p.psurf) : std::string());
+
+    // Then what only some kinds of file depend on, so that an output's
+    // bytes are the same whatever the other outputs of the run are.
+    const AovSelection& aovs = s.aovs;
+    Digest layered = common;
+    layered.add(fmt::format("layers: aovs {}{}{}{}{}{}{} float {} compression {}", aovs.z, aovs.normal, aovs.albedo,
+                            aovs.ids, aovs.ambient, aovs.unlit, aovs.lights, image.float_exr, image.compression));
+    Digest linear = common;
+    linear.add("scene-linear");
+    std::optional<Digest> display;  // the OpenColorIO config is read only when an output needs it
+    std::vector<std::string> fingerprints;
+    for (const std::string& output : outputs) {
+        if (holds_layers(output)) {
+            fingerprints.push_back(layered.hex());
+        } else if (is_scene_linear_format(output)) {
+            fingerprints.push_back(linear.hex());
+        } else {
+            if (!display) {
+                // The config counts by content, so that nodes mounting it
+                // at different paths agree.
+                display = common;
+                display->add(fmt::format("display-referred: display {} view {}", image.display, image.view));
+                std::string config = "built-in";
+                if (const char* ocio = std::getenv("OCIO")) {
+                    auto read = read_file(ocio);
+                    config = std::holds_alternative<std::string>(read) ? std::get<std::string>(read)
+                                                                       : fmt::format("unread {}", ocio);
+                }
+                display->add(config);
+            }
+            fingerprints.push_back(display->hex());
+        }
+    }
+    return fingerprints;
 }
 
 }  // namespace peabody::cli
