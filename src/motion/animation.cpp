@@ -12,13 +12,24 @@ namespace {
 
 Imath::V3d lerp(const Imath::V3d& a, const Imath::V3d& b, double s) { return s >= 1 ? b : a + (b - a) * s; }
 
-JointState lerp(const JointState& a, const JointState& b, double s) {
-    if (s <= 0) return a;
-    if (s >= 1) return b;
-    JointState out;
+// Into `out` (never a or b), reusing its values' memory.
+void lerp(const JointState& a, const JointState& b, double s, JointState& out) {
+    if (s <= 0) {
+        out = a;
+        return;
+    }
+    if (s >= 1) {
+        out = b;
+        return;
+    }
     out.values.resize(std::min(a.values.size(), b.values.size()));
     for (size_t i = 0; i < out.values.size(); ++i) out.values[i] = a.values[i] + (b.values[i] - a.values[i]) * s;
     out.free_transform = interpolate_rigid(a.free_transform, b.free_transform, s);
+}
+
+JointState lerp(const JointState& a, const JointState& b, double s) {
+    JointState out;
+    lerp(a, b, s, out);
     return out;
 }
 
@@ -242,8 +253,7 @@ void Animation::evaluate(double t, size_t upto, SceneState& state) const {
         FigureState& fs = state.figures[f];  // the initial state: the caller's copy
         for (const JointChannel& jc : fc.joints)
             if (const auto* step = jc.channel.active(t))
-                fs.joints[static_cast<size_t>(jc.joint)] =
-                    lerp(step->start, step->goal.target, step->timing.progress(t));
+                lerp(step->start, step->goal.target, step->timing.progress(t), fs.joints[static_cast<size_t>(jc.joint)]);
         for (const LightChannel& lc : fc.lights)
             if (const auto* step = lc.channel.active(t))
                 fs.light_colors[static_cast<size_t>(lc.segment)] =
@@ -261,7 +271,14 @@ void Animation::evaluate(double t, size_t upto, SceneState& state) const {
 }
 
 SceneState Animation::state_at(double t) const {
-    SceneState state = initial_;
+    SceneState state;
+    state_at(t, state);
+    return state;
+}
+
+void Animation::state_at(double t, SceneState& state) const {
+    // Copy-assigning keeps the memory of every vector as large as before.
+    state = initial_;
     evaluate(t, order_.size(), state);
     for (size_t c = 0; c < cameras_.size(); ++c)
         if (const auto* step = cameras_[c].active(t)) {
@@ -269,7 +286,6 @@ SceneState Animation::state_at(double t) const {
             state.cameras[c].global = v.global;
             state.cameras[c].vrpd = v.vrpd;
         }
-    return state;
 }
 
 }  // namespace peabody

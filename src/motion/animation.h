@@ -35,6 +35,10 @@ public:
     explicit Animation(const Scene& scene);
 
     SceneState state_at(double t) const;
+    // The same into `state`, whatever it held: a state filled frame after
+    // frame keeps its vectors' memory, so after the first frame this
+    // allocates nothing but to pose the figure a figure path is on.
+    void state_at(double t, SceneState& state) const;
 
     // [first start, last end] of the executed motions; none without any.
     std::optional<std::pair<double, double>> span() const { return span_; }
