@@ -20,6 +20,7 @@
 
 #include "core/diagnostics.h"
 #include "core/loader.h"
+#include "core/posed_scene.h"
 #include "core/posing.h"
 #include "motion/animation.h"
 
@@ -170,7 +171,7 @@ void load(Minimal& r, const MinimalOptions& o) {
     r.scene = load_scene(o.scene, LoadOptions{}, r.sources, sink);
     if (sink.has_errors()) throw std::runtime_error(format_diagnostics(sink, r.sources) + o.scene + " does not load");
     r.animation = std::make_unique<Animation>(r.scene);
-    const PosedScene posed = pose_scene(r.scene, r.animation->state_at(o.first_frame / o.fps));
+    const PosedScene posed = posed_scene(r.scene, r.animation->state_at(o.first_frame / o.fps));
     r.device = rtcNewDevice(nullptr);
     if (!r.device) throw std::runtime_error("cannot create an Embree device");
     rtcSetDeviceErrorFunction(r.device, on_embree_error, &r.embree_error);
@@ -378,7 +379,7 @@ int run_minimal_embree(const MinimalOptions& o) {
         const int tiles_x = (o.width + kTile - 1) / kTile, tiles = tiles_x * ((o.height + kTile - 1) / kTile);
         for (int frame = o.first_frame; frame <= o.last_frame; ++frame) {
             const auto frame_start = Clock::now();
-            const PosedScene posed = pose_scene(r.scene, r.animation->state_at(frame / o.fps));
+            const PosedScene posed = posed_scene(r.scene, r.animation->state_at(frame / o.fps));
             place(r, posed);
             const View view = view_of(posed, o);
             std::vector<Light> lights;

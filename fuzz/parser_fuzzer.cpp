@@ -120,9 +120,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         // that loaded cleanly: pose it as written, print it, then pose it at
         // times across its motions. (The JSON is dumped as apps/peabody/main.cpp
         // dumps it: invalid UTF-8 in a name becomes U+FFFD.)
-        PosedScene still = pose_scene(scene, initial_state(scene));
-        (void)inspect_text(scene, still);
-        (void)inspect_json(scene, still).dump(2, ' ', false, nlohmann::json::error_handler_t::replace);
+        // The same buffers for every time, as a sequence poses its frames.
+        SceneState state = initial_state(scene);
+        Pose pose(scene);
+        pose_scene(scene, state, pose);
+        (void)inspect_text(PoseView(scene, pose, state));
+        (void)inspect_json(PoseView(scene, pose, state)).dump(2, ' ', false, nlohmann::json::error_handler_t::replace);
         Animation animation(scene);
         std::vector<double> times{0.0, -1.0};
         if (auto span = animation.span()) {
@@ -133,8 +136,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         }
         for (double t : times) {
             if (!std::isfinite(t)) continue;
-            PosedScene posed = pose_scene(scene, animation.state_at(t));
-            if (t == times.back()) (void)inspect_text(scene, posed);
+            animation.state_at(t, state);
+            pose_scene(scene, state, pose);
+            if (t == times.back()) (void)inspect_text(PoseView(scene, pose, state));
         }
     }
     return 0;

@@ -6,7 +6,7 @@
 
 #include <vector>
 
-#include "core/posing.h"
+#include "core/posed_scene.h"
 #include "render/embree_scene.h"
 #include "render/film.h"
 #include "render/render_mesh.h"

@@ -22,6 +22,7 @@
 #include "core/diagnostics.h"
 #include "core/error.h"
 #include "core/loader.h"
+#include "core/posed_scene.h"
 #include "core/posing.h"
 #include "core/units.h"
 #include "fuzz_support.h"
@@ -145,7 +146,7 @@ void render_scene(const Scene& scene) {
     const Animation animation(scene);
     const std::vector<SceneState> states = states_to_render(scene, animation);
     std::vector<PosedScene> poses;
-    for (const SceneState& s : states) poses.push_back(pose_scene(scene, s));
+    for (const SceneState& s : states) poses.push_back(posed_scene(scene, s));
     if (const std::string over = over_budget(poses.front()); !over.empty()) {
         if (g_verbose) std::fprintf(stderr, "render_fuzzer: over the budget (%s), not rendered\n", over.c_str());
         return;

@@ -83,11 +83,11 @@ TEST(Animation, JointMotionPosesTheFigure) {
     ASSERT_FALSE(l->sink.has_errors()) << l->diagnostics();
     Animation a(l->scene);
     // t = 0.5: a quarter of the way from 90 to 0, so 67.5 deg.
-    PosedScene p = pose_scene(l->scene, a.state_at(0.5));
+    PosedScene p = posed_scene(l->scene, a.state_at(0.5));
     EXPECT_TRUE(matrix_near(posed_segment(p, "arm", "lower_arm").global, lower_arm_at(67.5)));
     EXPECT_TRUE(matrix_near(posed_segment(p, "arm", "upper_arm").global, {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 100, 0, 1}));
     EXPECT_NEAR(p.figures[0].joints[0].displacement.values[0], 67.5 * kDeg, 1e-12);
-    EXPECT_TRUE(matrix_near(pose_scene(l->scene, a.state_at(2)).figures[0].segments[1].global, lower_arm_at(0)));
+    EXPECT_TRUE(matrix_near(posed_scene(l->scene, a.state_at(2)).figures[0].segments[1].global, lower_arm_at(0)));
 }
 
 // m1 takes the elbow 90 -> 0 over [0, 2]; m2 starts at 1 (when m1 has it at
@@ -147,7 +147,7 @@ TEST(Animation, FigureMotionSlerpsRotationAndLerpsTranslation) {
     EXPECT_TRUE(matrix_near(a.state_at(2).figures[0].location, {0, 0, -1, 0, 0, 1, 0, 0, 1, 0, 0, 0, 100, 100, 0, 1}));
     EXPECT_TRUE(matrix_near(a.state_at(-1).figures[0].location, {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 100, 0, 1}));
     // The whole figure moves with its location: the upper arm is at it.
-    PosedScene p = pose_scene(l->scene, a.state_at(1));
+    PosedScene p = posed_scene(l->scene, a.state_at(1));
     EXPECT_TRUE(matrix_near(posed_segment(p, "arm", "upper_arm").global, {h, 0, -h, 0, 0, 1, 0, 0, h, 0, h, 0, 50, 100, 0, 1}));
 }
 
@@ -170,14 +170,14 @@ TEST(Animation, LightFromItsCurrentColourOrAGivenStart) {
                               "lamp"));
     ASSERT_FALSE(l->sink.has_errors()) << l->diagnostics();
     Animation a(l->scene);
-    auto color = [&](double t) { return pose_scene(l->scene, a.state_at(t)).lights.at(0).color; };
+    auto color = [&](double t) { return posed_scene(l->scene, a.state_at(t)).lights.at(0).color; };
     EXPECT_EQ(color(-1), Imath::V3d(1, 1, 1));
     EXPECT_TRUE((color(1) - Imath::V3d(1, 0.5, 0.5)).length() < 1e-12);  // from its colour (1,1,1) halfway to red
     EXPECT_EQ(color(3), Imath::V3d(1, 0, 0));
     // The second starts from its own start colour: at u = 1/2, s = 0.75.
     EXPECT_TRUE((color(5) - Imath::V3d(0, 0.75, 0.25)).length() < 1e-12);
     EXPECT_EQ(color(7), Imath::V3d(0, 1, 0));
-    EXPECT_EQ(pose_scene(l->scene, a.state_at(1)).lights.at(0).ambient, Imath::V3d(0.1, 0.1, 0.1));
+    EXPECT_EQ(posed_scene(l->scene, a.state_at(1)).lights.at(0).ambient, Imath::V3d(0.1, 0.1, 0.1));
 }
 
 TEST(Animation, CameraOfTheWindowMovesAndAWindowWithoutOneGetsACamera) {
@@ -247,10 +247,10 @@ TEST(Animation, PathMovesThePointSiteThroughItsSites) {
                                                   "route"));
         ASSERT_FALSE(l->sink.has_errors()) << l->diagnostics();
         Animation a(l->scene);
-        PosedScene still = pose_scene(l->scene);
+        PosedScene still = posed_scene(l->scene);
         const bool forward = std::string(traversal) == "forward";
         for (int i = 0; i <= 4; ++i) {
-            PosedScene p = pose_scene(l->scene, a.state_at(i));
+            PosedScene p = posed_scene(l->scene, a.state_at(i));
             const PosedSegment& paths = posed_segment(p, "route", "paths");
             const std::string key = "pnt" + std::to_string(forward ? i : 4 - i);
             const Transform& want = site(posed_segment(still, "route", "paths"), key).global;
@@ -266,15 +266,15 @@ TEST(Animation, FigurePathPlacesTheFigureOnThePathPoint) {
                               "(segmentref((figure)route, \"paths\"), \"forward\", (figure)rider)", "route"));
     ASSERT_FALSE(l->sink.has_errors()) << l->diagnostics();
     Animation a(l->scene);
-    PosedScene still = pose_scene(l->scene);
+    PosedScene still = posed_scene(l->scene);
     for (int i = 0; i <= 4; ++i) {
-        PosedScene p = pose_scene(l->scene, a.state_at(i));
+        PosedScene p = posed_scene(l->scene, a.state_at(i));
         const Transform& want = site(posed_segment(still, "route", "paths"), "pnt" + std::to_string(i)).global;
         EXPECT_TRUE(posed_segment(p, "rider", "body").global.equalWithAbsError(want, 1e-9)) << "t=" << i;
         EXPECT_TRUE(site(posed_segment(p, "route", "paths"), "point").global.equalWithAbsError(want, 1e-9)) << "t=" << i;
     }
     // pnt2 = xyz(-180,-75,141) * trans(45,62,-86), moved by the route's location.
-    const Transform body = posed_segment(pose_scene(l->scene, a.state_at(2)), "rider", "body").global;
+    const Transform body = posed_segment(posed_scene(l->scene, a.state_at(2)), "rider", "body").global;
     EXPECT_NEAR(body[3][0], 55, 1e-9);
     EXPECT_NEAR(body[3][1], 62, 1e-9);
     EXPECT_NEAR(body[3][2], -86, 1e-9);

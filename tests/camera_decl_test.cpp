@@ -8,6 +8,7 @@
 #include "support/test_support.h"
 
 using namespace peabody;
+using peabody::test::inspect_json_of;
 using peabody::test::load_text;
 using peabody::test::matrix_near;
 
@@ -52,9 +53,9 @@ camera a->vrpd = 300cm;
 TEST(CameraDecl, PosedAndInspected) {
     auto l = load_text("camera c { location = trans(0, 0, 5m); fov = 50deg; }\n");
     ASSERT_EQ(l->sink.error_count(), 0u) << l->diagnostics();
-    PosedScene posed = pose_scene(l->scene);
+    PosedScene posed = posed_scene(l->scene);
     ASSERT_EQ(posed.cameras.size(), 1u);
-    nlohmann::ordered_json j = inspect_json(l->scene, posed);
+    nlohmann::ordered_json j = inspect_json_of(l->scene);
     ASSERT_EQ(j["cameras"].size(), 1u);
     EXPECT_EQ(j["cameras"][0]["name"], "c");
     EXPECT_EQ(j["cameras"][0]["fov_deg"], 50.0);

@@ -24,6 +24,7 @@
 #include "support/test_support.h"
 
 using namespace peabody;
+using peabody::test::inspect_json_of;
 using peabody::test::read_text;
 using peabody::test::run_peabody;
 using peabody::test::TempDir;
@@ -399,8 +400,8 @@ TEST(Fmt, FormattedScenesInspectTheSame) {
         Scene scene = load_scene(env.string(), options, sources, sink);
         *diagnostics = format_diagnostics(sink, sources);
         if (sink.has_errors()) return std::string("errors");
-        PosedScene posed = time ? pose_scene(scene, Animation(scene).state_at(*time)) : pose_scene(scene);
-        std::string json = inspect_json(scene, posed).dump(1);
+        std::string json =
+            inspect_json_of(scene, time ? Animation(scene).state_at(*time) : initial_state(scene)).dump(1);
         for (size_t at = 0; (at = json.find(to, at)) != std::string::npos; at += from.size()) json.replace(at, to.size(), from);
         return json;
     };

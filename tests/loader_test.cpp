@@ -7,6 +7,8 @@
 #include "support/test_support.h"
 
 using namespace peabody;
+using peabody::test::inspect_json_of;
+using peabody::test::inspect_text_of;
 using peabody::test::load_text;
 using peabody::test::matrix_near;
 
@@ -42,7 +44,7 @@ figure fred->location = trans(0, 10, 0);
 )", {{"arm.pss", ""}});
     ASSERT_FALSE(blocks->sink.has_errors()) << blocks->diagnostics();
     ASSERT_FALSE(arrows->sink.has_errors()) << arrows->diagnostics();
-    EXPECT_EQ(inspect_text(blocks->scene, pose_scene(blocks->scene)), inspect_text(arrows->scene, pose_scene(arrows->scene)));
+    EXPECT_EQ(inspect_text_of(blocks->scene), inspect_text_of(arrows->scene));
     EXPECT_TRUE(matrix_near(site_of(*arrows, "fred", "arm", "base").location, translation(1, 2, 3)));
     EXPECT_EQ(arrows->figure("fred").find_segment("arm")->psurf_file, "arm.pss");
 }
@@ -98,8 +100,8 @@ motion m { figure = (figure)f; type = "figure"; starttime = 0; duration = 1; dat
     auto twice = load_text("include \"fig.env\";\ninclude \"fig.env\";", files);
     ASSERT_FALSE(once->sink.has_errors()) << once->diagnostics();
     ASSERT_FALSE(twice->sink.has_errors()) << twice->diagnostics();
-    EXPECT_EQ(inspect_json(once->scene, pose_scene(once->scene)).dump(),
-              inspect_json(twice->scene, pose_scene(twice->scene)).dump());
+    EXPECT_EQ(inspect_json_of(once->scene).dump(),
+              inspect_json_of(twice->scene).dump());
     EXPECT_EQ(twice->scene.motions.size(), 1u);
 }
 
@@ -173,7 +175,7 @@ figure foo {
 }
 )");
     ASSERT_FALSE(l->sink.has_errors()) << l->diagnostics();
-    PosedScene posed = pose_scene(l->scene);
+    PosedScene posed = posed_scene(l->scene);
     ASSERT_EQ(posed.lights.size(), 1u);
     EXPECT_EQ(posed.lights[0].figure, "foo");
     EXPECT_EQ(posed.lights[0].segment, "bar");
@@ -222,7 +224,7 @@ figure ["thing.fig"] (40cm,200cm) b { location = trans(0, 0, 150); }
     ASSERT_FALSE(l->sink.has_errors()) << l->diagnostics();
     EXPECT_TRUE(matrix_near(site_of(*l, "a", "x", "p").location, translation(100, 50, 0)));
     EXPECT_TRUE(matrix_near(site_of(*l, "b", "x", "p").location, translation(200, 40, 0)));
-    PosedScene posed = pose_scene(l->scene);
+    PosedScene posed = posed_scene(l->scene);
     EXPECT_TRUE(matrix_near(posed.figures[1].segments[1].global, translation(200, 40, 150)));
     EXPECT_EQ(l->figure("a").figure_file, "thing.fig");
 }
@@ -238,7 +240,7 @@ figure {
     auto l = load_text("figure [\"thing.fig\"] a;\nfigure [\"thing.fig\"] b;", files);
     ASSERT_FALSE(l->sink.has_errors()) << l->diagnostics();
     EXPECT_EQ(l->scene.figures.size(), 2u);
-    PosedScene posed = pose_scene(l->scene);
+    PosedScene posed = posed_scene(l->scene);
     EXPECT_TRUE(matrix_near(posed.figures[1].segments[1].global, translation(100, 100, 100)));
 }
 
@@ -502,7 +504,7 @@ figure f {
     EXPECT_EQ(c.end->ref.str(), "a.tip");
     EXPECT_EQ(c.goal->kind, ValueKind::Matrix);
     EXPECT_FALSE(c.startjoint.has_value());
-    nlohmann::ordered_json j = inspect_json(l->scene, pose_scene(l->scene));
+    nlohmann::ordered_json j = inspect_json_of(l->scene);
     EXPECT_EQ(j["constraints"][0]["end"], "(site)a.tip");
     EXPECT_EQ(j["constraints"][0]["figure"], "f");
     EXPECT_TRUE(j["constraints"][0]["startjoint"].is_null());

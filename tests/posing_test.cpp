@@ -36,7 +36,7 @@ figure arm {
 TEST(Posing, CorrectedElbow) {
     auto l = load_text(kElbow);
     ASSERT_FALSE(l->sink.has_errors()) << l->diagnostics();
-    PosedScene p = pose_scene(l->scene);
+    PosedScene p = posed_scene(l->scene);
     EXPECT_TRUE(matrix_near(posed_segment(p, "arm", "upper_arm").global, translation(0, 100, 0)));
     // Rx(90) * trans(0,0,30) * trans(0,100,0).
     EXPECT_TRUE(matrix_near(posed_segment(p, "arm", "lower_arm").global, {1, 0, 0, 0, 0, 0, 1, 0, 0, -1, 0, 0, 0, 100, 30, 1}));
@@ -52,7 +52,7 @@ TEST(Posing, ReRootingMovesTheOtherSideAndKeepsJointValues) {
     auto l = load_text(text);
     ASSERT_FALSE(l->sink.has_errors()) << l->diagnostics();
     EXPECT_EQ(l->figure("arm").joints[0].values[0], 90 * kPi / 180);
-    PosedScene p = pose_scene(l->scene);
+    PosedScene p = posed_scene(l->scene);
     EXPECT_TRUE(matrix_near(posed_segment(p, "arm", "lower_arm").global, translation(0, 0, 0)));
     // loc(upper.distal)^-1 * Rx(90)^-1 * global(lower.proximal)
     //   = trans(0,0,-30) * Rx(-90): rows [1 0 0; 0 0 -1; 0 1 0], translation (0,-30,0).
@@ -82,7 +82,7 @@ figure luceille {
     ASSERT_EQ(l->messages().size(), 1u);
     EXPECT_EQ(l->messages()[0], "main.env:10:18: warning: llimit of joint 'luceille_ball_joint' has 2 values for 3 "
                                 "degrees of freedom; the missing limits are unbounded");
-    PosedScene p = pose_scene(l->scene);
+    PosedScene p = posed_scene(l->scene);
     EXPECT_TRUE(matrix_near(posed_segment(p, "luceille", "arm").global, {0, 0.866025, 0.5, 0,                //
                                                                    -0.707107, -0.353553, 0.612372, 0,  //
                                                                    0.707107, -0.353553, 0.612372, 0,   //
@@ -100,7 +100,7 @@ figure desk {
 }
 )");
     ASSERT_FALSE(l->sink.has_errors()) << l->diagnostics();
-    PosedScene p = pose_scene(l->scene);
+    PosedScene p = posed_scene(l->scene);
     // trans(0,0,20) * Ry(90) * trans(10,0,0): the rail's z axis is world +x
     // after Ry(90)? Ry(90) rows [0 0 -1; 0 1 0; 1 0 0]: local z maps to (1,0,0).
     // (0,0,20) * Ry(90) = (20,0,0), then + (10,0,0).
@@ -121,7 +121,7 @@ figure f {
 }
 )");
     ASSERT_FALSE(l->sink.has_errors()) << l->diagnostics();
-    PosedScene p = pose_scene(l->scene);
+    PosedScene p = posed_scene(l->scene);
     EXPECT_TRUE(matrix_near(posed_segment(p, "f", "c").global, translation(100, 0, 0)));
     // global(b.p) = J_bc^-1 * global(c.base) = trans(-5,0,0) * trans(100,0,0);
     // global(b) = trans(0,-10,0) * that = trans(95,-10,0).
@@ -141,7 +141,7 @@ figure f {
 }
 )");
     ASSERT_FALSE(l->sink.has_errors()) << l->diagnostics();
-    EXPECT_TRUE(matrix_near(posed_segment(pose_scene(l->scene), "f", "b").global, translation(11, 2, 3)));
+    EXPECT_TRUE(matrix_near(posed_segment(posed_scene(l->scene), "f", "b").global, translation(11, 2, 3)));
 }
 
 TEST(Posing, DefaultRootIsTheFirstSiteOfTheFirstSegment) {
@@ -154,7 +154,7 @@ figure f {
     ASSERT_FALSE(l->sink.has_errors()) << l->diagnostics();
     EXPECT_EQ(l->figure("f").root_site, 0);
     // global(a) = loc(a.top)^-1 * location.
-    EXPECT_TRUE(matrix_near(posed_segment(pose_scene(l->scene), "f", "a").global, translation(0, 50, 0)));
+    EXPECT_TRUE(matrix_near(posed_segment(posed_scene(l->scene), "f", "a").global, translation(0, 50, 0)));
 }
 
 TEST(Posing, RootSiteWithRotation) {
@@ -168,7 +168,7 @@ figure f {
     ASSERT_FALSE(l->sink.has_errors()) << l->diagnostics();
     // loc^-1 = trans(-10,0,0) * Rz(-90); times trans(0,0,5).
     // Rz(-90) rows [0 -1 0; 1 0 0; 0 0 1]; (-10,0,0) * Rz(-90) = (0,10,0).
-    EXPECT_TRUE(matrix_near(posed_segment(pose_scene(l->scene), "f", "a").global, {0, -1, 0, 0, 1, 0, 0, 0, 0, 0, 1, 0, 0, 10, 5, 1}));
+    EXPECT_TRUE(matrix_near(posed_segment(posed_scene(l->scene), "f", "a").global, {0, -1, 0, 0, 1, 0, 0, 0, 0, 0, 1, 0, 0, 10, 5, 1}));
 }
 
 TEST(Posing, UnreachableSegmentWarnsAndSitsAtTheLocation) {
@@ -183,7 +183,7 @@ figure f {
     ASSERT_EQ(l->messages().size(), 1u);
     EXPECT_EQ(l->messages()[0], "main.env:4:13: warning: segment 'lost' of figure 'f' is not connected by joints to the "
                                 "root segment 'a'; placed at the figure's location");
-    EXPECT_TRUE(matrix_near(posed_segment(pose_scene(l->scene), "f", "lost").global, translation(1, 2, 3)));
+    EXPECT_TRUE(matrix_near(posed_segment(posed_scene(l->scene), "f", "lost").global, translation(1, 2, 3)));
     EXPECT_FALSE(l->figure("f").reachable[1]);
 }
 

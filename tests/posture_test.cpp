@@ -86,20 +86,23 @@ TEST(PostureRoundTrip, DemoShotAtRandomTimes) {
     std::mt19937_64 rng(20240611);
     std::uniform_real_distribution<double> when(t0, t1);
     size_t moved = 0;  // figure poses at t that differ from the unanimated pose
-    const PosedScene still = pose_scene(shot->scene);
+    const PosedScene still = posed_scene(shot->scene);
     for (int i = 0; i < 50; ++i) {
         const double t = when(rng);
         const SceneState state = animation.state_at(t);
-        const PosedScene expected = pose_scene(shot->scene, state);
+        const PosedScene expected = posed_scene(shot->scene, state);
+        Pose pose(shot->scene);
+        pose_scene(shot->scene, state, pose);
+        const PoseView view(shot->scene, pose, state);
         for (size_t fi = 0; fi < figures.size(); ++fi) {
             DiagnosticSink sink;
-            const std::string text = print_file(capture_posture(shot->scene, fi, state.figures[fi], t, {}, sink));
+            const std::string text = print_file(capture_posture(view, fi, t, {}, sink));
             EXPECT_EQ(sink.warning_count() + sink.error_count(), 0u) << figures[fi].name << " at " << t;
             dir.write(figures[fi].name + ".post", text);
         }
         auto captured = load(env_path);
         ASSERT_FALSE(captured->sink.has_errors()) << captured->diagnostics();
-        const PosedScene actual = pose_scene(captured->scene);  // no motion applied
+        const PosedScene actual = posed_scene(captured->scene);  // no motion applied
         ASSERT_EQ(actual.figures.size(), expected.figures.size());
         for (size_t fi = 0; fi < figures.size(); ++fi) {
             const PosedFigure& e = expected.figures[fi];
@@ -259,8 +262,8 @@ motion bend { figure = (figure)f; type = "joint"; starttime = 0sec; duration = 1
     auto original = load(env);
     auto back = load((dir.path() / "back.env").string());
     ASSERT_FALSE(back->sink.has_errors()) << back->diagnostics();
-    const PosedScene expected = pose_scene(original->scene, Animation(original->scene).state_at(0.25));
-    const PosedScene actual = pose_scene(back->scene);
+    const PosedScene expected = posed_scene(original->scene, Animation(original->scene).state_at(0.25));
+    const PosedScene actual = posed_scene(back->scene);
     const PosedFigure& e = expected.figures[0];
     const PosedFigure& a = actual.figures[0];
     ASSERT_EQ(a.segments.size(), 2u);
@@ -339,10 +342,12 @@ TEST(PostureWarnings, TransformThatIsNotRigid) {
                                                 "    location = trans(1,2,3);\n}\n");
     auto l = load(path);
     ASSERT_FALSE(l->sink.has_errors()) << l->diagnostics();
-    FigureState state = initial_figure_state(l->scene.figures[0]);
-    state.location.scale(Imath::V3d(2, 1, 1));
+    SceneState state = initial_state(l->scene);
+    state.figures[0].location.scale(Imath::V3d(2, 1, 1));
+    Pose pose(l->scene);
+    pose_scene(l->scene, state, pose);
     DiagnosticSink sink;
-    const std::string text = print_file(capture_posture(l->scene, 0, state, 0, {}, sink));
+    const std::string text = print_file(capture_posture(PoseView(l->scene, pose, state), 0, 0, {}, sink));
     ASSERT_EQ(sink.warning_count(), 1u);
     const Diagnostic& d = sink.diagnostics()[0];
     EXPECT_EQ(format_location(d.loc, l->sources), path + ":3:16");

@@ -565,7 +565,7 @@ TEST(PsurfFile, SceneNamesTheBpsItRead) {
     EXPECT_EQ(scene.figures[0].segments[0].psurf_path, f.cube_bps);
     ASSERT_EQ(scene.psurfs.size(), 1u);
     EXPECT_EQ(scene.psurfs[0].path, f.cube_bps);
-    const nlohmann::ordered_json j = inspect_json(scene, pose_scene(scene));
+    const nlohmann::ordered_json j = peabody::test::inspect_json_of(scene);
     EXPECT_EQ(j["figures"][0]["segments"][0]["psurf"], "cube.pss");  // as written
     EXPECT_EQ(j["figures"][0]["segments"][0]["psurf_path"], f.cube_bps);
     EXPECT_EQ(j["psurfs"][0]["file"], f.cube_bps);

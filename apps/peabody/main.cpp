@@ -15,6 +15,7 @@
 #include "fmt_command.h"
 #include "core/inspect.h"
 #include "core/loader.h"
+#include "core/pose_view.h"
 #include "core/posing.h"
 #include "core/psurf_file.h"
 #include "core/version.h"
@@ -100,20 +101,23 @@ int run_inspect(const InspectOptions& o) {
     if (sink.has_errors()) return kExitBadInput;
     std::optional<double> t = o.time;
     if (o.frame) t = frame_time(*o.frame, o.fps);
-    PosedScene posed = t ? pose_scene(scene, Animation(scene).state_at(*t)) : pose_scene(scene);
+    const SceneState state = t ? Animation(scene).state_at(*t) : initial_state(scene);
+    Pose pose(scene);
+    pose_scene(scene, state, pose);
+    const PoseView view(scene, pose, state);
     if (o.json) {
         nlohmann::ordered_json j;
         if (t) {
             j["time"] = *t;
             if (o.frame) j["frame"] = *o.frame, j["fps"] = o.fps;
         }
-        j.update(inspect_json(scene, posed));
+        j.update(inspect_json(view));
         // A name in a file may hold any bytes; JSON needs UTF-8, so invalid
         // sequences become U+FFFD rather than an exception (found by fuzzing).
         std::cout << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
     } else {
         if (t) std::cout << fmt::format("time {:.6f}\n", *t);
-        std::cout << inspect_text(scene, posed);
+        std::cout << inspect_text(view);
     }
     return kExitOk;
 }

@@ -5,6 +5,8 @@
 #include <fmt/format.h>
 
 #include "core/file_io.h"
+#include "core/pose_view.h"
+#include "core/posing.h"
 #include "core/posture_capture.h"
 #include "core/printer.h"
 #include "core/suggest.h"
@@ -52,13 +54,15 @@ int run_posture(const PostureOptions& o) {
     const size_t index = scene.figure_index.at(o.figure);
     const double t = o.frame ? frame_time(*o.frame, o.fps) : *o.time;
     const SceneState state = Animation(scene).state_at(t);
+    Pose pose(scene);
+    pose_scene(scene, state, pose);
 
     const std::string when =
         o.frame ? fmt::format("{}sec (frame {} at {} fps)", t, *o.frame, o.fps) : fmt::format("{}sec", t);
     const std::vector<std::string> header{
         fmt::format("Posture of figure {} at {} in {}, written by peabody {}.", o.figure, when, o.scene.scene, kVersion),
         "Names are relative to the figure (A.3.10); in a figure block, posture [\"FILE.post\"] NAME; reads it."};
-    ParsedFile posture = capture_posture(scene, index, state.figures[index], t, header, sink);
+    ParsedFile posture = capture_posture(PoseView(scene, pose, state), index, t, header, sink);
     print_diagnostics(sink, sources);
     const std::string text = print_file(posture);
     if (o.output.empty()) {

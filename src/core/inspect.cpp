@@ -56,29 +56,31 @@ json material_json(const Material& m) {
 
 }  // namespace
 
-json inspect_json(const Scene& scene, const PosedScene& posed) {
+json inspect_json(const PoseView& view) {
+    const Scene& scene = view.scene();
     json out;
     out["scene"] = scene.path;
     json figures = json::array();
     for (size_t fi = 0; fi < scene.figures.size(); ++fi) {
-        const Figure& f = scene.figures[fi];
-        const PosedFigure& pf = posed.figures[fi];
+        const FigureView fv = view.figure(fi);
+        const Figure& f = fv.description();
         json jf;
         jf["name"] = f.name;
         jf["root"] = site_name(f, f.root_segment, f.root_site);
-        jf["location"] = matrix_json(pf.location);
+        jf["location"] = matrix_json(fv.location());
         if (!f.figure_file.empty()) jf["figure_file"] = f.figure_file;
         json segments = json::array();
         for (size_t si = 0; si < f.segments.size(); ++si) {
-            const Segment& s = f.segments[si];
-            const PosedSegment& ps = pf.segments[si];
+            const SegmentView sv = fv.segment(si);
+            const Segment& s = sv.description();
             json js;
             js["name"] = s.name;
             js["psurf"] = s.psurf_file.empty() ? json(nullptr) : json(s.psurf_file);
             if (!s.psurf_path.empty()) js["psurf_path"] = s.psurf_path;
-            js["global"] = matrix_json(ps.global);
+            js["global"] = matrix_json(sv.global());
             json sites = json::array();
-            for (const PosedSite& site : ps.sites) sites.push_back(json{{"name", site.name}, {"global", matrix_json(site.global)}});
+            for (size_t k = 0; k < sv.site_count(); ++k)
+                sites.push_back(json{{"name", sv.site_name(k)}, {"global", matrix_json(sv.site_global(k))}});
             js["sites"] = std::move(sites);
             json attrs = json::array();
             for (size_t a = 0; a < s.attribute_names.size(); ++a) {
@@ -100,7 +102,7 @@ json inspect_json(const Scene& scene, const PosedScene& posed) {
                 // The n generated samples (A.3.3), placed with the segment.
                 json gen = json::array();
                 if (std::optional<PathSpline> spline = path_spline(s))
-                    for (const Transform& m : spline->samples(s.path->samples)) gen.push_back(matrix_json(m * ps.global));
+                    for (const Transform& m : spline->samples(s.path->samples)) gen.push_back(matrix_json(m * sv.global()));
                 jp["generated"] = std::move(gen);
                 js["path"] = std::move(jp);
             }
@@ -109,27 +111,28 @@ json inspect_json(const Scene& scene, const PosedScene& posed) {
         jf["segments"] = std::move(segments);
         json joints = json::array();
         for (size_t ji = 0; ji < f.joints.size(); ++ji) {
-            const Joint& j = f.joints[ji];
-            const PosedJoint& pj = pf.joints[ji];
+            const JointView jv = fv.joint(ji);
+            const Joint& j = jv.description();
+            const JointState& d = jv.displacement();
             json jj;
             jj["name"] = j.name;
             jj["from"] = j.from.str();
             jj["to"] = j.to.str();
             if (j.has_type) {
                 jj["type"] = format_joint_type(j.type);
-                json d = json::array();
+                json values = json::array();
                 for (size_t i = 0; i < j.type.size(); ++i)
-                    d.push_back(user_units(j.type[i], i < pj.displacement.values.size() ? pj.displacement.values[i] : 0.0));
-                jj["displacement"] = std::move(d);
+                    values.push_back(user_units(j.type[i], i < d.values.size() ? d.values[i] : 0.0));
+                jj["displacement"] = std::move(values);
                 jj["ulimit"] = limits_json(j, j.upper);
                 jj["llimit"] = limits_json(j, j.lower);
             } else {
                 jj["type"] = nullptr;
-                jj["displacement"] = matrix_json(pj.displacement.free_transform);
+                jj["displacement"] = matrix_json(d.free_transform);
                 jj["ulimit"] = json::array();
                 jj["llimit"] = json::array();
             }
-            jj["transform"] = matrix_json(pj.transform);
+            jj["transform"] = matrix_json(jv.transform());
             joints.push_back(std::move(jj));
         }
         jf["joints"] = std::move(joints);
@@ -141,20 +144,24 @@ json inspect_json(const Scene& scene, const PosedScene& posed) {
     }
     out["figures"] = std::move(figures);
     json lights = json::array();
-    for (const PosedLight& l : posed.lights)
-        lights.push_back(json{{"figure", l.figure},
-                              {"segment", l.segment},
-                              {"position", vec_json(l.position)},
-                              {"color", vec_json(l.color)},
-                              {"ambient", vec_json(l.ambient)}});
+    for (size_t li = 0; li < view.light_count(); ++li) {
+        const LightView l = view.light(li);
+        lights.push_back(json{{"figure", l.figure_name()},
+                              {"segment", l.segment_name()},
+                              {"position", vec_json(l.position())},
+                              {"color", vec_json(l.color())},
+                              {"ambient", vec_json(l.ambient())}});
+    }
     out["lights"] = std::move(lights);
     json cameras = json::array();
-    for (const PosedCamera& c : posed.cameras)
-        cameras.push_back(json{{"name", c.name},
-                               {"global", matrix_json(c.global)},
-                               {"fov_deg", clean(c.fov / kDegree)},
-                               {"vrpd", clean(c.vrpd)},
-                               {"window", c.window}});
+    for (size_t ci = 0; ci < view.camera_count(); ++ci) {
+        const CameraView c = view.camera(ci);
+        cameras.push_back(json{{"name", c.name()},
+                               {"global", matrix_json(c.global())},
+                               {"fov_deg", clean(c.fov() / kDegree)},
+                               {"vrpd", clean(c.vrpd())},
+                               {"window", c.window()}});
+    }
     out["cameras"] = std::move(cameras);
     json psurfs = json::array();
     for (const PsurfEntry& p : scene.psurfs)
@@ -183,7 +190,7 @@ json inspect_json(const Scene& scene, const PosedScene& posed) {
     return out;
 }
 
-std::string inspect_text(const Scene& scene, const PosedScene& posed) {
+std::string inspect_text(const PoseView& view) {
     auto matrix = [](const Transform& m) {
         std::string s;
         for (int r = 0; r < 4; ++r) {
@@ -193,20 +200,22 @@ std::string inspect_text(const Scene& scene, const PosedScene& posed) {
         return s;
     };
     std::string out;
-    for (size_t fi = 0; fi < scene.figures.size(); ++fi) {
-        const Figure& f = scene.figures[fi];
-        const PosedFigure& pf = posed.figures[fi];
+    for (size_t fi = 0; fi < view.figure_count(); ++fi) {
+        const FigureView fv = view.figure(fi);
+        const Figure& f = fv.description();
         out += fmt::format("figure {} root={}\n  location {}\n", f.name, site_name(f, f.root_segment, f.root_site),
-                           matrix(pf.location));
-        for (size_t si = 0; si < f.segments.size(); ++si) {
-            const PosedSegment& ps = pf.segments[si];
-            out += fmt::format("  segment {}{}\n    global {}\n", ps.name, f.segments[si].is_light ? " (light)" : "",
-                               matrix(ps.global));
-            for (const PosedSite& site : ps.sites) out += fmt::format("    site {} {}\n", site.name, matrix(site.global));
+                           matrix(fv.location()));
+        for (size_t si = 0; si < fv.segment_count(); ++si) {
+            const SegmentView sv = fv.segment(si);
+            out += fmt::format("  segment {}{}\n    global {}\n", sv.name(), sv.description().is_light ? " (light)" : "",
+                               matrix(sv.global()));
+            for (size_t k = 0; k < sv.site_count(); ++k)
+                out += fmt::format("    site {} {}\n", sv.site_name(k), matrix(sv.site_global(k)));
         }
-        for (size_t ji = 0; ji < f.joints.size(); ++ji) {
-            const Joint& j = f.joints[ji];
-            const JointState& d = pf.joints[ji].displacement;
+        for (size_t ji = 0; ji < fv.joint_count(); ++ji) {
+            const JointView jv = fv.joint(ji);
+            const Joint& j = jv.description();
+            const JointState& d = jv.displacement();
             out += fmt::format("  joint {} {} -> {}", j.name, j.from.str(), j.to.str());
             if (j.has_type) {
                 out += " " + format_joint_type(j.type) + " (";
@@ -218,13 +227,18 @@ std::string inspect_text(const Scene& scene, const PosedScene& posed) {
             }
         }
     }
-    for (const PosedLight& l : posed.lights)
+    for (size_t li = 0; li < view.light_count(); ++li) {
+        const LightView l = view.light(li);
+        const Imath::V3d &p = l.position(), &c = l.color(), &a = l.ambient();
         out += fmt::format("light {}.{} at ({:.6f}, {:.6f}, {:.6f}) color ({:g}, {:g}, {:g}) ambient ({:g}, {:g}, {:g})\n",
-                           l.figure, l.segment, clean(l.position.x), clean(l.position.y), clean(l.position.z), l.color.x,
-                           l.color.y, l.color.z, l.ambient.x, l.ambient.y, l.ambient.z);
-    for (const PosedCamera& c : posed.cameras)
-        out += fmt::format("camera {} fov {:.6f} vrpd {:.6f} {}\n", c.name, clean(c.fov / kDegree), clean(c.vrpd),
-                           matrix(c.global));
+                           l.figure_name(), l.segment_name(), clean(p.x), clean(p.y), clean(p.z), c.x, c.y, c.z, a.x,
+                           a.y, a.z);
+    }
+    for (size_t ci = 0; ci < view.camera_count(); ++ci) {
+        const CameraView c = view.camera(ci);
+        out += fmt::format("camera {} fov {:.6f} vrpd {:.6f} {}\n", c.name(), clean(c.fov() / kDegree), clean(c.vrpd()),
+                           matrix(c.global()));
+    }
     return out;
 }
 

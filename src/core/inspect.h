@@ -1,19 +1,19 @@
-// `peabody inspect`: the posed scene as JSON (schema in docs/inspect.md) or
-// as a canonical text dump used for text goldens.
+// `peabody inspect`: a scene and its pose at a time, read through a
+// PoseView, as JSON (schema in docs/inspect.md) or as a canonical text dump
+// used for text goldens.
 #pragma once
 
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "core/posing.h"
-#include "core/scene.h"
+#include "core/pose_view.h"
 
 namespace peabody {
 
-nlohmann::ordered_json inspect_json(const Scene& scene, const PosedScene& posed);
+nlohmann::ordered_json inspect_json(const PoseView& view);
 
 // Fixed-precision text, one construct per line: stable across platforms, so
 // tests can compare it literally.
-std::string inspect_text(const Scene& scene, const PosedScene& posed);
+std::string inspect_text(const PoseView& view);
 
 }  // namespace peabody

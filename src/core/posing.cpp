@@ -1,5 +1,6 @@
 #include "core/posing.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace peabody {
@@ -44,8 +45,9 @@ Transform joint_transform(const Joint& j, const JointState& s) {
     return j.has_type ? joint_transform(j.type, s.values) : s.free_transform;
 }
 
-std::vector<Transform> pose_figure(const Figure& f, const FigureState& state) {
-    std::vector<Transform> global(f.segments.size(), state.location);
+void pose_figure(const Figure& f, const FigureState& state, std::span<Transform> global) {
+    // A segment no step places stays at the figure's location.
+    std::fill(global.begin(), global.end(), state.location);
     for (const PoseStep& step : f.plan) {
         const Segment& seg = f.segments[static_cast<size_t>(step.segment)];
         if (step.joint < 0) {
@@ -74,48 +76,37 @@ std::vector<Transform> pose_figure(const Figure& f, const FigureState& state) {
                 inverse(site_location(from, j.from_segment, j.from_site, state)) * inverse(jt) * to_site;
         }
     }
+}
+
+std::vector<Transform> pose_figure(const Figure& f, const FigureState& state) {
+    std::vector<Transform> global(f.segments.size());
+    pose_figure(f, state, global);
     return global;
 }
 
 std::vector<Transform> pose_figure(const Figure& f) { return pose_figure(f, initial_figure_state(f)); }
 
-PosedScene pose_scene(const Scene& scene, const SceneState& state) {
-    PosedScene posed;
-    posed.figures.reserve(scene.figures.size());
-    for (size_t fi = 0; fi < scene.figures.size(); ++fi) {
-        const Figure& f = scene.figures[fi];
-        const FigureState& fs = state.figures[fi];
-        PosedFigure pf;
-        pf.name = f.name;
-        pf.location = fs.location;
-        std::vector<Transform> global = pose_figure(f, fs);
-        pf.segments.reserve(f.segments.size());
-        for (size_t i = 0; i < f.segments.size(); ++i) {
-            const Segment& s = f.segments[i];
-            PosedSegment ps;
-            ps.name = s.name;
-            ps.global = global[i];
-            ps.sites.reserve(s.sites.size());
-            for (size_t k = 0; k < s.sites.size(); ++k)
-                ps.sites.push_back(PosedSite{
-                    s.sites[k].name, site_location(s, static_cast<int>(i), static_cast<int>(k), fs) * global[i]});
-            ps.psurf = s.psurf;
-            ps.materials = s.materials;
-            if (s.is_light) {
-                Imath::V3d origin(global[i][3][0], global[i][3][1], global[i][3][2]);
-                posed.lights.push_back(PosedLight{f.name, s.name, origin, fs.light_colors[i], s.light_ambient});
-            }
-            pf.segments.push_back(std::move(ps));
-        }
-        pf.joints.reserve(f.joints.size());
-        for (size_t j = 0; j < f.joints.size(); ++j)
-            pf.joints.push_back(PosedJoint{fs.joints[j], joint_transform(f.joints[j], fs.joints[j])});
-        posed.figures.push_back(std::move(pf));
+void pose_scene(const Scene& scene, const SceneState& state, Pose& pose) {
+    if (!pose.layout.fits(scene)) pose = Pose(scene);
+    const PoseLayout& layout = pose.layout;
+    // Each figure writes its own range of the segments: no vector per figure.
+    for (size_t f = 0; f < scene.figures.size(); ++f)
+        pose_figure(scene.figures[f], state.figures[f],
+                    std::span<Transform>(pose.segments).subspan(layout.first_segment(f), layout.segments_of(f)));
+    // A light is the point at its segment's origin.
+    for (size_t l = 0; l < layout.lights().size(); ++l) {
+        const SegmentRef at = layout.lights()[l];
+        const Transform& global = pose.segments[layout.segment_id(at.figure, at.segment)];
+        LightPose& light = pose.lights[l];
+        light.position = Imath::V3d(global[3][0], global[3][1], global[3][2]);
+        light.color = state.figures[at.figure].light_colors[at.segment];
+        light.ambient = scene.figures[at.figure].segments[at.segment].light_ambient;
     }
-    posed.cameras = state.cameras;
-    return posed;
+    pose.cameras.resize(state.cameras.size());
+    for (size_t c = 0; c < state.cameras.size(); ++c) {
+        const PosedCamera& camera = state.cameras[c];
+        pose.cameras[c] = CameraPose{camera.global, camera.fov, camera.vrpd};
+    }
 }
-
-PosedScene pose_scene(const Scene& scene) { return pose_scene(scene, initial_state(scene)); }
 
 }  // namespace peabody

@@ -1,4 +1,4 @@
-// Forward kinematics: scene description -> posed scene (docs/conventions.md "Posing").
+// Forward kinematics: scene description + state -> pose (docs/conventions.md "Posing").
 //
 //     global(site)      = location(site) * global(segment)
 //     global(to site)   = J * global(from site)
@@ -6,14 +6,15 @@
 //
 // so a segment reached forward across a joint is
 // location(to)^-1 * J * location(from) * global(parent), and one reached
-// against the joint's direction uses J^-1. The posed scene is all the
-// renderer needs and knows nothing of the language.
+// against the joint's direction uses J^-1. The pose (pose.h) is all the
+// renderer needs: numbers by id, no names, nothing of the language.
 #pragma once
 
-#include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
+#include "core/pose.h"
 #include "core/scene.h"
 
 namespace peabody {
@@ -57,54 +58,26 @@ SceneState initial_state(const Scene& scene);
 // J of a joint with the given displacement.
 Transform joint_transform(const Joint& j, const JointState& s);
 
-struct PosedSite {
-    std::string name;
-    Transform global;
-};
-
-struct PosedSegment {
-    std::string name;
-    Transform global;
-    std::vector<PosedSite> sites;
-    std::shared_ptr<const Psurf> psurf;
-    std::vector<Material> materials;
-};
-
-struct PosedJoint {
-    JointState displacement;
-    Transform transform;  // J
-};
-
-struct PosedFigure {
-    std::string name;
-    Transform location;
-    std::vector<PosedSegment> segments;
-    std::vector<PosedJoint> joints;
-};
-
-struct PosedLight {
-    std::string figure, segment;
-    Imath::V3d position;
-    Imath::V3d color, ambient;
-};
-
-struct PosedScene {
-    std::vector<PosedFigure> figures;
-    std::vector<PosedLight> lights;
-    std::vector<PosedCamera> cameras;
-};
-
 FigureState initial_figure_state(const Figure& f);
 
 // Site `site` of segment `s` (index `segment`) in its segment's frame: as
 // the state has moved it, else as declared; the identity for site -1.
 Transform site_location(const Segment& s, int segment, int site, const FigureState& state);
 
-// Global transforms of every segment of one figure, by segment index.
+// The global transform of every segment of one figure, by segment index,
+// written into `global` (f.segments.size() of them: a figure's range of a
+// Pose's segments, say). Allocates nothing.
+void pose_figure(const Figure& f, const FigureState& state, std::span<Transform> global);
+// The same, returned.
 std::vector<Transform> pose_figure(const Figure& f, const FigureState& state);
 std::vector<Transform> pose_figure(const Figure& f);
 
-PosedScene pose_scene(const Scene& scene, const SceneState& state);
-PosedScene pose_scene(const Scene& scene);  // the initial state
+// `scene` posed in `state` (as Animation::state_at gives it, or
+// initial_state) into `pose`: every segment's global transform, every
+// light's position, colour and ambient, every camera, by id (pose.h). A
+// pose made for another scene (or none) is made for this one first; after
+// that, posing into it again allocates nothing, unless the state has more
+// cameras than the last.
+void pose_scene(const Scene& scene, const SceneState& state, Pose& pose);
 
 }  // namespace peabody

@@ -122,8 +122,13 @@ std::string comment_line(const std::string& text) {
 
 class Capture {
 public:
-    Capture(const Scene& scene, size_t figure, const FigureState& state, double time, DiagnosticSink& sink)
-        : scene_(scene), f_(scene.figures[figure]), figure_(figure), state_(state), time_(time), sink_(sink) {}
+    Capture(const PoseView& view, size_t figure, double time, DiagnosticSink& sink)
+        : scene_(view.scene()),
+          f_(view.figure(figure).description()),
+          figure_(figure),
+          state_(view.figure(figure).state()),
+          time_(time),
+          sink_(sink) {}
 
     std::vector<StmtPtr> body() {
         std::vector<StmtPtr> out;
@@ -221,14 +226,14 @@ private:
 
 }  // namespace
 
-ParsedFile capture_posture(const Scene& scene, size_t figure, const FigureState& state, double time,
-                           const std::vector<std::string>& header, DiagnosticSink& sink) {
+ParsedFile capture_posture(const PoseView& view, size_t figure, double time, const std::vector<std::string>& header,
+                           DiagnosticSink& sink) {
     auto block = std::make_unique<Stmt>();
     block->kind = StmtKind::FileHeader;
     block->block = BlockKind::Posture;
     block->has_body = true;
     for (const std::string& line : header) block->comments_before.push_back(Comment{{}, comment_line(line), 1});
-    block->body = Capture(scene, figure, state, time, sink).body();
+    block->body = Capture(view, figure, time, sink).body();
     ParsedFile file;
     file.statements.push_back(std::move(block));
     return file;

@@ -12,14 +12,15 @@
 
 #include "core/ast.h"
 #include "core/diagnostics.h"
-#include "core/posing.h"
+#include "core/pose_view.h"
 #include "core/posture_numbers.h"  // shortest_decimal
 #include "core/scene.h"
 
 namespace peabody {
 
-// The posture of figure `figure` of a resolved scene in the pose `state`, at
-// `time` (seconds; used only in warnings). It holds, in this order:
+// The posture of figure `figure` of a resolved scene as `view` shows it
+// posed (its location, joint displacements, moved sites and light colours),
+// at `time` (seconds; used only in warnings). It holds, in this order:
 //
 //   root = SEGMENT.SITE;                   the figure's root site
 //   location = xyz(...) * trans(...);      the root's global placement
@@ -37,7 +38,7 @@ namespace peabody {
 // in `sink`: a root at a segment's origin (no site to name), a transform
 // that is not a rotation and translation, the figure's constraints, and
 // "hand control" motions of the figure started by `time`.
-ParsedFile capture_posture(const Scene& scene, size_t figure, const FigureState& state, double time,
-                           const std::vector<std::string>& header, DiagnosticSink& sink);
+ParsedFile capture_posture(const PoseView& view, size_t figure, double time, const std::vector<std::string>& header,
+                           DiagnosticSink& sink);
 
 }  // namespace peabody

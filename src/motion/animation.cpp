@@ -1,7 +1,9 @@
 #include "motion/animation.h"
 
 #include <algorithm>
+#include <array>
 #include <functional>
+#include <span>
 
 #include "core/units.h"
 #include "motion/interpolate.h"
@@ -235,8 +237,19 @@ void Animation::compute_start_values() {
 
 Transform Animation::path_point(int figure, int segment, double tau, const SceneState& state) const {
     const Figure& f = scene_.figures[static_cast<size_t>(figure)];
-    const std::vector<Transform> global = pose_figure(f, state.figures[static_cast<size_t>(figure)]);
-    return splines_.at({figure, segment}).transform(tau) * global[static_cast<size_t>(segment)];
+    const FigureState& fs = state.figures[static_cast<size_t>(figure)];
+    const PathSpline& spline = splines_.at({figure, segment});
+    // The path's figure is posed every frame a figure path is in force: a
+    // small one on the stack, so that evaluating a frame allocates nothing.
+    constexpr size_t kOnStack = 16;
+    if (f.segments.size() <= kOnStack) {
+        std::array<Transform, kOnStack> buffer;
+        const std::span<Transform> global(buffer.data(), f.segments.size());
+        pose_figure(f, fs, global);
+        return spline.transform(tau) * global[static_cast<size_t>(segment)];
+    }
+    const std::vector<Transform> global = pose_figure(f, fs);
+    return spline.transform(tau) * global[static_cast<size_t>(segment)];
 }
 
 Transform Animation::location_value(const Step<Transform, LocationGoal>& step, double t,

@@ -37,7 +37,8 @@ public:
     SceneState state_at(double t) const;
     // The same into `state`, whatever it held: a state filled frame after
     // frame keeps its vectors' memory, so after the first frame this
-    // allocates nothing but to pose the figure a figure path is on.
+    // allocates nothing (but to pose a figure of more than 16 segments that
+    // a figure path is on).
     void state_at(double t, SceneState& state) const;
 
     // [first start, last end] of the executed motions; none without any.

@@ -20,7 +20,7 @@
 #include <string>
 #include <vector>
 
-#include "core/posing.h"
+#include "core/posed_scene.h"
 #include "render/embree_device.h"
 #include "render/render_mesh.h"
 

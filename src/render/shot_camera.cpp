@@ -69,7 +69,7 @@ ShotCamera automatic_view(const Scene& scene, const Animation& animation, Embree
     // Independent of which frames a run renders, so that a shot split
     // across processes is seen the same way: the still pose and every frame
     // of the motions' span at this fps.
-    embree.update(pose_scene(scene));
+    embree.update(posed_scene(scene));
     Imath::Box3d bounds = embree.world_bounds();
     if (animation.span()) {
         // At most kFramingFrames evenly spread frames: a very long shot is
@@ -78,7 +78,7 @@ ShotCamera automatic_view(const Scene& scene, const Animation& animation, Embree
         const size_t n = span.frames.size(), samples = std::min(n, kFramingFrames);
         for (size_t i = 0; i < samples; ++i) {
             const int f = span.frames[samples == 1 ? 0 : i * (n - 1) / (samples - 1)];
-            embree.update(pose_scene(scene, animation.state_at(frame_time(f, settings.fps))));
+            embree.update(posed_scene(scene, animation.state_at(frame_time(f, settings.fps))));
             bounds.extendBy(embree.world_bounds());
         }
     }

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "core/posed_scene.h"
 #include "core/posing.h"
 #include "core/transform.h"
 #include "motion/animation.h"

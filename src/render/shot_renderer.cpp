@@ -37,7 +37,7 @@ ShotRenderer::ShotRenderer(const Scene& scene, const Animation& animation, const
     // Psurfs and their bottom-level scenes are built once; each frame only
     // moves instances and re-commits the top level. Any pose does to build
     // from: every frame places every instance again.
-    embree_.emplace(pose_scene(scene_));
+    embree_.emplace(posed_scene(scene_));
     if (chosen)
         camera_ = *chosen;
     else
@@ -77,7 +77,7 @@ FrameTimes ShotRenderer::pose(int frame) {
         // the previous frame's: both are part of posing a frame.
         const SceneState state = animation_.state_at(frame_time(frame, settings_.fps));
         posing = Clock::now();
-        posed_ = pose_scene(scene_, state);
+        posed_ = posed_scene(scene_, state);
     }
     updating = Clock::now();
     fault_point("update-throws", frame);

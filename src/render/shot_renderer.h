@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "core/diagnostics.h"
+#include "core/posed_scene.h"
 #include "core/posing.h"
 #include "core/scene.h"
 #include "motion/animation.h"

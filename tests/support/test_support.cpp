@@ -1,5 +1,7 @@
 #include "support/test_support.h"
 
+#include "core/inspect.h"
+
 #include <fcntl.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -191,6 +193,20 @@ const PosedSegment& posed_segment(const PosedScene& p, const std::string& figure
                 if (s.name == segment) return s;
     throw std::runtime_error("no segment " + figure + "." + segment);
 }
+
+nlohmann::ordered_json inspect_json_of(const Scene& scene, const SceneState& state) {
+    Pose pose(scene);
+    pose_scene(scene, state, pose);
+    return inspect_json(PoseView(scene, pose, state));
+}
+nlohmann::ordered_json inspect_json_of(const Scene& scene) { return inspect_json_of(scene, initial_state(scene)); }
+
+std::string inspect_text_of(const Scene& scene, const SceneState& state) {
+    Pose pose(scene);
+    pose_scene(scene, state, pose);
+    return inspect_text(PoseView(scene, pose, state));
+}
+std::string inspect_text_of(const Scene& scene) { return inspect_text_of(scene, initial_state(scene)); }
 
 ::testing::AssertionResult matrix_near(const Transform& m, const std::vector<double>& expected, double tol) {
     if (expected.size() != 16) return ::testing::AssertionFailure() << "expected 16 numbers";

@@ -95,10 +95,12 @@ std::string error_of(Body&& body) {
 #include <memory>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "core/diagnostics.h"
 #include "core/file_search.h"
 #include "core/loader.h"
+#include "core/posed_scene.h"
 #include "core/posing.h"
 #include "core/transform.h"
 
@@ -124,5 +126,11 @@ std::unique_ptr<Loaded> load_text(const std::string& text, const std::map<std::s
 
 // The posed segment FIGURE.SEGMENT; throws if there is none.
 const PosedSegment& posed_segment(const PosedScene& p, const std::string& figure, const std::string& segment);
+
+// What `peabody inspect` prints (inspect.h) for `scene` posed in `state`.
+nlohmann::ordered_json inspect_json_of(const Scene& scene, const SceneState& state);
+nlohmann::ordered_json inspect_json_of(const Scene& scene);  // the initial state
+std::string inspect_text_of(const Scene& scene, const SceneState& state);
+std::string inspect_text_of(const Scene& scene);
 
 }  // namespace peabody::test
