@@ -20,7 +20,6 @@
 
 #include "core/diagnostics.h"
 #include "core/loader.h"
-#include "core/posed_scene.h"
 #include "core/posing.h"
 #include "motion/animation.h"
 
@@ -59,7 +58,7 @@ struct Mesh {
 };
 
 struct Instance {
-    int figure = 0, segment = 0;
+    uint32_t segment = 0;  // its segment id (core/pose.h)
     uint32_t mesh = 0;
     RTCGeometry geometry = nullptr;
     std::vector<Phong> materials;  // by attribute index
@@ -140,6 +139,8 @@ struct Minimal {
     SourceManager sources;
     Scene scene;
     std::unique_ptr<Animation> animation;
+    SceneState state;  // this frame's, filled again for each
+    Pose pose;
     RTCDevice device = nullptr;
     RTCScene top = nullptr;
     std::vector<Mesh> meshes;
@@ -171,22 +172,21 @@ void load(Minimal& r, const MinimalOptions& o) {
     r.scene = load_scene(o.scene, LoadOptions{}, r.sources, sink);
     if (sink.has_errors()) throw std::runtime_error(format_diagnostics(sink, r.sources) + o.scene + " does not load");
     r.animation = std::make_unique<Animation>(r.scene);
-    const PosedScene posed = posed_scene(r.scene, r.animation->state_at(o.first_frame / o.fps));
+    r.pose = Pose(r.scene);
     r.device = rtcNewDevice(nullptr);
     if (!r.device) throw std::runtime_error("cannot create an Embree device");
     rtcSetDeviceErrorFunction(r.device, on_embree_error, &r.embree_error);
     r.top = rtcNewScene(r.device);
     std::map<const Psurf*, uint32_t> mesh_of;
-    for (size_t f = 0; f < posed.figures.size(); ++f)
-        for (size_t s = 0; s < posed.figures[f].segments.size(); ++s) {
-            const PosedSegment& seg = posed.figures[f].segments[s];
+    for (size_t f = 0; f < r.scene.figures.size(); ++f)
+        for (size_t s = 0; s < r.scene.figures[f].segments.size(); ++s) {
+            const Segment& seg = r.scene.figures[f].segments[s];
             if (!seg.psurf) continue;
             auto [it, added] = mesh_of.emplace(seg.psurf.get(), static_cast<uint32_t>(r.meshes.size()));
             if (added) r.meshes.push_back(build_mesh(r.device, *seg.psurf));
             if (r.meshes[it->second].triangles == 0) continue;
             Instance inst;
-            inst.figure = static_cast<int>(f);
-            inst.segment = static_cast<int>(s);
+            inst.segment = r.pose.layout.segment_id(f, s);
             inst.mesh = it->second;
             for (const Material& m : seg.materials) inst.materials.push_back(phong_of(m));
             inst.geometry = rtcNewGeometry(r.device, RTC_GEOMETRY_TYPE_INSTANCE);
@@ -199,9 +199,9 @@ void load(Minimal& r, const MinimalOptions& o) {
 }
 
 // Moves every instance to its segment's pose and re-commits the top level.
-void place(Minimal& r, const PosedScene& posed) {
+void place(Minimal& r, const Pose& pose) {
     for (Instance& inst : r.instances) {
-        const Imath::M44d& m = posed.figures[inst.figure].segments[inst.segment].global;
+        const Imath::M44d& m = pose.segments[inst.segment];
         // A row-vector matrix stored row by row is the column-major layout of
         // the column-vector matrix Embree takes.
         float xfm[16];
@@ -241,9 +241,9 @@ struct View {
 
 // The first camera as posed: it looks down its local -z with +y up
 // (docs/conventions.md "Camera").
-View view_of(const PosedScene& posed, const MinimalOptions& o) {
-    if (posed.cameras.empty()) throw std::runtime_error("the scene has no camera");
-    const PosedCamera& c = posed.cameras.front();
+View view_of(const Pose& pose, const MinimalOptions& o) {
+    if (pose.cameras.empty()) throw std::runtime_error("the scene has no camera");
+    const CameraPose& c = pose.cameras.front();
     const Imath::M44d& m = c.global;
     View v;
     v.origin = V3f(m[3][0], m[3][1], m[3][2]);
@@ -379,12 +379,13 @@ int run_minimal_embree(const MinimalOptions& o) {
         const int tiles_x = (o.width + kTile - 1) / kTile, tiles = tiles_x * ((o.height + kTile - 1) / kTile);
         for (int frame = o.first_frame; frame <= o.last_frame; ++frame) {
             const auto frame_start = Clock::now();
-            const PosedScene posed = posed_scene(r.scene, r.animation->state_at(frame / o.fps));
-            place(r, posed);
-            const View view = view_of(posed, o);
+            r.animation->state_at(frame / o.fps, r.state);
+            pose_scene(r.scene, r.state, r.pose);
+            place(r, r.pose);
+            const View view = view_of(r.pose, o);
             std::vector<Light> lights;
             V3f ambient(0, 0, 0);
-            for (const PosedLight& l : posed.lights) {
+            for (const LightPose& l : r.pose.lights) {
                 lights.push_back({V3f(l.position), V3f(l.color)});
                 ambient += V3f(l.ambient);
             }

@@ -7,9 +7,10 @@
 //             distinct psurf fanned into triangles, one Embree geometry and
 //             bottom-level scene each (Embree's default build quality), one
 //             instance per segment in a top-level scene
-//   per frame the pose at f / fps with peabody's Animation and pose_scene (so
-//             the poses are peabody's), each instance's transform set and the
-//             top level re-committed; then over 16x16 tiles with
+//   per frame the pose at f / fps with peabody's Animation and pose_scene
+//             into one reused Pose (so the poses are peabody's), each
+//             instance's transform set and the top level re-committed;
+//             then over 16x16 tiles with
 //             tbb::parallel_for: per pixel `spp` jittered samples
 //             (stratified, a hash of frame, pixel and sample), one
 //             rtcIntersect1 each, and on a front face one rtcOccluded1 per

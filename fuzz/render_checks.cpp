@@ -130,25 +130,28 @@ void check_render_mesh(const RenderMesh& mesh, const Psurf& psurf) {
     }
 }
 
-void check_embree_scene(const EmbreeScene& embree, const PosedScene& posed) {
+void check_embree_scene(const EmbreeScene& embree, const PoseView& view) {
     const auto& instances = embree.instances();
     const auto& meshes = embree.meshes();
     std::set<const Psurf*> distinct;
-    for (const PosedFigure& f : posed.figures)
-        for (const PosedSegment& s : f.segments)
+    for (const Figure& f : view.scene().figures)
+        for (const Segment& s : f.segments)
             if (s.psurf) distinct.insert(s.psurf.get());
     PEABODY_FUZZ_CHECK(meshes.size() == distinct.size(), "one mesh per distinct psurf");
 
     std::map<uint32_t, const Psurf*> psurf_of_mesh;
     size_t i = 0;
     uint32_t id = 1;
-    for (size_t f = 0; f < posed.figures.size(); ++f)
-        for (size_t s = 0; s < posed.figures[f].segments.size(); ++s, ++id) {
-            const PosedSegment& seg = posed.figures[f].segments[s];
+    for (size_t f = 0; f < view.figure_count(); ++f) {
+        const FigureView figure = view.figure(f);
+        for (size_t s = 0; s < figure.segment_count(); ++s, ++id) {
+            const SegmentView segment = figure.segment(s);
+            const Segment& seg = segment.description();
+            PEABODY_FUZZ_CHECK(segment.id() + 1 == id, "segment ids figure by figure, in order");
             const bool instanced = i < instances.size() && instances[i].figure == f && instances[i].segment == s;
             if (!instanced) continue;
             const RenderInstance& inst = instances[i++];
-            const std::string where = "the instance of " + posed.figures[f].name + "." + seg.name;
+            const std::string where = "the instance of " + figure.name() + "." + seg.name;
             PEABODY_FUZZ_CHECK(seg.psurf, where + " has no psurf");
             PEABODY_FUZZ_CHECK(inst.segment_id == id, where);
             PEABODY_FUZZ_CHECK(inst.mesh < meshes.size(), where);
@@ -156,12 +159,13 @@ void check_embree_scene(const EmbreeScene& embree, const PosedScene& posed) {
             auto [it, added] = psurf_of_mesh.emplace(inst.mesh, seg.psurf.get());
             PEABODY_FUZZ_CHECK(it->second == seg.psurf.get(), where + ": two psurfs share a mesh");
             if (added) check_render_mesh(meshes[inst.mesh], *seg.psurf);
-            PEABODY_FUZZ_CHECK(inst.object_to_world == seg.global, where + " is not where its segment is posed");
+            PEABODY_FUZZ_CHECK(inst.object_to_world == segment.global(), where + " is not where its segment is posed");
             PEABODY_FUZZ_CHECK(inst.material_count == seg.materials.size(), where);
             PEABODY_FUZZ_CHECK(inst.material_base + inst.material_count <= embree.materials().size(), where);
             for (uint32_t m = 0; m < inst.material_count; ++m)
                 PEABODY_FUZZ_CHECK(same_material(embree.materials()[inst.material(m)], seg.materials[m]), where);
         }
+    }
     PEABODY_FUZZ_CHECK(i == instances.size(), "instances out of scene order");
     // So every segment whose psurf gives triangles has an instance: a mesh
     // that nothing instances has none.
@@ -170,19 +174,21 @@ void check_embree_scene(const EmbreeScene& embree, const PosedScene& posed) {
             PEABODY_FUZZ_CHECK(meshes[m].triangle_count() == 0, "a mesh with triangles that no segment instances");
 
     const auto& lights = embree.lights();
-    PEABODY_FUZZ_CHECK(lights.size() == posed.lights.size(), "one light per posed light");
+    PEABODY_FUZZ_CHECK(lights.size() == view.light_count(), "one light per light of the pose");
     std::set<std::string> names;
     for (size_t l = 0; l < lights.size(); ++l) {
+        const LightView light = view.light(l);
         PEABODY_FUZZ_CHECK(names.insert(lights[l].name).second, "two lights share the layer " + lights[l].name);
-        PEABODY_FUZZ_CHECK(lights[l].position == posed.lights[l].position, lights[l].name);
-        PEABODY_FUZZ_CHECK(lights[l].color == posed.lights[l].color, lights[l].name);
-        PEABODY_FUZZ_CHECK(lights[l].ambient == posed.lights[l].ambient, lights[l].name);
+        PEABODY_FUZZ_CHECK(lights[l].position == light.position(), lights[l].name);
+        PEABODY_FUZZ_CHECK(lights[l].color == light.color(), lights[l].name);
+        PEABODY_FUZZ_CHECK(lights[l].ambient == light.ambient(), lights[l].name);
         const int inst = lights[l].instance;
         PEABODY_FUZZ_CHECK(inst >= -1 && inst < static_cast<int>(instances.size()), lights[l].name);
         if (inst >= 0) {
             const RenderInstance& own = instances[inst];
-            PEABODY_FUZZ_CHECK(posed.figures[own.figure].name == posed.lights[l].figure &&
-                                   posed.figures[own.figure].segments[own.segment].name == posed.lights[l].segment,
+            const Figure& figure = view.scene().figures[own.figure];
+            PEABODY_FUZZ_CHECK(figure.name == light.figure_name() &&
+                                   figure.segments[own.segment].name == light.segment_name(),
                                lights[l].name + ": the instance of another segment");
         }
     }

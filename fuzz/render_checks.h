@@ -6,7 +6,7 @@
 
 #include <vector>
 
-#include "core/posed_scene.h"
+#include "core/pose_view.h"
 #include "render/embree_scene.h"
 #include "render/film.h"
 #include "render/render_mesh.h"
@@ -23,12 +23,13 @@ namespace peabody::fuzz {
 // length.
 void check_render_mesh(const RenderMesh& mesh, const Psurf& psurf);
 
-// The Embree scene built from `posed` (embree_scene.h): one instance per
-// segment whose psurf gives triangles, in scene order, each with its
-// segment's materials and its 1-based id across the scene, its mesh checked
-// as above; no triangles in meshes that nothing instances; one light per
-// posed light.
-void check_embree_scene(const EmbreeScene& embree, const PosedScene& posed);
+// The Embree scene built from a scene and moved to the pose `view` shows
+// (embree_scene.h): one instance per segment whose psurf gives triangles, in
+// scene order, each with its segment's materials and its 1-based id across
+// the scene, where the pose puts its segment, its mesh checked as above; no
+// triangles in meshes that nothing instances; one light per light of the
+// pose, where and as the pose has it.
+void check_embree_scene(const EmbreeScene& embree, const PoseView& view);
 
 // How far the film's colours can reach, from the shading formula of
 // docs/rendering.md "Shading" and the scene's colours.

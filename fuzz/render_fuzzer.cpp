@@ -22,7 +22,6 @@
 #include "core/diagnostics.h"
 #include "core/error.h"
 #include "core/loader.h"
-#include "core/posed_scene.h"
 #include "core/posing.h"
 #include "core/units.h"
 #include "fuzz_support.h"
@@ -73,11 +72,11 @@ std::optional<fuzz::ScratchFolder> g_scratch;
 bool g_verbose = false;
 
 // What puts the scene over the budget ("6000 faces, over 4000"), or nothing.
-std::string over_budget(const PosedScene& posed) {
+std::string over_budget(const Scene& scene, const Pose& pose) {
     std::set<const Psurf*> distinct;
     size_t instances = 0;
-    for (const PosedFigure& f : posed.figures)
-        for (const PosedSegment& s : f.segments)
+    for (const Figure& f : scene.figures)
+        for (const Segment& s : f.segments)
             if (s.psurf) {
                 ++instances;
                 distinct.insert(s.psurf.get());
@@ -90,7 +89,7 @@ std::string over_budget(const PosedScene& posed) {
         for (size_t f = 0; f < p->face_count(); ++f) squared += uint64_t{p->face_size(f)} * p->face_size(f);
     }
     const std::pair<uint64_t, uint64_t> counts[] = {
-        {instances, kBudget.instances}, {posed.lights.size(), kBudget.lights},   {faces, kBudget.faces},
+        {instances, kBudget.instances}, {pose.lights.size(), kBudget.lights},   {faces, kBudget.faces},
         {vertices, kBudget.face_vertices}, {nodes, kBudget.nodes},              {squared, kBudget.face_vertices_squared}};
     const char* what[] = {"segments with a psurf", "lights", "faces", "face vertices", "nodes",
                           "as the sum of each face's vertices squared"};
@@ -114,11 +113,11 @@ std::vector<SceneState> states_to_render(const Scene& scene, const Animation& an
 
 // Renders one pose and checks the film; an extent error is the refusal
 // `peabody render` reports for such a frame, not a failure.
-void render_pose(const EmbreeScene& embree, const ShotCamera& choice, const PosedScene& posed,
+void render_pose(const EmbreeScene& embree, const ShotCamera& choice, const Pose& pose,
                  const RenderSettings& settings) {
     if (choice.kind == ShotCamera::SceneCamera)
-        PEABODY_FUZZ_CHECK(choice.index < posed.cameras.size(), "a camera of the first state is gone at a later time");
-    const RenderCamera camera = choice.at(posed, kWidth, kHeight);
+        PEABODY_FUZZ_CHECK(choice.index < pose.cameras.size(), "a camera of the first state is gone at a later time");
+    const RenderCamera camera = choice.at(pose, kWidth, kHeight);
     const std::vector<RenderLight> lights = frame_lights(embree, camera);
     try {
         check_render_extent(embree, lights, camera);
@@ -145,9 +144,9 @@ void render_pose(const EmbreeScene& embree, const ShotCamera& choice, const Pose
 void render_scene(const Scene& scene) {
     const Animation animation(scene);
     const std::vector<SceneState> states = states_to_render(scene, animation);
-    std::vector<PosedScene> poses;
-    for (const SceneState& s : states) poses.push_back(posed_scene(scene, s));
-    if (const std::string over = over_budget(poses.front()); !over.empty()) {
+    std::vector<Pose> poses;
+    for (const SceneState& s : states) pose_scene(scene, s, poses.emplace_back(scene));
+    if (const std::string over = over_budget(scene, poses.front()); !over.empty()) {
         if (g_verbose) std::fprintf(stderr, "render_fuzzer: over the budget (%s), not rendered\n", over.c_str());
         return;
     }
@@ -155,8 +154,8 @@ void render_scene(const Scene& scene) {
     // One thread: the image does not depend on the count (renderer.h), and
     // libFuzzer's process stays on one core.
     tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 1);
-    EmbreeScene embree(poses.front());
-    fuzz::check_embree_scene(embree, poses.front());
+    EmbreeScene embree(scene, poses.front());
+    fuzz::check_embree_scene(embree, PoseView(scene, poses.front(), states.front()));
 
     // The camera as a shot chooses it (the settings name none: the first
     // camera of the scene); without one, the automatic view of the poses
@@ -177,7 +176,7 @@ void render_scene(const Scene& scene) {
     for (size_t i = 0; i < poses.size(); ++i) {
         // (Framing the automatic view moved the instances through every pose.)
         embree.update(poses[i]);
-        fuzz::check_embree_scene(embree, poses[i]);
+        fuzz::check_embree_scene(embree, PoseView(scene, poses[i], states[i]));
         RenderSettings settings;
         settings.frame = static_cast<uint32_t>(i + 1);
         settings.aovs = AovSelection{};  // every layer

@@ -1,6 +1,6 @@
 // Analytic checks of the renderer, no golden image needed: a surface of known
 // attribute under a light of known colour has a known value at a known pixel
-// (docs/conventions.md "Shading"). Scenes are posed scenes built in memory; every
+// (docs/conventions.md "Shading"). Scenes are built in memory; every
 // expected value is worked out here by hand.
 #include <gtest/gtest.h>
 
@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/posing.h"
 #include "render/camera.h"
 #include "render/embree_scene.h"
 #include "render/renderer.h"
@@ -51,22 +52,45 @@ Material material(Imath::V3d ambient, Imath::V3d diffuse, Imath::V3d specular = 
     return m;
 }
 
+// A scene built in memory: each figure one segment "seg", placed by the
+// figure's location (no joints, so that is its global transform); a light
+// on a segment of its own at the light's position, or on the segment of
+// geometry already there. Posed through the renderer's own path.
 struct SceneBuilder {
-    PosedScene posed;
+    Scene scene;
     void add(const std::string& figure, std::shared_ptr<const Psurf> psurf, const Material& m,
              const Imath::M44d& global = Imath::M44d()) {
-        PosedFigure f;
-        f.name = figure;
-        PosedSegment s;
-        s.name = "seg";
-        s.global = global;
+        Segment& s = add_segment(figure, "seg", global);
         s.psurf = std::move(psurf);
         s.materials = {m};
-        f.segments.push_back(std::move(s));
-        posed.figures.push_back(std::move(f));
     }
-    void light(const std::string& figure, Imath::V3d position, Imath::V3d color, Imath::V3d ambient) {
-        posed.lights.push_back(PosedLight{figure, "seg", position, color, ambient});
+    void light(const std::string& figure, Imath::V3d position, Imath::V3d color, Imath::V3d ambient,
+               const std::string& segment = "seg") {
+        Segment* s = nullptr;
+        for (Figure& f : scene.figures)
+            if (f.name == figure && f.segments[0].name == segment) {
+                EXPECT_EQ(f.location.translation(), position) << "a light is at the origin of its segment";
+                s = &f.segments[0];
+            }
+        if (!s) s = &add_segment(figure, segment, translate(position.x, position.y, position.z));
+        s->is_light = true;
+        s->light_color = color;
+        s->light_ambient = ambient;
+    }
+    Pose pose() const {
+        Pose p(scene);
+        pose_scene(scene, initial_state(scene), p);
+        return p;
+    }
+
+private:
+    Segment& add_segment(const std::string& figure, const std::string& segment, const Imath::M44d& global) {
+        Figure& f = scene.figures.emplace_back();
+        f.name = figure;
+        f.location = global;
+        Segment& s = f.segments.emplace_back();
+        s.name = segment;
+        return s;
     }
 };
 
@@ -84,8 +108,8 @@ RenderCamera top_camera(double fov_deg = 10) {
     return cam;
 }
 
-Film render(const PosedScene& posed, const RenderCamera& cam, int spp = 16, Falloff falloff = Falloff::None) {
-    EmbreeScene scene(posed);
+Film render(const SceneBuilder& b, const RenderCamera& cam, int spp = 16, Falloff falloff = Falloff::None) {
+    EmbreeScene scene(b.scene, b.pose());
     RenderSettings settings;
     settings.spp = spp;
     settings.falloff = falloff;
@@ -113,7 +137,7 @@ TEST(Shading, DiffusePlusAmbientUnderALightStraightAbove) {
     SceneBuilder b;
     b.add("plane", square(50), material({0.1, 0.2, 0.3}, {0.6, 0.4, 0.2}));
     b.light("lamp", {0, 200, 0}, {1, 0.5, 0.25}, {0.5, 0.5, 0.5});
-    const Film f = render(b.posed, top_camera());
+    const Film f = render(b, top_camera());
     // N.L = 1: color * kd + ka * ambient = (0.6, 0.2, 0.05) + (0.05, 0.1, 0.15).
     EXPECT_TRUE(near(pixel(f, kMid, kMid), {0.65, 0.3, 0.2}, 1e-5));
     EXPECT_FLOAT_EQ(alpha(f, kMid, kMid), 1.0f);
@@ -133,14 +157,14 @@ TEST(Shading, ABowTiesSmallLobeIsLitAsItsFront) {
     SceneBuilder b;
     b.add("tie", polygon_psurf(tie, {{0, 1, 2, 3}}), material({0.1, 0.2, 0.3}, {0.6, 0.4, 0.2}));
     b.light("lamp", {0, 200, 0}, {1, 0.5, 0.25}, {0.5, 0.5, 0.5});
-    const Film f = render(b.posed, top_camera());
+    const Film f = render(b, top_camera());
     EXPECT_TRUE(near(pixel(f, kMid, kMid), {0.65, 0.3, 0.2}, 1e-5));
     EXPECT_FLOAT_EQ(alpha(f, kMid, kMid), 1.0f);
     // Seen whole (a 40 degree view: 72.8 cm across 33 pixels), the face
     // covers what its outline winds around and nothing else: the two lobes,
     // 2/3 + 8/3 of 100 cm^2. Alpha summed over the image measures that area
     // (each sample is in or out; the filter's weights sum to one).
-    const Film whole = render(b.posed, top_camera(40), 64);
+    const Film whole = render(b, top_camera(40), 64);
     double covered = 0;
     for (int y = 0; y < kSize; ++y)
         for (int x = 0; x < kSize; ++x) covered += alpha(whole, x, y);
@@ -153,7 +177,7 @@ TEST(Shading, LambertCosineAwayFromTheCentre) {
     b.add("plane", square(50), material({0, 0, 0}, {1, 1, 1}));
     b.light("lamp", {100, 50, 0}, {1, 1, 1}, {0, 0, 0});
     const RenderCamera cam = top_camera();
-    const Film f = render(b.posed, cam);
+    const Film f = render(b, cam);
     // At the origin L = (100, 50, 0) / |.|: N.L = 50 / sqrt(12500).
     EXPECT_NEAR(pixel(f, kMid, kMid).x, 50 / std::sqrt(12500.0), 1e-4);
     // Eight pixels to the right: the point the pixel centre's ray meets.
@@ -168,7 +192,7 @@ TEST(Shading, SpecularHighlightAtTheMirrorDirection) {
     SceneBuilder b;
     b.add("plane", square(50), material({0, 0, 0}, {0.2, 0.2, 0.2}, {0.5, 0.5, 0.5}, 10));
     b.light("lamp", {0, 200, 0}, {1, 1, 1}, {0, 0, 0});
-    const Film f = render(b.posed, top_camera(1));
+    const Film f = render(b, top_camera(1));
     // Light, eye and normal all along +y: R.V = 1, so kd + ks.
     EXPECT_TRUE(near(pixel(f, kMid, kMid), {0.7, 0.7, 0.7}, 1e-5));
 }
@@ -195,7 +219,7 @@ TEST(Shading, SpecularIsRDotVToTheGlossinessAwayFromTheMirror) {
         SceneBuilder b;
         b.add("plane", square(50), material({0, 0, 0}, {0, 0, 0}, {1, 1, 1}, c.glossiness));
         b.light("lamp", far_light(c.r_dot_v), {1, 1, 1}, {0, 0, 0});
-        const Film f = render(b.posed, top_camera(1));
+        const Film f = render(b, top_camera(1));
         // 0.2% of the value: 0.9^80 and 0.9^79 differ by 11%, 0.9^10 and
         // 0.9^11 by 10%.
         EXPECT_NEAR(pixel(f, kMid, kMid).x, c.want, 2e-3 * c.want + 1e-9)
@@ -225,7 +249,7 @@ TEST(Shading, DiffuseAndSpecularAddAtOneLight) {
     SceneBuilder b;
     b.add("plane", square(50), material({0, 0, 0}, {0.25, 0.25, 0.25}, {1, 1, 1}, 10));
     b.light("lamp", far_light(0.5), {1, 1, 1}, {0, 0, 0});
-    const Film f = render(b.posed, top_camera(1));
+    const Film f = render(b, top_camera(1));
     EXPECT_NEAR(pixel(f, kMid, kMid).x, 0.125 + 0.0009765625, 1e-4);
 }
 
@@ -235,7 +259,7 @@ TEST(Shading, SpecularAndLightColoursMultiplyPerChannel) {
     SceneBuilder b;
     b.add("plane", square(50), material({0, 0, 0}, {0, 0, 0}, {1, 0.5, 0.25}, 10));
     b.light("lamp", {0, 200, 0}, {0.5, 1, 0.8}, {0, 0, 0});
-    const Film f = render(b.posed, top_camera(1));
+    const Film f = render(b, top_camera(1));
     EXPECT_TRUE(near(pixel(f, kMid, kMid), {0.5, 0.5, 0.2}, 1e-5));
 }
 
@@ -249,7 +273,7 @@ TEST(Shading, NoSpecularFromALightBelowTheFace) {
     b.light("lamp", {-0.99e5, -0.1e5, 0}, {1, 1, 1}, {0, 0, 0});
     RenderCamera cam = top_camera(1);
     cam.camera_to_world = look_at({100, 100, 0}, {0, 0, 0});
-    const Film f = render(b.posed, cam);
+    const Film f = render(b, cam);
     EXPECT_FLOAT_EQ(alpha(f, kMid, kMid), 1.0f) << "the plane fills the middle pixel";
     EXPECT_EQ(pixel(f, kMid, kMid), Imath::V3d(0, 0, 0));
 
@@ -267,8 +291,8 @@ TEST(Shading, InverseSquareFalloffIsRelativeToOneMetre) {
     SceneBuilder b;
     b.add("plane", square(50), material({0, 0, 0}, {1, 1, 1}));
     b.light("lamp", {0, 200, 0}, {1, 1, 1}, {0, 0, 0});
-    const Film none = render(b.posed, top_camera());
-    const Film inv = render(b.posed, top_camera(), 16, Falloff::InverseSquare);
+    const Film none = render(b, top_camera());
+    const Film inv = render(b, top_camera(), 16, Falloff::InverseSquare);
     EXPECT_NEAR(none.rgba[4 * (kMid * kSize + kMid)], 1.0, 1e-5);
     EXPECT_NEAR(inv.rgba[4 * (kMid * kSize + kMid)], (100.0 / 200) * (100.0 / 200), 1e-5);
 }
@@ -277,7 +301,7 @@ TEST(Shading, BackFacesGetAmbientOnly) {
     SceneBuilder b;
     b.add("plane", square(50, 0, true), material({0.1, 0.2, 0.3}, {0.6, 0.4, 0.2}));
     b.light("lamp", {0, 200, 0}, {1, 1, 1}, {0.5, 0.5, 0.5});
-    const Film f = render(b.posed, top_camera());
+    const Film f = render(b, top_camera());
     EXPECT_TRUE(near(pixel(f, kMid, kMid), {0.05, 0.1, 0.15}, kFloat));
     EXPECT_FLOAT_EQ(alpha(f, kMid, kMid), 1.0f);
 }
@@ -286,7 +310,7 @@ TEST(Shading, ALightBehindTheFaceDoesNotLightIt) {
     SceneBuilder b;
     b.add("plane", square(50), material({0.1, 0.1, 0.1}, {1, 1, 1}));
     b.light("lamp", {0, -200, 0}, {1, 1, 1}, {1, 1, 1});
-    const Film f = render(b.posed, top_camera());
+    const Film f = render(b, top_camera());
     EXPECT_TRUE(near(pixel(f, kMid, kMid), {0.1, 0.1, 0.1}, kFloat));
 }
 
@@ -297,7 +321,7 @@ TEST(Shading, HardShadowFromAnOccluder) {
     // at the camera's height: out of its view, squarely on the shadow ray.
     b.add("occluder", square(5, 0), material({1, 1, 1}, {1, 1, 1}), Imath::M44d().setTranslation(Imath::V3d(100, 100, 0)));
     b.light("lamp", {200, 200, 0}, {1, 1, 1}, {0.5, 0.5, 0.5});
-    const Film f = render(b.posed, top_camera());
+    const Film f = render(b, top_camera());
     EXPECT_TRUE(near(pixel(f, kMid, kMid), {0.1, 0.1, 0.1}, kFloat)) << "ambient only in the shadow";
     ASSERT_EQ(f.light_names.size(), 1u);
     EXPECT_EQ(f.lights[3 * (kMid * kSize + kMid)], 0.0f);
@@ -310,7 +334,7 @@ TEST(Shading, ALightsOwnSegmentNeverShadowsIt) {
     // would do the same): it must not shadow its own light.
     b.add("lamp", square(5, 0), material({1, 1, 1}, {1, 1, 1}), Imath::M44d().setTranslation(Imath::V3d(100, 100, 0)));
     b.light("lamp", {100, 100, 0}, {1, 1, 1}, {0, 0, 0});
-    const Film f = render(b.posed, top_camera());
+    const Film f = render(b, top_camera());
     // N.L at the origin towards (100, 100, 0): cos 45deg.
     EXPECT_NEAR(pixel(f, kMid, kMid).x, std::sqrt(0.5), 1e-4);
 }
@@ -333,7 +357,7 @@ TEST(Shading, ADistantSunShadowsAsWellAsANearLamp) {
         cam.camera_to_world = look_at({x, 100, 0}, {x, 0, 0});
         cam.fov = 2 * M_PI / 180;
         cam.width = cam.height = kSize;
-        const Film f = render(b.posed, cam);
+        const Film f = render(b, cam);
         EXPECT_TRUE(near(pixel(f, kMid, kMid), {0.1, 0.1, 0.1}, kFloat)) << "sun at " << d << " cm";
     }
 }
@@ -353,7 +377,7 @@ TEST(Shading, NoAcneNearTheOriginSeenFromFarAway) {
         RenderCamera cam = top_camera();
         cam.camera_to_world = look_at({0, height, 0}, {0, 0, 0});
         cam.fov = 2 * std::atan(60 / height);
-        const Film f = render(b.posed, cam);
+        const Film f = render(b, cam);
         ASSERT_EQ(f.light_names.size(), 1u);
         int dark = 0;
         for (int p = 0; p < kSize * kSize; ++p)
@@ -367,9 +391,9 @@ TEST(Shading, LightsWhoseLayerNamesClashKeepTheirOwn) {
     // one is a_b_c_2, and both light the plane.
     SceneBuilder b;
     b.add("plane", square(50), material({1, 1, 1}, {1, 1, 1}));
-    b.posed.lights.push_back(PosedLight{"a", "b_c", {0, 200, 0}, {0, 1, 0}, {0, 0, 0.5}});
-    b.posed.lights.push_back(PosedLight{"a_b", "c", {0, 300, 0}, {1, 0, 0}, {0, 0, 0}});
-    const Film f = render(b.posed, top_camera());
+    b.light("a", {0, 200, 0}, {0, 1, 0}, {0, 0, 0.5}, "b_c");
+    b.light("a_b", {0, 300, 0}, {1, 0, 0}, {0, 0, 0}, "c");
+    const Film f = render(b, top_camera());
     EXPECT_EQ(f.light_names, (std::vector<std::string>{"a_b_c", "a_b_c_2"}));
     EXPECT_TRUE(near(pixel(f, kMid, kMid), {1, 1, 0.5}, 1e-5));
 }
@@ -382,7 +406,7 @@ TEST(Shading, NodeColoursAreGouraudAndIgnoreLights) {
     SceneBuilder b;
     b.add("plane", p, material({1, 1, 1}, {1, 1, 1}));
     b.light("lamp", {0, 200, 0}, {0, 5, 0}, {0, 3, 0});  // a strong green light changes nothing
-    const Film f = render(b.posed, top_camera(1));
+    const Film f = render(b, top_camera(1));
     EXPECT_TRUE(near(pixel(f, kMid, kMid), {0.5, 0, 0.5}, 1e-5));
     // They are in the unlit layer alone, so that relighting can scale the
     // ambient layer without touching them.
@@ -411,7 +435,7 @@ TEST(Shading, SmoothFacesInterpolateNodeNormals) {
         cam.camera_to_world = look_at({5, 100, 0}, {5, 5, 0});
         cam.fov = 2 * M_PI / 180;
         cam.width = cam.height = kSize;
-        const Film f = render(b.posed, cam);
+        const Film f = render(b, cam);
         EXPECT_NEAR(pixel(f, kMid, kMid).x, smooth ? 0.92388 : std::sqrt(0.5), smooth ? 1e-3 : 1e-5) << smooth;
     }
 }
@@ -419,9 +443,9 @@ TEST(Shading, SmoothFacesInterpolateNodeNormals) {
 TEST(Shading, MissingAttributeUsesTheDefaultMaterial) {
     SceneBuilder b;
     b.add("plane", square(50), material({0, 0, 0}, {0, 0, 0}));
-    b.posed.figures[0].segments[0].materials.clear();  // face attribute 0 has no attribute
+    b.scene.figures[0].segments[0].materials.clear();  // face attribute 0 has no attribute
     b.light("lamp", {0, 200, 0}, {1, 1, 1}, {1, 1, 1});
-    const Film f = render(b.posed, top_camera());
+    const Film f = render(b, top_camera());
     // The default material (docs/rendering.md): white, diffuse 0.8, ambient 0.2.
     EXPECT_TRUE(near(pixel(f, kMid, kMid), {1.0, 1.0, 1.0}, 1e-5));
 }
@@ -434,7 +458,7 @@ TEST(Film, BeautyIsAmbientPlusUnlitPlusTheLightLayers) {
     b.light("blue", {-60, 120, -30}, {0.1, 0.2, 1}, {0, 0, 0.2});
     RenderCamera cam = top_camera();
     cam.fov = 40 * M_PI / 180;
-    const Film f = render(b.posed, cam);
+    const Film f = render(b, cam);
     ASSERT_EQ(f.light_names, (std::vector<std::string>{"red_seg", "blue_seg"}));
     size_t lit = 0;
     for (size_t p = 0; p < f.pixels(); ++p)
@@ -451,7 +475,7 @@ TEST(Film, AlphaIsCoverage) {
     SceneBuilder b;
     b.add("plane", square(3), material({1, 1, 1}, {0, 0, 0}));  // 6 cm wide in an 17.5 cm view
     b.light("lamp", {0, 200, 0}, {1, 1, 1}, {1, 1, 1});
-    const Film f = render(b.posed, top_camera());
+    const Film f = render(b, top_camera());
     EXPECT_FLOAT_EQ(alpha(f, kMid, kMid), 1.0f);
     EXPECT_FLOAT_EQ(alpha(f, 0, 0), 0.0f);
     EXPECT_EQ(pixel(f, 0, 0), Imath::V3d(0, 0, 0));
@@ -482,8 +506,8 @@ TEST(Film, BitIdenticalWhateverTheThreadCount) {
     cam.width = 97;  // not a multiple of the tile or packet size
     cam.height = 45;
     Film one(0, 0, {}, {}), two(0, 0, {}, {});
-    tbb::task_arena(1).execute([&] { one = render(b.posed, cam, 5); });
-    tbb::task_arena(2).execute([&] { two = render(b.posed, cam, 5); });
+    tbb::task_arena(1).execute([&] { one = render(b, cam, 5); });
+    tbb::task_arena(2).execute([&] { two = render(b, cam, 5); });
     EXPECT_EQ(one.rgba, two.rgba);
     EXPECT_EQ(one.z, two.z);
     EXPECT_EQ(one.normal, two.normal);
@@ -504,7 +528,7 @@ TEST(Film, AHitFarOutHasAFiniteDepth) {
     b.light("lamp", centre + Imath::V3d(0, 4e14, 0), {1, 1, 1}, {0, 0, 0});
     RenderCamera cam = top_camera(40);
     cam.camera_to_world = look_at(centre + Imath::V3d(0, 3e14, 0), centre);
-    EmbreeScene scene(b.posed);
+    EmbreeScene scene(b.scene, b.pose());
     ASSERT_NO_THROW(check_render_extent(scene, scene.lights(), cam));
     RenderSettings settings;
     settings.spp = 1;
@@ -609,7 +633,7 @@ TEST(ShadowOrigin, AFloorThroughTheOriginKeepsItsLightNearTheOrigin) {
             cam.camera_to_world = look_at(eye, {0, 0, 0});
             cam.fov = 2 * std::atan(8 / distance);
             cam.width = cam.height = 64;
-            const Film f = render(b.posed, cam);
+            const Film f = render(b, cam);
             int checked = 0, wrong = 0;
             std::string first;
             for (int y = 0; y < cam.height; ++y)
@@ -670,7 +694,7 @@ TEST(ShadowOrigin, ABoardHalfAMillimetreAboveAFloorFiveMetresOutShadowsIt) {
         b.light("lamp", centre + Imath::V3d(0, 250, 0), {1, 1, 1}, {0.3, 0.3, 0.3});
         RenderCamera cam = top_camera(40);
         cam.camera_to_world = look_at(centre + Imath::V3d(0, 0.025, 0), centre + Imath::V3d(0.02, 0, 0.01));
-        const Film f = render(b.posed, cam);
+        const Film f = render(b, cam);
         ASSERT_EQ(f.light_names.size(), 1u);
         int lit = 0;
         for (int p = 0; p < kSize * kSize; ++p) {

@@ -42,23 +42,26 @@ ShadingMaterial shading_material(const Material& m) {
     return s;
 }
 
-EmbreeScene::EmbreeScene(const PosedScene& posed) {
+EmbreeScene::EmbreeScene(const Scene& scene, const Pose& pose) : layout_(pose.layout) {
+    if (!layout_.fits(scene)) throw Error("the pose the Embree scene is built with is not of its scene");
     // Each distinct psurf once, in the order first used; their meshes are
     // built several at once (triangulating a large psurf takes a while).
     std::map<const Psurf*, uint32_t> mesh_of;
     std::vector<const Psurf*> psurfs;
-    for (const PosedFigure& fig : posed.figures)
-        for (const PosedSegment& seg : fig.segments)
+    for (const Figure& fig : scene.figures)
+        for (const Segment& seg : fig.segments)
             if (seg.psurf && mesh_of.emplace(seg.psurf.get(), static_cast<uint32_t>(psurfs.size())).second)
                 psurfs.push_back(seg.psurf.get());
     meshes_.resize(psurfs.size());
     tbb::parallel_for(size_t{0}, psurfs.size(), [&](size_t i) { meshes_[i] = build_render_mesh(*psurfs[i]); });
 
+    // The instance of each segment id, if it has one.
+    std::vector<int> instance_of(layout_.segment_count(), -1);
     materials_.push_back(shading_material(material_of(Attribute{})));
-    for (size_t f = 0; f < posed.figures.size(); ++f) {
-        const PosedFigure& fig = posed.figures[f];
+    for (size_t f = 0; f < scene.figures.size(); ++f) {
+        const Figure& fig = scene.figures[f];
         for (size_t s = 0; s < fig.segments.size(); ++s) {
-            const PosedSegment& seg = fig.segments[s];
+            const Segment& seg = fig.segments[s];
             if (!seg.psurf) continue;
             const auto it = mesh_of.find(seg.psurf.get());
             if (meshes_[it->second].triangle_count() == 0) continue;
@@ -66,22 +69,14 @@ EmbreeScene::EmbreeScene(const PosedScene& posed) {
             inst.figure = static_cast<uint32_t>(f);
             inst.segment = static_cast<uint32_t>(s);
             inst.mesh = it->second;
+            inst.segment_id = layout_.segment_id(f, s) + 1;
             inst.material_base = static_cast<uint32_t>(materials_.size());
             inst.material_count = static_cast<uint32_t>(seg.materials.size());
             for (const Material& m : seg.materials) materials_.push_back(shading_material(m));
+            instance_of[inst.segment_id - 1] = static_cast<int>(instances_.size());
             instances_.push_back(std::move(inst));
         }
     }
-    uint32_t next_id = 1;
-    std::map<std::pair<uint32_t, uint32_t>, int> instance_of;
-    for (size_t f = 0, i = 0; f < posed.figures.size(); ++f)
-        for (size_t s = 0; s < posed.figures[f].segments.size(); ++s, ++next_id) {
-            if (i < instances_.size() && instances_[i].figure == f && instances_[i].segment == s) {
-                instances_[i].segment_id = next_id;
-                instance_of[{static_cast<uint32_t>(f), static_cast<uint32_t>(s)}] = static_cast<int>(i);
-                ++i;
-            }
-        }
 
     // The meshes are complete (and will not move) before Embree shares
     // their buffers.
@@ -90,26 +85,18 @@ EmbreeScene::EmbreeScene(const PosedScene& posed) {
     for (const RenderMesh& mesh : meshes_) stats_.triangles += mesh.triangle_count();
     stats_.blas_build_ms = ms_since(start);
 
-    for (const PosedLight& l : posed.lights) {
+    // Names once, here: a frame moves lights by id.
+    for (const SegmentRef& at : layout_.lights()) {
+        const Figure& fig = scene.figures[at.figure];
         RenderLight light;
         // <figure>_<segment> can be the same for two lights (figure a, light
         // b_c and figure a_b, light c): the later one gets _2, _3, ... so
         // that every light keeps a layer of its own.
-        light.name = l.figure + "_" + l.segment;
+        light.name = fig.name + "_" + fig.segments[at.segment].name;
         const std::string base = light.name;
         for (int n = 2; std::any_of(lights_.begin(), lights_.end(), [&](const RenderLight& o) { return o.name == light.name; }); ++n)
             light.name = fmt::format("{}_{}", base, n);
-        light.position = l.position;
-        light.color = l.color;
-        light.ambient = l.ambient;
-        for (size_t f = 0; f < posed.figures.size(); ++f) {
-            if (posed.figures[f].name != l.figure) continue;
-            for (size_t s = 0; s < posed.figures[f].segments.size(); ++s)
-                if (posed.figures[f].segments[s].name == l.segment) {
-                    auto it = instance_of.find({static_cast<uint32_t>(f), static_cast<uint32_t>(s)});
-                    if (it != instance_of.end()) light.instance = it->second;
-                }
-        }
+        light.instance = instance_of[layout_.segment_id(at.figure, at.segment)];
         lights_.push_back(std::move(light));
     }
 
@@ -123,35 +110,38 @@ EmbreeScene::EmbreeScene(const PosedScene& posed) {
         device_.add_instance(instances_[i].mesh, scenes);
         stats_.instanced_triangles += meshes_[instances_[i].mesh].triangle_count();
     }
-    update(posed);
+    update(pose);
 }
 
-void EmbreeScene::place_instances(const PosedScene& posed) {
+EmbreeScene::EmbreeScene(const PosedScene& posed) : EmbreeScene(describe(posed)) {}
+
+EmbreeScene::EmbreeScene(const DescribedPose& described) : EmbreeScene(described.scene, described.pose) {}
+
+void EmbreeScene::place_instances(const Pose& pose) {
+    if (pose.segments.size() != layout_.segment_count() || pose.lights.size() != lights_.size())
+        throw Error("the pose is not of the scene the Embree scene was built for");
     for (size_t i = 0; i < instances_.size(); ++i) {
         RenderInstance& inst = instances_[i];
-        if (inst.figure >= posed.figures.size() || inst.segment >= posed.figures[inst.figure].segments.size())
-            throw Error("the posed scene no longer has the segments the Embree scene was built for");
-        inst.object_to_world = posed.figures[inst.figure].segments[inst.segment].global;
+        inst.object_to_world = pose.segments[inst.segment_id - 1];
         inst.normal_to_world = normal_matrix(inst.object_to_world);
         inst.stretch = stretch_bound<double>(inst.object_to_world);
         inst.inverse_stretch = stretch_bound<double>(inst.normal_to_world);
         device_.move_instance(static_cast<uint32_t>(i), inst.object_to_world);
     }
-    // Lights are the posed scene's, in its order (the same figures as at
-    // construction, so the same lights).
-    if (posed.lights.size() != lights_.size())
-        throw Error("the posed scene no longer has the lights the Embree scene was built for");
     for (size_t l = 0; l < lights_.size(); ++l) {
-        lights_[l].position = posed.lights[l].position;
-        lights_[l].color = posed.lights[l].color;
-        lights_[l].ambient = posed.lights[l].ambient;
+        const LightPose& posed = pose.lights[l];
+        lights_[l].position = posed.position;
+        lights_[l].color = posed.color;
+        lights_[l].ambient = posed.ambient;
     }
 }
 
-void EmbreeScene::update(const PosedScene& posed) {
-    place_instances(posed);
+void EmbreeScene::update(const Pose& pose) {
+    place_instances(pose);
     stats_.top_commit_ms = device_.commit_scenes();
 }
+
+void EmbreeScene::update(const PosedScene& posed) { update(flat_pose(posed, layout_)); }
 
 Imath::Box3d EmbreeScene::world_bounds() const {
     Imath::Box3d box;

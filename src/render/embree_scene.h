@@ -1,10 +1,12 @@
-// The posed scene as the renderer sees it: meshes, instances, lights and one
+// The scene as the renderer sees it: meshes, instances, lights and one
 // table of materials, with the Embree scenes built from them
 // (render/embree_device.h, the only code that talks to Embree).
 //
-// One mesh per distinct psurf, one instance per segment with geometry, placed
-// by the segment's global transform; a new pose moves the instances and
-// re-commits the top levels.
+// Built once from the scene description (and a first pose): one mesh per
+// distinct psurf, one instance per segment with geometry, one light per
+// light segment, each knowing its segment or light id (core/pose.h). A new
+// Pose moves the instances and lights by those ids and re-commits the top
+// levels: no names are read after construction.
 //
 // Shadows: a light's own segment never shadows it (its bulb surrounds it).
 // Instead of a filter callback on every shadow-ray hit, each such light gets
@@ -20,7 +22,9 @@
 #include <string>
 #include <vector>
 
+#include "core/pose.h"
 #include "core/posed_scene.h"
+#include "core/scene.h"
 #include "render/embree_device.h"
 #include "render/render_mesh.h"
 
@@ -28,9 +32,11 @@ namespace peabody {
 
 // A segment placed in the world.
 struct RenderInstance {
-    uint32_t figure = 0, segment = 0;  // indices into PosedScene::figures and its segments
+    uint32_t figure = 0, segment = 0;  // indices into Scene::figures and its segments
     uint32_t mesh = 0;                 // index into EmbreeScene::meshes()
-    uint32_t segment_id = 0;           // 1-based across the scene (0 is no segment)
+    // The segment's id (core/pose.h) + 1, as the EXR id layer shows it (0 is
+    // no segment): its global transform is Pose::segments[segment_id - 1].
+    uint32_t segment_id = 0;
     Imath::M44d object_to_world;
     Imath::M33d normal_to_world;  // inverse transpose of the linear part
     // Bounds on how much the linear part and its inverse lengthen a vector
@@ -52,6 +58,7 @@ struct ShadingMaterial {
 };
 ShadingMaterial shading_material(const Material& m);
 
+// Light l of lights() is light id l of a Pose.
 struct RenderLight {
     std::string name;  // <figure>_<segment>, the name of its EXR layer
     Imath::V3d position;
@@ -68,14 +75,25 @@ struct EmbreeStats {
 
 class EmbreeScene {
 public:
-    // Builds the meshes and bottom-level scenes of every distinct psurf in
-    // `posed`, then the top level. Throws an Error on Embree errors.
+    // Builds the meshes and bottom-level scenes of every distinct psurf of
+    // `scene`, then the top level with every instance where `pose` (a pose
+    // of `scene`) puts it. Keeps nothing of `scene`. Throws an Error on
+    // Embree errors, or when `pose` is not of `scene`.
+    EmbreeScene(const Scene& scene, const Pose& pose);
+    // A scene built by hand as a PosedScene, without a description
+    // (bench/render_bench.cpp): as describe() (core/posed_scene.h) turns it
+    // into one, and its lights' positions and colours as written.
     explicit EmbreeScene(const PosedScene& posed);
     EmbreeScene(const EmbreeScene&) = delete;
     EmbreeScene& operator=(const EmbreeScene&) = delete;
 
-    // Moves every instance to its segment's transform in `posed` (the same
-    // figures and segments as at construction) and re-commits the top level.
+    // Moves every instance and light to where `pose` (a pose of the scene
+    // it was built from) puts its segment, by id, and re-commits the top
+    // levels. Throws an Error when `pose` has not as many segments and
+    // lights as that scene.
+    void update(const Pose& pose);
+    // The same for a PosedScene built by hand, of the same figures, segments
+    // and lights as at construction.
     void update(const PosedScene& posed);
 
     const EmbreeDevice& device() const { return device_; }
@@ -93,7 +111,8 @@ public:
     const EmbreeStats& stats() const { return stats_; }
 
 private:
-    void place_instances(const PosedScene& posed);
+    explicit EmbreeScene(const DescribedPose& described);
+    void place_instances(const Pose& pose);
 
     // Declared before the device, so destroyed after it: the device's
     // bottom-level scenes share the meshes' buffers.
@@ -103,6 +122,7 @@ private:
     std::vector<RenderLight> lights_;
     std::vector<ShadingMaterial> materials_;
     std::vector<uint32_t> shadow_;  // device scene per light; 0 when the whole scene serves
+    PoseLayout layout_;             // of the scene it was built from
     EmbreeStats stats_;
 };
 

@@ -23,9 +23,9 @@ std::string cameras_list(const std::vector<PosedCamera>& cameras) {
 
 }  // namespace
 
-RenderCamera ShotCamera::at(const PosedScene& posed, int width, int height) const {
+RenderCamera ShotCamera::at(const Pose& pose, int width, int height) const {
     RenderCamera camera;
-    camera.camera_to_world = kind == SceneCamera ? posed.cameras[index].global : fixed;
+    camera.camera_to_world = kind == SceneCamera ? pose.cameras[index].global : fixed;
     camera.width = width;
     camera.height = height;
     camera.fov = fov;
@@ -69,7 +69,10 @@ ShotCamera automatic_view(const Scene& scene, const Animation& animation, Embree
     // Independent of which frames a run renders, so that a shot split
     // across processes is seen the same way: the still pose and every frame
     // of the motions' span at this fps.
-    embree.update(posed_scene(scene));
+    SceneState state = initial_state(scene);
+    Pose pose(scene);
+    pose_scene(scene, state, pose);
+    embree.update(pose);
     Imath::Box3d bounds = embree.world_bounds();
     if (animation.span()) {
         // At most kFramingFrames evenly spread frames: a very long shot is
@@ -78,7 +81,9 @@ ShotCamera automatic_view(const Scene& scene, const Animation& animation, Embree
         const size_t n = span.frames.size(), samples = std::min(n, kFramingFrames);
         for (size_t i = 0; i < samples; ++i) {
             const int f = span.frames[samples == 1 ? 0 : i * (n - 1) / (samples - 1)];
-            embree.update(posed_scene(scene, animation.state_at(frame_time(f, settings.fps))));
+            animation.state_at(frame_time(f, settings.fps), state);
+            pose_scene(scene, state, pose);
+            embree.update(pose);
             bounds.extendBy(embree.world_bounds());
         }
     }

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "core/posed_scene.h"
+#include "core/pose.h"
 #include "core/posing.h"
 #include "core/transform.h"
 #include "motion/animation.h"
@@ -21,12 +21,12 @@ namespace peabody {
 // settings' camera_transform, or the automatic view).
 struct ShotCamera {
     enum Kind { SceneCamera, Fixed } kind = Fixed;
-    size_t index = 0;  // SceneCamera: into the posed scene's cameras
+    size_t index = 0;  // SceneCamera: its camera id (Pose::cameras)
     Transform fixed;   // Fixed: camera to world
     double fov = 0;    // vertical field of view (rad)
     std::string name;  // the scene camera's, "command line" or "auto": for messages and metadata
 
-    RenderCamera at(const PosedScene& posed, int width, int height) const;
+    RenderCamera at(const Pose& pose, int width, int height) const;
 };
 
 // The camera `settings` ask for among `cameras` (a state's: the declared
@@ -47,7 +47,8 @@ ShotCamera view_of_bounds(const Imath::Box3d& bounds, const ShotSettings& settin
 // renders in the still pose and at every frame of the motions' span at
 // settings.fps (at most kFramingFrames of them, spread evenly). So it holds
 // still through the shot, and is the same whichever frames a run renders.
-// Moves `embree`'s instances through those poses.
+// Moves `embree`'s instances through those poses (posed as a shot poses its
+// frames: one SceneState and one Pose, filled again for each).
 inline constexpr size_t kFramingFrames = 2000;
 ShotCamera automatic_view(const Scene& scene, const Animation& animation, EmbreeScene& embree,
                           const ShotSettings& settings);

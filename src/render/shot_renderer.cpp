@@ -30,14 +30,16 @@ std::vector<RenderLight> frame_lights(const EmbreeScene& embree, const RenderCam
 
 ShotRenderer::ShotRenderer(const Scene& scene, const Animation& animation, const ShotSettings& settings,
                            DiagnosticSink& warnings)
-    : scene_(scene), animation_(animation), settings_(settings) {
+    : scene_(scene), animation_(animation), settings_(settings), pose_(scene) {
     // The cameras and their fields of view are the same at every time; only
     // where they are moves.
-    const std::optional<ShotCamera> chosen = choose_camera(settings_, animation_.state_at(0).cameras, scene_.path);
+    animation_.state_at(0, state_);
+    const std::optional<ShotCamera> chosen = choose_camera(settings_, state_.cameras, scene_.path);
     // Psurfs and their bottom-level scenes are built once; each frame only
     // moves instances and re-commits the top level. Any pose does to build
-    // from: every frame places every instance again.
-    embree_.emplace(posed_scene(scene_));
+    // from (every frame places every instance again): the description's own.
+    pose_scene(scene_, initial_state(scene_), pose_);
+    embree_.emplace(scene_, pose_);
     if (chosen)
         camera_ = *chosen;
     else
@@ -71,17 +73,13 @@ ShotRenderer::ShotRenderer(const Scene& scene, const Animation& animation, const
 FrameTimes ShotRenderer::pose(int frame) {
     FrameTimes t;
     const auto start = Clock::now();
-    Clock::time_point posing, updating;
-    {
-        // The state is freed before the update, and assigning the pose frees
-        // the previous frame's: both are part of posing a frame.
-        const SceneState state = animation_.state_at(frame_time(frame, settings_.fps));
-        posing = Clock::now();
-        posed_ = posed_scene(scene_, state);
-    }
-    updating = Clock::now();
+    // Into the state and pose of the frame before: the same buffers.
+    animation_.state_at(frame_time(frame, settings_.fps), state_);
+    const auto posing = Clock::now();
+    pose_scene(scene_, state_, pose_);
+    const auto updating = Clock::now();
     fault_point("update-throws", frame);
-    embree_->update(posed_);
+    embree_->update(pose_);
     const auto end = Clock::now();
     t.state_at = seconds_between(start, posing);
     t.pose_scene = seconds_between(posing, updating);
@@ -99,7 +97,7 @@ ShotFrame ShotRenderer::render(int frame, const std::atomic<bool>* cancel) {
 void ShotRenderer::render(int frame, ShotFrame& out, const std::atomic<bool>* cancel) {
     FrameTimes times = pose(frame);
     const auto start = Clock::now();
-    const RenderCamera camera = camera_.at(posed_, settings_.width, settings_.height);
+    const RenderCamera camera = camera_.at(pose_, settings_.width, settings_.height);
     const std::vector<RenderLight> lights = frame_lights(*embree_, camera);
     check_render_extent(*embree_, lights, camera);
 

@@ -21,7 +21,7 @@
 #include <vector>
 
 #include "core/diagnostics.h"
-#include "core/posed_scene.h"
+#include "core/pose.h"
 #include "core/posing.h"
 #include "core/scene.h"
 #include "motion/animation.h"
@@ -101,7 +101,10 @@ private:
     std::optional<EmbreeScene> embree_;  // built in the constructor's body, where its errors are caught
     ShotCamera camera_;
     bool default_lighting_ = false;
-    PosedScene posed_;
+    // The state and pose of the latest frame, filled again for each: after
+    // the first frame, posing allocates nothing.
+    SceneState state_;
+    Pose pose_;
     ImageMetadata metadata_;  // what every frame's metadata shares
 };
 
