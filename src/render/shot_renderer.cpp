@@ -23,9 +23,15 @@ double seconds_between(Clock::time_point a, Clock::time_point b) {
 }  // namespace
 
 std::vector<RenderLight> frame_lights(const EmbreeScene& embree, const RenderCamera& camera) {
-    std::vector<RenderLight> lights = embree.lights();
-    if (lights.empty()) lights.push_back(default_light(camera));
+    std::vector<RenderLight> lights;
+    frame_lights(embree, camera, lights);
     return lights;
+}
+
+void frame_lights(const EmbreeScene& embree, const RenderCamera& camera, std::vector<RenderLight>& lights) {
+    // Copy-assigned: the names are the same every frame, so their memory is kept.
+    lights = embree.lights();
+    if (lights.empty()) lights.push_back(default_light(camera));
 }
 
 ShotRenderer::ShotRenderer(const Scene& scene, const Animation& animation, const ShotSettings& settings,
@@ -68,6 +74,8 @@ ShotRenderer::ShotRenderer(const Scene& scene, const Animation& animation, const
             scene_.figures[inst.figure].name + "." + scene_.figures[inst.figure].segments[inst.segment].name;
     }
     for (const Figure& f : scene_.figures) m.figure_names.push_back(f.name);
+    // The same lights, in the same order, every frame; only their colours change.
+    for (const RenderLight& l : frame_lights(*embree_, RenderCamera{})) m.lights.push_back(LightRecord{l.name, {}, {}});
 }
 
 FrameTimes ShotRenderer::pose(int frame) {
@@ -98,8 +106,8 @@ void ShotRenderer::render(int frame, ShotFrame& out, const std::atomic<bool>* ca
     FrameTimes times = pose(frame);
     const auto start = Clock::now();
     const RenderCamera camera = camera_.at(pose_, settings_.width, settings_.height);
-    const std::vector<RenderLight> lights = frame_lights(*embree_, camera);
-    check_render_extent(*embree_, lights, camera);
+    frame_lights(*embree_, camera, lights_);
+    check_render_extent(*embree_, lights_, camera);
 
     RenderSettings trace;
     trace.spp = settings_.spp;
@@ -108,18 +116,22 @@ void ShotRenderer::render(int frame, ShotFrame& out, const std::atomic<bool>* ca
     trace.aovs = settings_.aovs;
     trace.cancel = cancel;
     RenderStats stats;
-    render_image(*embree_, lights, camera, trace, out.film, &stats);
+    render_image(*embree_, lights_, camera, trace, out.film, &stats);
 
-    ImageMetadata m = metadata_;
+    // Copy-assigned into the frame's metadata: its strings keep their memory.
+    out.metadata = metadata_;
+    ImageMetadata& m = out.metadata;
     m.frame = frame;
     m.time = frame_time(frame, settings_.fps);
     m.world_to_camera = camera.world_to_camera_exr();
     m.world_to_ndc = camera.world_to_ndc();
     m.render_seconds = stats.seconds;
     // The colours as evaluated at this frame, which relighting scales from.
-    for (const RenderLight& l : lights) m.lights.push_back(LightRecord{l.name, l.color, l.ambient});
+    for (size_t l = 0; l < lights_.size(); ++l) {
+        m.lights[l].color = lights_[l].color;
+        m.lights[l].ambient = lights_[l].ambient;
+    }
     times.render = seconds_between(start, Clock::now());
-    out.metadata = std::move(m);
     out.stats = stats;
     out.times = times;
 }

@@ -49,6 +49,8 @@ struct FrameTimes {
 // in a scene without lights, the default headlight at the camera
 // (default_light).
 std::vector<RenderLight> frame_lights(const EmbreeScene& embree, const RenderCamera& camera);
+// The same into `lights`, whose memory (names included) is reused.
+void frame_lights(const EmbreeScene& embree, const RenderCamera& camera, std::vector<RenderLight>& lights);
 
 struct ShotFrame {
     Film film;  // incomplete when the render was cancelled: never to be written
@@ -80,8 +82,9 @@ public:
     // fails. After an error the next frame renders as if it had not happened.
     ShotFrame render(int frame, const std::atomic<bool>* cancel = nullptr);
     // The same into `out`, whose film's memory is reused when the layers
-    // stay the same: a sequence's frames allocate their film once. `out`
-    // holds only this frame's results afterwards, whatever it held before.
+    // stay the same, and its metadata's: a sequence's frames allocate their
+    // film once. `out` holds only this frame's results afterwards, whatever
+    // it held before.
     void render(int frame, ShotFrame& out, const std::atomic<bool>* cancel = nullptr);
 
     // The first half of render(): poses the scene at the frame's time and
@@ -105,7 +108,10 @@ private:
     // the first frame, posing allocates nothing.
     SceneState state_;
     Pose pose_;
-    ImageMetadata metadata_;  // what every frame's metadata shares
+    std::vector<RenderLight> lights_;  // the latest frame's (frame_lights)
+    // What every frame's metadata shares, and the lights' layer names in
+    // the order of lights_ (their colours are each frame's).
+    ImageMetadata metadata_;
 };
 
 }  // namespace peabody
