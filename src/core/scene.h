@@ -1,6 +1,6 @@
 // The scene description: every construct of an environment after reading,
 // with names and units resolved, positions kept, and nothing depending on time
-// (STYLE.md: text -> syntax tree -> scene description -> posed scene).
+// (text -> syntax tree -> scene description -> pose at a time, core/pose.h).
 //
 // Built by the loader (load_scene), then completed by resolve_scene, which
 // binds references (joint sites, roots, attributes, psurfs) and plans how each
