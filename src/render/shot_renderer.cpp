@@ -23,21 +23,29 @@ double seconds_between(Clock::time_point a, Clock::time_point b) {
 }  // namespace
 
 std::vector<RenderLight> frame_lights(const EmbreeScene& embree, const RenderCamera& camera) {
-    std::vector<RenderLight> lights = embree.lights();
-    if (lights.empty()) lights.push_back(default_light(camera));
+    std::vector<RenderLight> lights;
+    frame_lights(embree, camera, lights);
     return lights;
+}
+
+void frame_lights(const EmbreeScene& embree, const RenderCamera& camera, std::vector<RenderLight>& lights) {
+    // Copy-assigned: the names are the same every frame, so their memory is kept.
+    lights = embree.lights();
+    if (lights.empty()) lights.push_back(default_light(camera));
 }
 
 ShotRenderer::ShotRenderer(const Scene& scene, const Animation& animation, const ShotSettings& settings,
                            DiagnosticSink& warnings)
-    : scene_(scene), animation_(animation), settings_(settings) {
+    : scene_(scene), animation_(animation), settings_(settings), pose_(scene) {
     // The cameras and their fields of view are the same at every time; only
     // where they are moves.
-    const std::optional<ShotCamera> chosen = choose_camera(settings_, animation_.state_at(0).cameras, scene_.path);
+    animation_.state_at(0, state_);
+    const std::optional<ShotCamera> chosen = choose_camera(settings_, state_.cameras, scene_.path);
     // Psurfs and their bottom-level scenes are built once; each frame only
     // moves instances and re-commits the top level. Any pose does to build
-    // from: every frame places every instance again.
-    embree_.emplace(pose_scene(scene_));
+    // from (every frame places every instance again): the description's own.
+    pose_scene(scene_, initial_state(scene_), pose_);
+    embree_.emplace(scene_, pose_);
     if (chosen)
         camera_ = *chosen;
     else
@@ -66,22 +74,20 @@ ShotRenderer::ShotRenderer(const Scene& scene, const Animation& animation, const
     for (const Figure& f : scene_.figures)
         for (const Segment& seg : f.segments) m.segment_names.push_back(f.name + "." + seg.name);
     for (const Figure& f : scene_.figures) m.figure_names.push_back(f.name);
+    // The same lights, in the same order, every frame; only their colours change.
+    for (const RenderLight& l : frame_lights(*embree_, RenderCamera{})) m.lights.push_back(LightRecord{l.name, {}, {}});
 }
 
 FrameTimes ShotRenderer::pose(int frame) {
     FrameTimes t;
     const auto start = Clock::now();
-    Clock::time_point posing, updating;
-    {
-        // The state is freed before the update, and assigning the pose frees
-        // the previous frame's: both are part of posing a frame.
-        const SceneState state = animation_.state_at(frame_time(frame, settings_.fps));
-        posing = Clock::now();
-        posed_ = pose_scene(scene_, state);
-    }
-    updating = Clock::now();
+    // Into the state and pose of the frame before: the same buffers.
+    animation_.state_at(frame_time(frame, settings_.fps), state_);
+    const auto posing = Clock::now();
+    pose_scene(scene_, state_, pose_);
+    const auto updating = Clock::now();
     fault_point("update-throws", frame);
-    embree_->update(posed_);
+    embree_->update(pose_);
     const auto end = Clock::now();
     t.state_at = seconds_between(start, posing);
     t.pose_scene = seconds_between(posing, updating);
@@ -99,9 +105,9 @@ ShotFrame ShotRenderer::render(int frame, const std::atomic<bool>* cancel) {
 void ShotRenderer::render(int frame, ShotFrame& out, const std::atomic<bool>* cancel) {
     FrameTimes times = pose(frame);
     const auto start = Clock::now();
-    const RenderCamera camera = camera_.at(posed_, settings_.width, settings_.height);
-    const std::vector<RenderLight> lights = frame_lights(*embree_, camera);
-    check_render_extent(*embree_, lights, camera);
+    const RenderCamera camera = camera_.at(pose_, settings_.width, settings_.height);
+    frame_lights(*embree_, camera, lights_);
+    check_render_extent(*embree_, lights_, camera);
 
     RenderSettings trace;
     trace.spp = settings_.spp;
@@ -110,18 +116,22 @@ void ShotRenderer::render(int frame, ShotFrame& out, const std::atomic<bool>* ca
     trace.aovs = settings_.aovs;
     trace.cancel = cancel;
     RenderStats stats;
-    render_image(*embree_, lights, camera, trace, out.film, workspace_, &stats);
+    render_image(*embree_, lights_, camera, trace, out.film, workspace_, &stats);
 
-    ImageMetadata m = metadata_;
+    // Copy-assigned into the frame's metadata: its strings keep their memory.
+    out.metadata = metadata_;
+    ImageMetadata& m = out.metadata;
     m.frame = frame;
     m.time = frame_time(frame, settings_.fps);
     m.world_to_camera = camera.world_to_camera_exr();
     m.world_to_ndc = camera.world_to_ndc();
     m.render_seconds = stats.seconds;
     // The colours as evaluated at this frame, which relighting scales from.
-    for (const RenderLight& l : lights) m.lights.push_back(LightRecord{l.name, l.color, l.ambient});
+    for (size_t l = 0; l < lights_.size(); ++l) {
+        m.lights[l].color = lights_[l].color;
+        m.lights[l].ambient = lights_[l].ambient;
+    }
     times.render = seconds_between(start, Clock::now());
-    out.metadata = std::move(m);
     out.stats = stats;
     out.times = times;
 }

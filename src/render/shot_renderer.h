@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "core/diagnostics.h"
+#include "core/pose.h"
 #include "core/posing.h"
 #include "core/scene.h"
 #include "motion/animation.h"
@@ -48,6 +49,8 @@ struct FrameTimes {
 // in a scene without lights, the default headlight at the camera
 // (default_light).
 std::vector<RenderLight> frame_lights(const EmbreeScene& embree, const RenderCamera& camera);
+// The same into `lights`, whose memory (names included) is reused.
+void frame_lights(const EmbreeScene& embree, const RenderCamera& camera, std::vector<RenderLight>& lights);
 
 struct ShotFrame {
     Film film;  // incomplete when the render was cancelled: never to be written
@@ -79,8 +82,9 @@ public:
     // fails. After an error the next frame renders as if it had not happened.
     ShotFrame render(int frame, const std::atomic<bool>* cancel = nullptr);
     // The same into `out`, whose film's memory is reused when the layers
-    // stay the same: a sequence's frames allocate their film once. `out`
-    // holds only this frame's results afterwards, whatever it held before.
+    // stay the same, and its metadata's: a sequence's frames allocate their
+    // film once. `out` holds only this frame's results afterwards, whatever
+    // it held before.
     void render(int frame, ShotFrame& out, const std::atomic<bool>* cancel = nullptr);
 
     // The first half of render(): poses the scene at the frame's time and
@@ -100,9 +104,15 @@ private:
     std::optional<EmbreeScene> embree_;  // built in the constructor's body, where its errors are caught
     ShotCamera camera_;
     bool default_lighting_ = false;
-    PosedScene posed_;
-    RenderWorkspace workspace_;  // the render's working memory, kept from frame to frame
-    ImageMetadata metadata_;  // what every frame's metadata shares
+    // The state and pose of the latest frame, filled again for each: after
+    // the first frame, posing allocates nothing.
+    SceneState state_;
+    Pose pose_;
+    std::vector<RenderLight> lights_;  // the latest frame's (frame_lights)
+    RenderWorkspace workspace_;        // the render's working memory, kept from frame to frame
+    // What every frame's metadata shares, and the lights' layer names in
+    // the order of lights_ (their colours are each frame's).
+    ImageMetadata metadata_;
 };
 
 }  // namespace peabody
