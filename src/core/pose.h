@@ -85,10 +85,6 @@ struct Pose {
     std::vector<Transform> segments;  // segment frame -> world, by segment id
     std::vector<LightPose> lights;    // by light id
     std::vector<CameraPose> cameras;  // by camera id
-
-    const Transform& segment(size_t figure, size_t segment) const {
-        return segments[layout.segment_id(figure, segment)];
-    }
 };
 
 }  // namespace peabody
