@@ -21,22 +21,36 @@
 // Every operator new of this test executable is counted, so that a test can
 // say that a call allocated nothing (the count before and after it is the
 // same). A counter is the one thing that can see that; only these tests
-// read it.
+// read it. Every form that is not over-aligned is replaced, throwing and
+// not, single and array, so that each delete meets the new it belongs to
+// (AddressSanitizer checks that they match).
 namespace {
 std::atomic<size_t> g_allocations{0};
+
+void* counted_allocation(std::size_t n) noexcept {
+    ++g_allocations;
+    return std::malloc(n ? n : 1);
+}
+void* counted_allocation_or_throw(std::size_t n) {
+    if (void* p = counted_allocation(n)) return p;
+    throw std::bad_alloc();
+}
 }  // namespace
 
 // (GCC, seeing a delete inlined where the pointer came from new, does not
 // know that this new is malloc.)
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void* operator new(std::size_t n) {
-    ++g_allocations;
-    if (void* p = std::malloc(n ? n : 1)) return p;
-    throw std::bad_alloc();
-}
+void* operator new(std::size_t n) { return counted_allocation_or_throw(n); }
+void* operator new[](std::size_t n) { return counted_allocation_or_throw(n); }
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept { return counted_allocation(n); }
+void* operator new[](std::size_t n, const std::nothrow_t&) noexcept { return counted_allocation(n); }
 void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
 #pragma GCC diagnostic pop
 
 using namespace peabody;
