@@ -125,11 +125,12 @@ endif()
 # and the imaging module it loads for those that read or write images
 # (render, contact-sheet, golden, relight), which alone links Embree,
 # OpenImageIO, OpenColorIO and TBB.
-add_library(peabody_cli STATIC ${PROJECT_SOURCE_DIR}/apps/peabody/cli_common.cpp ${PROJECT_SOURCE_DIR}/apps/peabody/limit_options.cpp)
+add_library(peabody_cli STATIC ${PROJECT_SOURCE_DIR}/apps/peabody/cli_common.cpp ${PROJECT_SOURCE_DIR}/apps/peabody/limit_options.cpp
+  ${PROJECT_SOURCE_DIR}/apps/peabody/shot_scene.cpp)
 # A quote-only include folder, so that apps/peabody/limit_options.h and the
 # like never stand in for a system header included with <>.
 target_compile_options(peabody_cli PUBLIC "-iquote${PROJECT_SOURCE_DIR}/apps/peabody")
-target_link_libraries(peabody_cli PUBLIC peabody_core CLI11::CLI11 PRIVATE peabody_warnings)
+target_link_libraries(peabody_cli PUBLIC peabody_core peabody_motion CLI11::CLI11 PRIVATE peabody_warnings)
 
 file(GLOB PEABODY_IMAGING_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/peabody/imaging/*.cpp)
 add_library(peabody_imaging MODULE ${PEABODY_IMAGING_SOURCES})
@@ -142,7 +143,8 @@ target_link_options(peabody_imaging PRIVATE -Wl,--exclude-libs,ALL $<$<NOT:$<BOO
 target_precompile_headers(peabody_imaging PRIVATE <CLI/CLI.hpp> <nlohmann/json.hpp> <fmt/format.h> <filesystem> <string> <vector>)
 
 file(GLOB PEABODY_APP_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/peabody/*.cpp)
-list(REMOVE_ITEM PEABODY_APP_SOURCES ${PROJECT_SOURCE_DIR}/apps/peabody/cli_common.cpp ${PROJECT_SOURCE_DIR}/apps/peabody/limit_options.cpp)
+list(REMOVE_ITEM PEABODY_APP_SOURCES ${PROJECT_SOURCE_DIR}/apps/peabody/cli_common.cpp ${PROJECT_SOURCE_DIR}/apps/peabody/limit_options.cpp
+  ${PROJECT_SOURCE_DIR}/apps/peabody/shot_scene.cpp)
 add_executable(peabody ${PEABODY_APP_SOURCES})
 target_link_libraries(peabody PRIVATE peabody_cli peabody_motion ${CMAKE_DL_LIBS} peabody_warnings)
 # Where the installed executable finds the installed module, relative to

@@ -4,10 +4,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <fstream>
 #include <set>
 #include <span>
 #include <string>
 
+#include "core/huge_pages.h"
 #include "render/camera.h"
 #include "render/output_names.h"
 #include "render/render_kernels.h"
@@ -590,4 +593,58 @@ TEST(Triangulate, ANonPlanarFaceIsSplitIntoItsOwnCorners) {
     ASSERT_EQ(f.triangles.size(), 4u);
     EXPECT_EQ(f.edge_points, 0u);
     EXPECT_NEAR(expect_filled_inside(l, f, +1, "lifted L"), 3.0, 1e-12) << "the L's area seen from above";
+}
+
+namespace {
+
+// The mapping of /proc/self/smaps that holds `address`: its lines up to the
+// next mapping's header, or empty.
+std::string smaps_entry_of(const void* address) {
+    std::ifstream smaps("/proc/self/smaps");
+    const auto at = reinterpret_cast<uintptr_t>(address);
+    std::string line, entry;
+    bool inside = false;
+    while (std::getline(smaps, line)) {
+        uintptr_t begin = 0, end = 0;
+        char dash = 0;
+        // A mapping's header starts "begin-end perms ...", in hexadecimal.
+        if (std::sscanf(line.c_str(), "%lx%c%lx", &begin, &dash, &end) == 3 && dash == '-' &&
+            line.find(':') > line.find(' ')) {
+            if (inside) return entry;
+            inside = begin <= at && at < end;
+        }
+        if (inside) entry += line + "\n";
+    }
+    return entry;
+}
+
+}  // namespace
+
+TEST(HugePages, ReservedStorageIsAdvisedForHugePages) {
+    std::ifstream thp("/sys/kernel/mm/transparent_hugepage/enabled");
+    std::string setting;
+    std::getline(thp, setting);
+    if (setting.empty() || setting.find("[never]") != std::string::npos)
+        GTEST_SKIP() << "this kernel offers no transparent huge pages (" << setting << ")";
+    std::vector<float> v;
+    reserve_huge(v, size_t{16} << 20);  // 64 MB
+    ASSERT_GE(v.capacity(), size_t{16} << 20);
+    // The middle of the storage lies in whole 2 MB pages, advised: the
+    // kernel marks such a mapping "hg" (huge pages asked for).
+    const std::string entry = smaps_entry_of(v.data() + (size_t{8} << 20));
+    ASSERT_FALSE(entry.empty());
+    const size_t flags = entry.find("VmFlags:");
+    ASSERT_NE(flags, std::string::npos) << entry;
+    EXPECT_NE(entry.find(" hg", flags), std::string::npos) << entry;
+}
+
+TEST(HugePages, SmallStorageIsLeftAlone) {
+    // Less than a whole aligned 2 MB page: nothing to advise, and the
+    // allocator's neighbouring memory is not touched.
+    std::vector<float> v;
+    reserve_huge(v, 1000);
+    const std::string entry = smaps_entry_of(v.data());
+    ASSERT_FALSE(entry.empty());
+    EXPECT_EQ(entry.find(" hg", entry.find("VmFlags:")), std::string::npos) << entry;
+    advise_huge_pages(nullptr, 0);  // nothing at all: no effect, no error
 }

@@ -16,6 +16,7 @@
 #include "golden_command.h"
 #include "relight_command.h"
 #include "render_command.h"
+#include "shot_scene.h"
 
 namespace peabody::cli {
 
@@ -25,7 +26,7 @@ namespace peabody::cli {
 struct ImagingCommands {
     const char* version;  // kVersion of the module's build
     size_t options_layout;  // imaging_options_layout() of the module's build
-    int (*render)(const RenderOptions&);
+    int (*render)(const RenderOptions&, ShotScene&);
     int (*contact_sheet)(const ContactSheetCliOptions&);
     int (*golden_record)(const GoldenOptions&);
     int (*golden_check)(const GoldenOptions&);
@@ -36,7 +37,7 @@ struct ImagingCommands {
 // one build.
 constexpr size_t imaging_options_layout() {
     return sizeof(RenderOptions) * 1000003u ^ sizeof(ContactSheetCliOptions) * 10007u ^ sizeof(GoldenOptions) * 101u ^
-           sizeof(RelightCliOptions) ^ sizeof(ImagingCommands) << 20;
+           sizeof(RelightCliOptions) ^ sizeof(ImagingCommands) << 20 ^ sizeof(ShotScene) << 24;
 }
 
 // The file name of the module, and the folder it is installed in relative to

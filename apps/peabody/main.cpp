@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fmt/format.h>
+#include <future>
 #include <iostream>
 #include <optional>
 
@@ -27,6 +28,7 @@
 #include "posture_command.h"
 #include "relight_command.h"
 #include "render_command.h"
+#include "shot_scene.h"
 
 namespace {
 
@@ -144,6 +146,22 @@ int run_bps(const BpsOptions& o) {
     return kExitOk;
 }
 
+// `render`: the scene is read while the imaging module loads, on another
+// thread, as each takes a large part of a second on a big scene
+// (shot_scene.h). Errors in the scene are reported by the render command,
+// after its flags are checked, as when it read the scene itself.
+int run_render_while_loading(const RenderOptions& o) {
+    std::future<const ImagingCommands*> imaging = std::async(std::launch::async, load_imaging_commands);
+    std::optional<ShotScene> scene;
+    try {
+        scene.emplace(o.scene, o.camera_xform);
+    } catch (const std::exception& e) {
+        imaging.wait();
+        return report_error("peabody render", as_error(e));
+    }
+    return imaging.get()->render(o, *scene);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -227,8 +245,8 @@ int main(int argc, char** argv) {
         }
         if (*render || *sheet || *golden.record || *golden.check || *relight) {
             // Only these commands load the image libraries (imaging_module.h).
+            if (*render) return run_render_while_loading(render_opts);
             const ImagingCommands* imaging = load_imaging_commands();
-            if (*render) return imaging->render(render_opts);
             if (*sheet) return imaging->contact_sheet(sheet_opts);
             if (*golden.record) return imaging->golden_record(golden_record_opts);
             if (*golden.check) return imaging->golden_check(golden_check_opts);

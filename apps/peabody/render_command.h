@@ -50,6 +50,9 @@ CLI::App* add_render_command(CLI::App& app, RenderOptions& opts);
 // argument left over looks like an image's name (`render scene.env
 // out.png`), else empty.
 std::string output_hint(const CLI::App& render);
-int run_render(const RenderOptions& opts);
+class ShotScene;
+// Renders `scene`, which the executable read from opts.scene (and
+// opts.camera_xform) while it loaded the imaging module (shot_scene.h).
+int run_render(const RenderOptions& opts, ShotScene& scene);
 
 }  // namespace peabody::cli

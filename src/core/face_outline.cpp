@@ -19,16 +19,21 @@ Imath::V3d newell_normal(std::span<const Imath::V3d> polygon) {
 }
 
 std::vector<Imath::V2d> project_to_plane(std::span<const Imath::V3d> polygon, const Imath::V3d& normal) {
+    std::vector<Imath::V2d> pts;
+    project_to_plane(polygon, normal, pts);
+    return pts;
+}
+
+void project_to_plane(std::span<const Imath::V3d> polygon, const Imath::V3d& normal, std::vector<Imath::V2d>& pts) {
     // Drop the axis the normal is largest along; keep the projection's
     // handedness by swapping the two remaining axes when that axis is negative.
     const Imath::V3d a(std::abs(normal.x), std::abs(normal.y), std::abs(normal.z));
     const int drop = a.x >= a.y && a.x >= a.z ? 0 : (a.y >= a.z ? 1 : 2);
     int u = (drop + 1) % 3, v = (drop + 2) % 3;
     if (normal[drop] < 0) std::swap(u, v);
-    std::vector<Imath::V2d> pts;
+    pts.clear();
     pts.reserve(polygon.size());
     for (const Imath::V3d& p : polygon) pts.emplace_back(p[u], p[v]);
-    return pts;
 }
 
 bool segments_cross(const Imath::V2d& a, const Imath::V2d& b, const Imath::V2d& c, const Imath::V2d& d) {

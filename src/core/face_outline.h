@@ -21,6 +21,9 @@ Imath::V3d newell_normal(std::span<const Imath::V3d> polygon);
 // seen from the side the normal points to, so a polygon whose normal this is
 // winds counter-clockwise. (The axis the normal is largest along is dropped.)
 std::vector<Imath::V2d> project_to_plane(std::span<const Imath::V3d> polygon, const Imath::V3d& normal);
+// The same into `out` (replacing what it held), for callers that project
+// many polygons and reuse one buffer.
+void project_to_plane(std::span<const Imath::V3d> polygon, const Imath::V3d& normal, std::vector<Imath::V2d>& out);
 
 // Twice the signed area of triangle o, a, b: positive when it turns left.
 inline double cross2(const Imath::V2d& o, const Imath::V2d& a, const Imath::V2d& b) {

@@ -1,5 +1,6 @@
 #include "render/render_mesh.h"
 
+#include "core/huge_pages.h"
 #include "render/triangulate.h"
 
 namespace peabody {
@@ -9,10 +10,19 @@ RenderMesh build_render_mesh(const Psurf& psurf) {
     const size_t faces = psurf.face_count();
     std::vector<Imath::V3d> polygon;
     std::vector<Triangle> triangles;
+    std::vector<Imath::V2d> projected;  // triangulate_polygon's buffer
+    // Zeroed arrays of the mesh's size, on huge pages (core/huge_pages.h).
+    auto zeroed = [](size_t n) {
+        std::vector<Imath::V3d> v;
+        reserve_huge(v, n);
+        v.resize(n, Imath::V3d(0, 0, 0));
+        return v;
+    };
 
-    // Unit normal of every renderable face; zero for faces that are not.
-    std::vector<Imath::V3d> face_normal(faces, Imath::V3d(0, 0, 0));
-    std::vector<Imath::V3d> node_normal(psurf.nodes.size(), Imath::V3d(0, 0, 0));
+    // Newell's normal of every renderable face (its length twice the area);
+    // zero for faces that are not.
+    std::vector<Imath::V3d> face_newell = zeroed(faces);
+    std::vector<Imath::V3d> node_normal = zeroed(psurf.nodes.size());
     for (size_t f = 0; f < faces; ++f) {
         if (psurf.face_degenerate(f)) continue;
         polygon.clear();
@@ -20,13 +30,15 @@ RenderMesh build_render_mesh(const Psurf& psurf) {
             polygon.push_back(psurf.nodes[psurf.face_vertices[k]]);
         const Imath::V3d n = newell_normal(polygon);
         if (n.length() == 0) continue;
-        face_normal[f] = n.normalized();
+        face_newell[f] = n;
         // Each smooth face counts once per node, whatever its size: the
         // average of unit normals, as Jack's Gouraud shading does, rather than
         // an area weighting that lets one big face dominate.
-        if (psurf.face_smooth[f])
+        if (psurf.face_smooth[f]) {
+            const Imath::V3d unit = n.normalized();
             for (uint32_t k = psurf.face_start[f]; k < psurf.face_start[f + 1]; ++k)
-                node_normal[psurf.face_vertices[k]] += face_normal[f];
+                node_normal[psurf.face_vertices[k]] += unit;
+        }
     }
     for (Imath::V3d& n : node_normal)
         if (n.length() > 0) n.normalize();
@@ -39,25 +51,26 @@ RenderMesh build_render_mesh(const Psurf& psurf) {
     // fresh pages each time.
     size_t expected = 0;
     for (size_t f = 0; f < faces; ++f)
-        if (face_normal[f].length() > 0) expected += psurf.face_start[f + 1] - psurf.face_start[f] - 2;
-    mesh.indices.reserve(3 * expected);
-    mesh.corner_normal.reserve(3 * expected);
-    mesh.triangle_face.reserve(expected);
-    mesh.triangle_attribute.reserve(expected);
-    mesh.triangle_normal.reserve(expected);
+        if (face_newell[f].length() > 0) expected += psurf.face_start[f + 1] - psurf.face_start[f] - 2;
+    reserve_huge(mesh.indices, 3 * expected);
+    reserve_huge(mesh.corner_normal, 3 * expected);
+    reserve_huge(mesh.triangle_face, expected);
+    reserve_huge(mesh.triangle_attribute, expected);
+    reserve_huge(mesh.triangle_normal, expected);
     std::vector<EdgePoint> extra;  // with node numbers for the face's corners
     std::vector<EdgePoint> edge_points;
     const uint32_t node_count = static_cast<uint32_t>(psurf.nodes.size());
     auto extra_position = [&](const EdgePoint& e) { return e.mix([&](uint32_t node) { return psurf.nodes[node]; }); };
     for (size_t f = 0; f < faces; ++f) {
-        if (face_normal[f].length() == 0) continue;
+        const Imath::V3d& newell = face_newell[f];
+        if (newell.length() == 0) continue;
         const uint32_t first = psurf.face_start[f];
         const uint32_t size = psurf.face_start[f + 1] - first;
         polygon.clear();
         for (uint32_t k = first; k < psurf.face_start[f + 1]; ++k) polygon.push_back(psurf.nodes[psurf.face_vertices[k]]);
         triangles.clear();
         edge_points.clear();
-        triangulate_polygon(polygon, triangles, edge_points);
+        triangulate_polygon(polygon, newell, triangles, edge_points, projected);
         const uint32_t first_extra = node_count + static_cast<uint32_t>(extra.size());
         for (EdgePoint e : edge_points) {
             for (uint32_t* corner : {&e.from, &e.to, &e.other_from, &e.other_to})
@@ -65,7 +78,7 @@ RenderMesh build_render_mesh(const Psurf& psurf) {
             extra.push_back(e);
         }
         const bool smooth = psurf.face_smooth[f];
-        const Imath::V3f fn(face_normal[f]);
+        const Imath::V3f fn(newell.normalized());
         auto shading_normal = [&](uint32_t node) {
             if (!smooth) return fn;
             const Imath::V3d nn = node < node_count ? node_normal[node]
@@ -84,7 +97,7 @@ RenderMesh build_render_mesh(const Psurf& psurf) {
             mesh.triangle_normal.push_back(fn);
         }
     }
-    mesh.positions.reserve((psurf.nodes.size() + extra.size()) * 3 + 1);
+    reserve_huge(mesh.positions, (psurf.nodes.size() + extra.size()) * 3 + 1);
     auto push_position = [&](const Imath::V3d& p) {
         mesh.positions.push_back(static_cast<float>(p.x));
         mesh.positions.push_back(static_cast<float>(p.y));

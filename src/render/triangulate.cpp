@@ -176,9 +176,14 @@ bool polygon_is_convex(std::span<const Imath::V3d> polygon, const Imath::V3d& no
 
 size_t triangulate_polygon(std::span<const Imath::V3d> polygon, std::vector<Triangle>& out,
                            std::vector<EdgePoint>& edge_points) {
+    std::vector<Imath::V2d> projected;
+    return triangulate_polygon(polygon, newell_normal(polygon), out, edge_points, projected);
+}
+
+size_t triangulate_polygon(std::span<const Imath::V3d> polygon, const Imath::V3d& normal, std::vector<Triangle>& out,
+                           std::vector<EdgePoint>& edge_points, std::vector<Imath::V2d>& projected) {
     const size_t count = polygon.size();
     if (count < 3) return 0;
-    const Imath::V3d normal = newell_normal(polygon);
     const double scale = [&] {
         double s = 0;
         for (const Imath::V3d& p : polygon) s = std::max({s, std::abs(p.x), std::abs(p.y), std::abs(p.z)});
@@ -197,7 +202,14 @@ size_t triangulate_polygon(std::span<const Imath::V3d> polygon, std::vector<Tria
         if (area3(position(a), position(b), position(c)) > min_area) out.push_back({a, b, c});
     };
 
-    const std::vector<Imath::V2d> pts = project_to_plane(polygon, normal);
+    // A triangle neither crosses itself nor has a corner to clip: it is
+    // itself (as the fan and the ear clipping below would both give it).
+    if (count == 3) {
+        emit(0, 1, 2);
+        return out.size() - before;
+    }
+    project_to_plane(polygon, normal, projected);
+    const std::span<const Imath::V2d> pts = projected;
     const std::vector<OutlineCrossing> crossings = outline_crossings(pts);
     if (crossings.size() > kMaxOutlineCrossings) return 0;
     if (!crossings.empty()) {

@@ -67,5 +67,10 @@ bool polygon_is_convex(std::span<const Imath::V3d> polygon, const Imath::V3d& no
 // triangle is edge_points[k] of those appended by this call.
 size_t triangulate_polygon(std::span<const Imath::V3d> polygon, std::vector<Triangle>& out,
                            std::vector<EdgePoint>& edge_points);
+// The same for a polygon whose newell_normal is already known, with
+// `projected` a buffer reused from call to call: what a whole mesh's faces
+// are split with (render_mesh.cpp).
+size_t triangulate_polygon(std::span<const Imath::V3d> polygon, const Imath::V3d& normal, std::vector<Triangle>& out,
+                           std::vector<EdgePoint>& edge_points, std::vector<Imath::V2d>& projected);
 
 }  // namespace peabody

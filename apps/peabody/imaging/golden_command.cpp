@@ -115,7 +115,7 @@ int render_golden_frames(const GoldenOptions& o, const char* command, ShotScene&
         std::optional<tbb::global_control> threads;
         if (o.threads > 0)
             threads.emplace(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(o.threads));
-        const std::unique_ptr<ShotRenderer> shot = loaded.shot(settings);
+        const std::unique_ptr<ShotRenderer> shot = make_shot(loaded, settings);
         loaded.print_diagnostics();
         const std::vector<std::string> outputs{(into / m.files).string()};
         const FrameJob job{.shot = *shot,

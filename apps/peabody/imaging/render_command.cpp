@@ -56,7 +56,7 @@ void check_outputs(const RenderOptions& o, const std::vector<int>& frames, const
     }
 }
 
-int render(const RenderOptions& o, std::optional<ShotScene>& loaded) {
+int render(const RenderOptions& o, ShotScene& loaded, bool& reached_scene) {
     const Limits limits = limits_of(o.scene);
     ShotSettings settings = read_shot_settings(
         o.resolution, o.spp, o.fps, o.fov_deg, o.falloff, o.camera_given ? std::optional(o.camera) : std::nullopt,
@@ -76,19 +76,21 @@ int render(const RenderOptions& o, std::optional<ShotScene>& loaded) {
 
     std::vector<int> frames;
     if (o.frames_given) frames = frames_option(o.frames, limits.frames);
-    loaded.emplace(o.scene, o.camera_xform);
-    if (loaded->has_errors()) {
-        loaded->print_diagnostics();
+    // The flags are read; from here on the scene's diagnostics are part of
+    // what the command reports.
+    reached_scene = true;
+    if (loaded.has_errors()) {
+        loaded.print_diagnostics();
         return kExitBadInput;
     }
     if (!o.frames_given)
-        frames = o.frame_given ? std::vector<int>{o.frame} : loaded->default_frames(o.fps, limits.frames);
+        frames = o.frame_given ? std::vector<int>{o.frame} : loaded.default_frames(o.fps, limits.frames);
     check_outputs(o, frames, image_options);
 
     std::optional<tbb::global_control> threads;
     if (o.threads > 0) threads.emplace(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(o.threads));
-    const std::unique_ptr<ShotRenderer> shot = loaded->shot(settings);
-    loaded->print_diagnostics();
+    const std::unique_ptr<ShotRenderer> shot = make_shot(loaded, settings);
+    loaded.print_diagnostics();
 
     // A single frame reports in JSON only when asked; a sequence as --progress says.
     const bool sequence = frames.size() > 1;
@@ -98,7 +100,7 @@ int render(const RenderOptions& o, std::optional<ShotScene>& loaded) {
     const FrameJob job{
         .shot = *shot,
         .command = kCommand,
-        .fingerprints = render_fingerprints(*shot, image_options, o.outputs, loaded->sources(), loaded->scene()),
+        .fingerprints = render_fingerprints(*shot, image_options, o.outputs, loaded.sources(), loaded.scene()),
         .stamp = o.stamp,
         .image_options = image_options,
         .outputs = o.outputs,
@@ -111,14 +113,15 @@ int render(const RenderOptions& o, std::optional<ShotScene>& loaded) {
 
 }  // namespace
 
-int run_render(const RenderOptions& o) {
+int run_render(const RenderOptions& o, ShotScene& scene) {
     // The one place render's errors are reported: after what the scene's
-    // load said, when it was loaded.
-    std::optional<ShotScene> loaded;
+    // load said, once the flags have been read (a flag at fault is reported
+    // alone, as before the scene is looked at).
+    bool reached_scene = false;
     try {
-        return render(o, loaded);
+        return render(o, scene, reached_scene);
     } catch (const Error& e) {
-        if (loaded) loaded->print_diagnostics();
+        if (reached_scene) scene.print_diagnostics();
         return report_error(kCommand, e);
     }
 }

@@ -7,7 +7,6 @@
 #include <utility>
 
 #include "core/error.h"
-#include "core/expression_text.h"
 #include "core/units.h"
 
 namespace peabody::cli {
@@ -53,28 +52,9 @@ ShotSettings read_shot_settings(const std::string& resolution, int spp, double f
 
 std::string falloff_name(Falloff falloff) { return falloff == Falloff::InverseSquare ? "inverse-square" : "none"; }
 
-ShotScene::ShotScene(const SceneOptions& options, const std::string& camera_xform)
-    : scene_(load_scene(options.scene, load_options(options), sources_, sink_)) {
-    if (!camera_xform.empty() && !sink_.has_errors())
-        camera_transform_ = evaluate_transform_text("--camera-xform", camera_xform, sources_, sink_);
-    if (!sink_.has_errors()) animation_.emplace(scene_);
-}
-
-std::vector<int> ShotScene::default_frames(double fps, size_t max_frames) const {
-    FrameList frames = peabody::default_frames(*animation_, fps, max_frames);
-    if (!frames.ok()) throw input_error(frames.error);
-    return std::move(frames.frames);
-}
-
-std::unique_ptr<ShotRenderer> ShotScene::shot(ShotSettings settings) {
-    settings.camera_transform = camera_transform_;
-    return std::make_unique<ShotRenderer>(scene_, *animation_, settings, sink_);
-}
-
-void ShotScene::print_diagnostics() {
-    if (printed_) return;
-    printed_ = true;
-    cli::print_diagnostics(sink_, sources_);
+std::unique_ptr<ShotRenderer> make_shot(ShotScene& scene, ShotSettings settings) {
+    settings.camera_transform = scene.camera_transform();
+    return std::make_unique<ShotRenderer>(scene.scene(), scene.animation(), settings, scene.diagnostics());
 }
 
 }  // namespace peabody::cli
