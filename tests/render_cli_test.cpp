@@ -308,6 +308,10 @@ TEST(RenderCli, BadInputIsFoundBeforeRenderingAndWritesNothing) {
     const Case cases[] = {
         {{"-o", "x.nosuchformat"}, "no image format is known for the extension '.nosuchformat'"},
         {{"-o", "x.exr", "--res", "640"}, "--res: expected WIDTHxHEIGHT"},
+        {{"-o", "x.exr", "--res", "64 x48"}, "--res: expected WIDTHxHEIGHT such as 1920x1080, not '64 x48'"},
+        {{"-o", "x.exr", "--res", "+64x48"}, "--res: expected WIDTHxHEIGHT such as 1920x1080, not '+64x48'"},
+        {{"-o", "x.exr", "--res", "64x48 "}, "--res: expected WIDTHxHEIGHT such as 1920x1080, not '64x48 '"},
+        {{"-o", "x.exr", "--res", "64x-48"}, "--res: expected WIDTHxHEIGHT such as 1920x1080, not '64x-48'"},
         {{"-o", "x.exr", "--res", "0x10"}, "each side must be 1 to"},
         {{"-o", "x.exr", "--res", "100000x100000"}, "each side must be 1 to"},
         {{"-o", "x.exr", "--spp", "0"}, "--spp"},
@@ -326,6 +330,48 @@ TEST(RenderCli, BadInputIsFoundBeforeRenderingAndWritesNothing) {
     EXPECT_EQ(r.exit_code, 2);
     EXPECT_NE(r.err.find("broken.env:1:32: error: cannot find psurf 'missing.pss'"), std::string::npos) << r.err;
     EXPECT_EQ(files_in(s.dir.path()), (std::vector<std::string>{"broken.env", "wall.env", "wall.pss"}));
+}
+
+TEST(RenderCli, APsurfOnItsOwnIsRenderedAsTheOneSegmentOfAFigureAtTheOrigin) {
+    // `render wall.pss` shows what an environment holding just that psurf,
+    // as a segment at the origin, shows: framed and lit by default.
+    TempDir dir;
+    dir.write("wall.pss", kWallPss);
+    dir.write("segment.pss", kWallPss);  // a keyword cannot name the figure
+    dir.write("by_hand.env", R"(
+figure wall {
+    segment wall { psurf = "wall.pss"; site base->location = trans(0cm,0cm,0cm); }
+    root = wall.base;
+}
+)");
+    const std::vector<std::string> settings = {"--res", "32x24", "--spp", "4"};
+    auto render = [&](const std::string& scene, const std::string& out) {
+        std::vector<std::string> args = {"render", scene, "-o", out};
+        args.insert(args.end(), settings.begin(), settings.end());
+        return run_peabody(args, dir.path().string());
+    };
+    const auto lone = render("wall.pss", "lone.png");
+    ASSERT_EQ(lone.exit_code, 0) << lone.err;
+    EXPECT_EQ(lone.err, "") << "no light is what was asked for: nothing to warn about";
+    const auto keyword = render("segment.pss", "keyword.png");
+    ASSERT_EQ(keyword.exit_code, 0) << keyword.err;
+    const auto by_hand = render("by_hand.env", "by_hand.png");
+    ASSERT_EQ(by_hand.exit_code, 0) << by_hand.err;
+    EXPECT_NE(by_hand.err.find("the scene has no light"), std::string::npos) << by_hand.err;
+
+    const Image expected = read_image(dir.path() / "by_hand.png");
+    for (const char* name : {"lone.png", "keyword.png"}) {
+        const Image got = read_image(dir.path() / name);
+        EXPECT_EQ(got.pixels, expected.pixels) << name;
+    }
+    EXPECT_EQ(expected.at(16, 12, 3), 1.0f) << "the wall fills the middle of the automatic view";
+
+    const auto missing = render("nothere.pss", "missing.png");
+    EXPECT_EQ(missing.exit_code, 2);
+    EXPECT_NE(missing.err.find("nothere.pss: error: cannot read 'nothere.pss': No such file or directory"),
+              std::string::npos)
+        << missing.err;
+    EXPECT_FALSE(fs::exists(dir.path() / "missing.png"));
 }
 
 TEST(RenderCli, UnwritableOutputFailsAndLeavesNothing) {

@@ -159,7 +159,15 @@ int run_render_while_loading(const RenderOptions& o) {
         imaging.wait();
         return report_error("peabody render", as_error(e));
     }
-    return imaging.get()->render(o, *scene);
+    const ImagingCommands* commands = nullptr;
+    try {
+        commands = imaging.get();
+    } catch (const Error&) {
+        // The scene's own errors first, as they need fixing too.
+        if (scene->has_errors()) scene->print_diagnostics();
+        throw;
+    }
+    return commands->render(o, *scene);
 }
 
 }  // namespace

@@ -37,7 +37,7 @@ std::string output_hint(const CLI::App& render) {
 
 CLI::App* add_render_command(CLI::App& app, RenderOptions& o) {
     CLI::App* cmd = app.add_subcommand("render", "Ray-trace the posed environment into images (EXR, PNG, ...)");
-    add_scene_options(cmd, o.scene);
+    add_scene_options(cmd, o.scene, "The environment (.env) to render, or a psurf (.pss, .bps) to render on its own");
     cmd->add_option("-o,--output", o.outputs,
                     "Image to write; the extension picks the format (.exr scene-linear with AOVs, .png display-referred, "
                     "any other OpenImageIO format). #### or %04d is the frame number. Repeatable.")

@@ -25,12 +25,16 @@ namespace peabody::cli {
 
 class ShotScene {
 public:
-    // Loads `options.scene`, then evaluates `camera_xform` when it is not
+    // Loads `options.scene` (an environment, or a psurf file on its own),
+    // then evaluates `camera_xform` when it is not
     // empty and the scene loaded without errors.
     ShotScene(const SceneOptions& options, const std::string& camera_xform);
     ShotScene(const ShotScene&) = delete;
     ShotScene& operator=(const ShotScene&) = delete;
 
+    // A psurf file read as a scene on its own (`peabody render part.pss`):
+    // the one segment of a figure at the origin, with no camera or light.
+    bool psurf_on_its_own() const { return psurf_on_its_own_; }
     // Errors in the scene or the camera transform (in the diagnostics).
     bool has_errors() const { return sink_.has_errors(); }
     const Scene& scene() const { return scene_; }
@@ -53,6 +57,7 @@ private:
     Scene scene_;
     std::optional<Animation> animation_;
     std::optional<Transform> camera_transform_;
+    bool psurf_on_its_own_ = false;
     bool printed_ = false;
 };
 

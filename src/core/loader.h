@@ -4,6 +4,7 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 
 #include "core/diagnostics.h"
 #include "core/file_search.h"
@@ -35,6 +36,10 @@ Scene load_scene(const std::string& path, const LoadOptions& options, SourceMana
 // diagnostics and gives the folder relative names are found from).
 Scene load_scene_text(const std::string& path, std::string text, const LoadOptions& options, SourceManager& sources,
                       DiagnosticSink& sink);
+
+// Whether `word` is one of the language's keywords, which cannot name a
+// figure, segment, site or variable.
+bool is_keyword(std::string_view word);
 
 // Binds references and plans posing; called by load_scene (resolve.cpp).
 void resolve_scene(Scene& scene, const LoadOptions& options, SourceManager& sources, DiagnosticSink& sink);

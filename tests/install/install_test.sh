@@ -98,5 +98,22 @@ else
     fail "cannot compile the foreign module: $(cat foreign.err)"
 fi
 
+# A module cut short (a copy that stopped) is refused with a reason, not a
+# SIGBUS inside the dynamic loader.
+head -c 100000 "$tmp"/prefix/lib*/peabody/peabody-imaging.so > alone/peabody-imaging.so
+expect_refused cut "with a module cut short" \
+    '^peabody: error: cannot load the image module .*alone/peabody-imaging\.so: it is cut short: 100000 bytes, where its contents reach byte [0-9]+; reinstall peabody$'
+
+# Without its module, render still shows what is wrong with the scene it
+# read meanwhile, before the module's error.
+rm alone/peabody-imaging.so
+printf 'figure {\n' > broken.env
+alone/peabody render broken.env -o out/broken.png >broken.out 2>&1
+rc=$?
+[[ $rc -eq 1 ]] || fail "render of a broken scene without the module exited $rc, not 1"
+grep -q '^broken.env:1:' broken.out || fail "render without the module hid the scene's errors: $(cat broken.out)"
+grep -q '^peabody: error: the image module (peabody-imaging.so) is missing' broken.out ||
+    fail "render of a broken scene without the module said: $(cat broken.out)"
+
 if ((failures)); then exit 1; fi
 echo PASS

@@ -2,8 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <charconv>
 #include <cstdint>
-#include <sstream>
 #include <utility>
 
 #include "core/error.h"
@@ -16,10 +16,15 @@ namespace {
 // Limits (--limit resolution=, pixels=) keep a typo from asking for more
 // memory than any machine has.
 std::pair<int, int> parse_resolution(const std::string& text, const Limits& limits) {
+    // Digits, an x, digits: no sign, no spaces, nothing after (a stream
+    // would take "+640 x 480").
     long long w = 0, h = 0;
-    char x = 0, rest = 0;
-    std::istringstream in(text);
-    if (!(in >> w >> x >> h) || (x != 'x' && x != 'X') || (in >> rest))
+    const char* const end = text.data() + text.size();
+    const auto [after_w, w_error] = std::from_chars(text.data(), end, w);
+    const bool w_ok = w_error == std::errc() && after_w != end && (*after_w == 'x' || *after_w == 'X');
+    const auto [after_h, h_error] =
+        w_ok ? std::from_chars(after_w + 1, end, h) : std::from_chars_result{after_w, std::errc::invalid_argument};
+    if (!w_ok || h_error != std::errc() || after_h != end || text.front() == '-' || after_w[1] == '-')
         throw input_error(fmt::format("--res: expected WIDTHxHEIGHT such as 1920x1080, not '{}'", text));
     const auto side = static_cast<long long>(limits.resolution);
     if (w < 1 || h < 1 || w > side || h > side)
@@ -54,7 +59,11 @@ std::string falloff_name(Falloff falloff) { return falloff == Falloff::InverseSq
 
 std::unique_ptr<ShotRenderer> make_shot(ShotScene& scene, ShotSettings settings) {
     settings.camera_transform = scene.camera_transform();
-    return std::make_unique<ShotRenderer>(scene.scene(), scene.animation(), settings, scene.diagnostics());
+    // A psurf on its own has no light by construction, and its default
+    // headlight is what the user asked for: nothing to warn about.
+    DiagnosticSink unheeded;
+    return std::make_unique<ShotRenderer>(scene.scene(), scene.animation(), settings,
+                                          scene.psurf_on_its_own() ? unheeded : scene.diagnostics());
 }
 
 }  // namespace peabody::cli
