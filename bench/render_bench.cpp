@@ -45,6 +45,8 @@
 #include <string_view>
 #include <vector>
 
+#include "core/pose.h"
+#include "core/posed_scene.h"
 #include "core/posing.h"
 #include "core/psurf.h"
 #include "core/transform.h"
@@ -711,7 +713,11 @@ void rays_from_log(RayLog& log, PrimaryRays& primary, ShadowRays& shadow) {
 
 struct Fixture {
     Shapes shapes;
-    PosedScene posed, moved;
+    PosedScene posed;  // as built by hand, for its names
+    // Its description (core/posed_scene.h), the pose the rays are made for
+    // and the second pose bench_recommit alternates with.
+    DescribedPose described;
+    Pose moved;
     std::unique_ptr<EmbreeScene> embree;
     EmbreeStats first_stats;  // of the first construction, in a fresh process
     RenderCamera camera;
@@ -773,18 +779,18 @@ void bench_recommit(benchmark::State& state) {
     bool to_moved = true;
     for (auto _ : state) {
         const auto start = Clock::now();
-        g->embree->update(to_moved ? g->moved : g->posed);
+        g->embree->update(to_moved ? g->moved : g->described.pose);
         g->update_ms.push_back(seconds_since(start) * 1e3);
         g->recommit_ms.push_back(g->embree->stats().top_commit_ms);
         state.SetIterationTime(g->embree->stats().top_commit_ms / 1e3);
         to_moved = !to_moved;
     }
-    g->embree->update(g->posed);  // back to the pose the rays were made for
+    g->embree->update(g->described.pose);  // back to the pose the rays were made for
 }
 
 void bench_blas_build(benchmark::State& state) {
     for (auto _ : state) {
-        EmbreeScene scene(g->posed);
+        EmbreeScene scene(g->described.scene, g->described.pose);
         state.SetIterationTime(scene.stats().blas_build_ms / 1e3);
     }
 }
@@ -918,8 +924,9 @@ RenderCamera close_up(RenderCamera camera, const Imath::V3d& center) {
 void setup() {
     g->shapes = make_shapes();
     g->posed = make_posed_scene(g->shapes, false);
-    g->moved = make_posed_scene(g->shapes, true);
-    g->embree = std::make_unique<EmbreeScene>(g->posed);
+    g->described = describe(g->posed);
+    g->moved = flat_pose(make_posed_scene(g->shapes, true), PoseLayout(g->described.scene));
+    g->embree = std::make_unique<EmbreeScene>(g->described.scene, g->described.pose);
     g->first_stats = g->embree->stats();
     g->rss_scene_mb = peak_rss_mb();
     const Imath::Box3d figures = figure_bounds(*g->embree, g->posed);

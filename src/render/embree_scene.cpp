@@ -113,10 +113,6 @@ EmbreeScene::EmbreeScene(const Scene& scene, const Pose& pose) : layout_(pose.la
     update(pose);
 }
 
-EmbreeScene::EmbreeScene(const PosedScene& posed) : EmbreeScene(describe(posed)) {}
-
-EmbreeScene::EmbreeScene(const DescribedPose& described) : EmbreeScene(described.scene, described.pose) {}
-
 void EmbreeScene::place_instances(const Pose& pose) {
     if (pose.segments.size() != layout_.segment_count() || pose.lights.size() != lights_.size())
         throw Error("the pose is not of the scene the Embree scene was built for");
@@ -142,8 +138,6 @@ void EmbreeScene::update(const Pose& pose) {
     place_instances(pose);
     stats_.top_commit_ms = device_.commit_scenes();
 }
-
-void EmbreeScene::update(const PosedScene& posed) { update(flat_pose(posed, layout_)); }
 
 Imath::Box3d EmbreeScene::world_bounds() const {
     Imath::Box3d box;

@@ -23,7 +23,6 @@
 #include <vector>
 
 #include "core/pose.h"
-#include "core/posed_scene.h"
 #include "core/scene.h"
 #include "render/embree_device.h"
 #include "render/render_mesh.h"
@@ -96,10 +95,6 @@ public:
     // of `scene`) puts it. Keeps nothing of `scene`. Throws an Error on
     // Embree errors, or when `pose` is not of `scene`.
     EmbreeScene(const Scene& scene, const Pose& pose);
-    // A scene built by hand as a PosedScene, without a description
-    // (bench/render_bench.cpp): as describe() (core/posed_scene.h) turns it
-    // into one, and its lights' positions and colours as written.
-    explicit EmbreeScene(const PosedScene& posed);
     EmbreeScene(const EmbreeScene&) = delete;
     EmbreeScene& operator=(const EmbreeScene&) = delete;
 
@@ -108,9 +103,6 @@ public:
     // levels. Throws an Error when `pose` has not as many segments and
     // lights as that scene.
     void update(const Pose& pose);
-    // The same for a PosedScene built by hand, of the same figures, segments
-    // and lights as at construction.
-    void update(const PosedScene& posed);
 
     const EmbreeDevice& device() const { return device_; }
     // The device scene shadow rays towards light `l` of lights() are traced
@@ -127,7 +119,6 @@ public:
     const EmbreeStats& stats() const { return stats_; }
 
 private:
-    explicit EmbreeScene(const DescribedPose& described);
     void place_instances(const Pose& pose);
 
     // Declared before the device, so destroyed after it: the device's
