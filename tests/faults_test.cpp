@@ -258,6 +258,39 @@ TEST_P(TerminatedAt, ResumesByteIdentical) {
     expect_identical_to_reference(dir.path());
 }
 
+// A hang-up (the terminal or the ssh session closing) stops the render as
+// SIGTERM does: exit 129, whole frames only, and --resume finishes it.
+TEST_F(Faults, AHangUpStopsCleanlyAndResumesByteIdentical) {
+    TempDir dir;
+    const RunResult hung_up = interrupt_at(dir.path(), "before-frame", SIGHUP);
+    EXPECT_EQ(hung_up.exit_code, 128 + SIGHUP) << hung_up.err;
+    EXPECT_TRUE(temporaries_in(dir.path()).empty());
+    EXPECT_EQ(outputs_in(dir.path()), first_three_frames());
+    const RunResult resumed = run_peabody(shot_args(dir.path(), {"--resume"}));
+    ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+    expect_identical_to_reference(dir.path());
+}
+
+// Under nohup (SIGHUP ignored when peabody starts) a hang-up changes
+// nothing: the render goes on to the end.
+TEST_F(Faults, AnIgnoredHangUpStaysIgnored) {
+    TempDir dir;
+    struct sigaction ignore {}, before {};
+    ignore.sa_handler = SIG_IGN;
+    ASSERT_EQ(sigaction(SIGHUP, &ignore, &before), 0);  // inherited by the child across exec
+    RunResult r;
+    {
+        PeabodyProcess p(shot_args(dir.path(), {"-t", "2"}), {}, {"PEABODY_TEST_STOP_AT=before-frame:3"});
+        sigaction(SIGHUP, &before, nullptr);
+        ASSERT_TRUE(p.wait_until_stopped(120)) << "never reached before-frame of frame 3";
+        p.signal(SIGHUP);
+        p.signal(SIGCONT);
+        r = p.wait(120);
+    }
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    expect_identical_to_reference(dir.path());
+}
+
 // "mid-write" -> "MidWrite": a test name gtest accepts.
 std::string point_name(const ::testing::TestParamInfo<const char*>& point) {
     std::string name;
