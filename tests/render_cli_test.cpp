@@ -109,6 +109,20 @@ TEST(RenderCli, StampRecordsDateAndRenderTime) {
     EXPECT_GT(t->get_float(), 0.0f);
 }
 
+TEST(RenderCli, APngHoldsTheNumbersAsText) {
+    // A PNG keeps text only: the frame, samples, time and frame rate (and
+    // with --stamp the render time) are written as they print.
+    WallScene s;
+    ASSERT_EQ(s.render({"-o", "wall.png", "--stamp", "--frame", "36"}).exit_code, 0);
+    const Image img = read_image(s / "wall.png");
+    EXPECT_EQ(img.spec.get_string_attribute("peabody:frame"), "36");
+    EXPECT_EQ(img.spec.get_string_attribute("peabody:spp"), "4");
+    EXPECT_EQ(img.spec.get_string_attribute("peabody:time"), "1.5");  // 36 / 24
+    EXPECT_EQ(img.spec.get_string_attribute("peabody:fps"), "24");
+    EXPECT_GT(std::stod(img.spec.get_string_attribute("peabody:render_time", "0")), 0.0);
+    EXPECT_EQ(img.spec.get_string_attribute("DateTime").size(), 19u);
+}
+
 TEST(RenderCli, ExrLayersPrecisionAndMetadata) {
     WallScene s;
     ASSERT_EQ(s.render({"-o", "wall.exr"}).exit_code, 0);

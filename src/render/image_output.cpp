@@ -93,10 +93,16 @@ std::string join_names(const std::vector<std::string>& names) {
 }
 
 void add_metadata(OIIO::ImageSpec& spec, const ImageMetadata& meta, const std::string& colorspace, bool exr) {
+    // A PNG holds text only (OpenImageIO's writer drops other attributes):
+    // there the numbers are written as text, as they print.
+    auto number = [&](const char* name, auto value) {
+        if (exr) spec.attribute(name, value);
+        else spec.attribute(name, fmt::format("{}", value));
+    };
     spec.attribute("Software", meta.software);
     if (meta.stamped) {
         spec.attribute("DateTime", meta.date_time);
-        spec.attribute("peabody:render_time", static_cast<float>(meta.render_seconds));
+        number("peabody:render_time", static_cast<float>(meta.render_seconds));
     } else if (exr) {
         // OIIO's EXR writer stamps capDate with the current time unless
         // DateTime is given; an empty one keeps identical renders identical.
@@ -104,10 +110,10 @@ void add_metadata(OIIO::ImageSpec& spec, const ImageMetadata& meta, const std::s
     }
     spec.attribute("peabody:scene", meta.scene);
     spec.attribute("peabody:camera", meta.camera);
-    spec.attribute("peabody:frame", meta.frame);
-    spec.attribute("peabody:spp", meta.spp);
-    spec.attribute("peabody:time", static_cast<float>(meta.time));  // seconds: frame / fps
-    spec.attribute("peabody:fps", static_cast<float>(meta.fps));
+    number("peabody:frame", meta.frame);
+    number("peabody:spp", meta.spp);
+    number("peabody:time", static_cast<float>(meta.time));  // seconds: frame / fps
+    number("peabody:fps", static_cast<float>(meta.fps));
     Imath::M44f w2c(meta.world_to_camera), w2n(meta.world_to_ndc);
     spec.attribute("worldToCamera", OIIO::TypeMatrix44, &w2c);
     spec.attribute("worldToNDC", OIIO::TypeMatrix44, &w2n);
