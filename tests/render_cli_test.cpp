@@ -321,6 +321,9 @@ TEST(RenderCli, BadInputIsFoundBeforeRenderingAndWritesNothing) {
     };
     const Case cases[] = {
         {{"-o", "x.nosuchformat"}, "no image format is known for the extension '.nosuchformat'"},
+        {{"-o", "x.null"}, "'x.null': the 'null' format writes nothing; write .exr, .png"},
+        {{"-o", "x.term"}, "'x.term': the 'term' format prints to the terminal instead of writing a file"},
+        {{"-o", "x.zfile"}, "'x.zfile': the 'zfile' format holds one depth channel, not a colour image"},
         {{"-o", "x.exr", "--res", "640"}, "--res: expected WIDTHxHEIGHT"},
         {{"-o", "x.exr", "--res", "64 x48"}, "--res: expected WIDTHxHEIGHT such as 1920x1080, not '64 x48'"},
         {{"-o", "x.exr", "--res", "+64x48"}, "--res: expected WIDTHxHEIGHT such as 1920x1080, not '+64x48'"},

@@ -328,6 +328,15 @@ void check_image_output(const std::string& path, const ImageOptions& options) {
         throw input_error(
             fmt::format("'{}': no image format is known for the extension '{}'", path, lower_extension(path)));
     }
+    // OpenImageIO's writers that make no image file of a render: they
+    // would fail on every frame (or print it), so they are refused here.
+    const std::string format = out->format_name();
+    if (format == "null" || format == "term" || format == "zfile")
+        throw input_error(fmt::format("'{}': the '{}' format {}; write .exr, .png, .tif, .jpg or another image format",
+                                      path, format,
+                                      format == "null"    ? "writes nothing"
+                                      : format == "term" ? "prints to the terminal instead of writing a file"
+                                                         : "holds one depth channel, not a colour image"));
     if (is_exr(path) &&
         std::find(kExrCompressions.begin(), kExrCompressions.end(), options.compression) == kExrCompressions.end()) {
         std::string known;
