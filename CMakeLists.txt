@@ -109,7 +109,8 @@ target_link_libraries(peabody_render
 # The SIMD kernels keep every multiply and add apart, as the scalar code
 # they are tested against does, so their results do not depend on whether
 # the instruction set has fused multiply-add.
-set_source_files_properties(${PROJECT_SOURCE_DIR}/src/render/render_kernels.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+set_source_files_properties(${PROJECT_SOURCE_DIR}/src/render/render_kernels.cpp ${PROJECT_SOURCE_DIR}/src/render/hit_kernels.cpp
+  PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 
 # The fuzz tree (build-fuzz, scripts/fuzz) needs nothing beyond the three
 # libraries above, all instrumented through peabody_core's peabody_sanitize:

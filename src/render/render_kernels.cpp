@@ -25,7 +25,7 @@ using VU = hn::Vec<DU>;
 // Kensler's hashed permutation of [0, l) keyed on p, lane by lane: the
 // do-while loop runs until every lane has landed in [0, l). The final
 // rotation by `rot` (in [0, l)) is sampling.cpp's multiply-shift of p.
-VU permute(DU du, VU i, uint32_t l, VU p, VU rot) {
+HWY_INLINE VU permute(DU du, VU i, uint32_t l, VU p, VU rot) {
     uint32_t w = l - 1;
     w |= w >> 1;
     w |= w >> 2;
@@ -66,10 +66,10 @@ VU permute(DU du, VU i, uint32_t l, VU p, VU rot) {
 }
 
 // The rotation of permute(): ((p >> 16) * l) >> 16, in [0, l) for l <= 2^16.
-VU rotation(DU du, VU p, uint32_t l) { return hn::ShiftRight<16>(hn::Mul(hn::ShiftRight<16>(p), hn::Set(du, l))); }
+HWY_INLINE VU rotation(DU du, VU p, uint32_t l) { return hn::ShiftRight<16>(hn::Mul(hn::ShiftRight<16>(p), hn::Set(du, l))); }
 
 // A hashed value in [0, 1) with 24 bits, exact in float.
-VF rand_unit(DF df, DU du, VU i, VU p) {
+HWY_INLINE VF rand_unit(DF df, DU du, VU i, VU p) {
     i = hn::Xor(i, p);
     i = hn::Xor(i, hn::ShiftRight<17>(i));
     i = hn::Xor(i, hn::ShiftRight<10>(i));
@@ -86,7 +86,7 @@ VF rand_unit(DF df, DU du, VU i, VU p) {
 
 // The filter's offset for u in [0, 1): from the inverse table, linearly
 // between its entries (PixelFilter::offset_f, the same operations).
-VF filter_offset(DF df, VF u, const float* table) {
+HWY_INLINE VF filter_offset(DF df, VF u, const float* table) {
     const DI di;
     const auto upper = hn::Gt(u, hn::Set(df, 0.5f));
     const VF v = hn::IfThenElse(upper, hn::Sub(hn::Set(df, 1.0f), u), u);
@@ -162,7 +162,7 @@ void CameraPacket(const CameraBasis& cam, const SampleSetup& smp, const PixelBlo
     }
 }
 
-VF dot(VF ax, VF ay, VF az, VF bx, VF by, VF bz) { return hn::Add(hn::Add(hn::Mul(ax, bx), hn::Mul(ay, by)), hn::Mul(az, bz)); }
+HWY_INLINE VF dot(VF ax, VF ay, VF az, VF bx, VF by, VF bz) { return hn::Add(hn::Add(hn::Mul(ax, bx), hn::Mul(ay, by)), hn::Mul(az, bz)); }
 
 void ShadeLight(const HitBatch& h, const LightSample& light, ShadowStream& out) {
     const DF df;

@@ -50,9 +50,10 @@ struct PaddedFloats {
     const float* data() const { return v.data(); }
 };
 
-// The hits of one wave of primary rays, ready for the lights, one entry per
-// hit, structure of arrays. Positions and directions are world space and
-// unit length where they are directions.
+// The hits of one wave of primary rays over a tile, ready for the lights,
+// structure of arrays: entry i is the tile's pixel i (render/tile_sums.h's
+// order), lit or not. Positions and directions are world space and unit
+// length where they are directions.
 struct HitBatch {
     size_t count = 0;
     PaddedFloats px, py, pz;     // hit point
@@ -61,7 +62,7 @@ struct HitBatch {
     PaddedFloats nx, ny, nz;     // shading normal
     PaddedFloats vx, vy, vz;     // towards the eye
     PaddedFloats kd_r, kd_g, kd_b, ks_r, ks_g, ks_b, glossiness;
-    PaddedFloats lit;            // 1 where lights apply (the front of a material), 0 elsewhere
+    PaddedFloats lit;            // 1 where lights apply (a hit on the front of a material), 0 elsewhere
 
     void reserve(size_t n);
 };

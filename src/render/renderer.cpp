@@ -14,82 +14,37 @@
 #include <tbb/parallel_for.h>
 
 #include "core/error.h"
-#include "render/ray_offset.h"
+#include "render/hit_kernels.h"
 #include "render/render_kernels.h"
 #include "render/sampling.h"
+#include "render/tile_sums.h"
 
 namespace peabody {
 
 namespace {
 
-constexpr int kTile = 16;  // pixels; a multiple of the 4x4 packet block
-constexpr int kBlock = 4;
-constexpr int kBlocksPerTile = (kTile / kBlock) * (kTile / kBlock);
-constexpr int kTilePixels = kTile * kTile;
-
-// Per-pixel sums of one tile, accumulated in double in sample order; only
-// the selected layers are kept.
-struct TileSums {
-    int x0 = 0, y0 = 0, w = 0, h = 0;
-    size_t lights = 0;
-    std::vector<double> rgb, coverage, normal, albedo, ambient, unlit, light;
-    // The data layers' sample: the one nearest the pixel centre (its squared
-    // distance in `nearest`).
-    std::vector<float> nearest, z, segment_id, figure_id;
-
-    void reset(int x, int y, int tw, int th, size_t light_count, const AovSelection& aovs) {
-        x0 = x;
-        y0 = y;
-        w = tw;
-        h = th;
-        lights = light_count;
-        const size_t n = static_cast<size_t>(tw) * th;
-        auto clear = [n](std::vector<double>& v, size_t per_pixel, bool used) { v.assign(used ? per_pixel * n : 0, 0.0); };
-        clear(rgb, 3, true);
-        clear(coverage, 1, true);
-        clear(normal, 3, aovs.normal);
-        clear(albedo, 3, aovs.albedo);
-        clear(ambient, 3, aovs.ambient);
-        clear(unlit, 3, aovs.unlit);
-        clear(light, 3 * lights, aovs.lights);
-        const bool data = aovs.z || aovs.ids;
-        nearest.assign(data ? n : 0, std::numeric_limits<float>::infinity());
-        z.assign(data ? n : 0, std::numeric_limits<float>::infinity());
-        segment_id.assign(data ? n : 0, 0);
-        figure_id.assign(data ? n : 0, 0);
-    }
-};
-
-void add3(std::vector<double>& v, size_t i, const Imath::V3d& c) {
-    v[3 * i] += c.x;
-    v[3 * i + 1] += c.y;
-    v[3 * i + 2] += c.z;
-}
-
-// What a lane's primary ray hit, in double.
+// What a node-coloured lane's primary ray hit, in double: such hits take
+// no light, are rare, and are worked out lane by lane (the others go
+// through hit_kernels.h).
 struct Hit {
     const RenderInstance* instance = nullptr;
     const RenderMesh* mesh = nullptr;
     uint32_t triangle = 0;
     double u = 0, v = 0;
     Imath::V3d geometric_normal;  // unit, world space
-    bool front = false;           // the camera sees the side the normal points to
     Imath::V3d shading_normal;    // shade_normal()
-    Imath::V3d position, local_position;  // place()
-    Imath::V3d to_eye;                    // unit, towards the camera
-    double shadow_offset = 0;                     // place(): cm along geometric_normal
+    Imath::V3d position;          // place()
 };
 
 // One thread's working memory, reused from tile to tile.
 struct Scratch {
     TileSums sums;
     std::array<PixelBlock, kBlocksPerTile> blocks;
-    RayPacket packet;         // primary rays
+    RayPacket packet{};       // primary rays
     RayPacket shadow_packet;  // shadow rays: what is the same for every one set once
     alignas(64) float offset2[kPacketWidth];
-    std::array<Hit, kPacketWidth> lane_hits;  // what each lane of the packet in hand hit
-    HitBatch hits;                   // the lit hits of one sample pass over the tile
-    std::vector<uint16_t> hit_pixel;  // each one's pixel in the tile
+    HitTriangles triangles{};  // what each lane of the packet in hand hit
+    HitBatch hits;             // the lit hits of one sample pass over the tile, by TileSums entry
     ShadowStream shadow;
     LaneMask shadow_valid;
 
@@ -102,11 +57,27 @@ struct Scratch {
             shadow_packet.flags[k] = 0;
         }
         hits.reserve(kTilePixels);
-        hit_pixel.resize(kTilePixels);
+        hits.count = kTilePixels;
         shadow.reserve(kTilePixels);
     }
 };
 
+// The instance each lane of a packet hit: the lanes of each, in the order
+// first met (a packet of 16 neighbouring pixels mostly sees one).
+struct LaneGroups {
+    std::array<uint32_t, kPacketWidth> instance, lanes;
+    int count = 0;
+
+    void add(uint32_t inst, int lane) {
+        for (int g = 0; g < count; ++g)
+            if (instance[g] == inst) {
+                lanes[g] |= 1u << lane;
+                return;
+            }
+        instance[count] = inst;
+        lanes[count++] = 1u << lane;
+    }
+};
 
 class TileRenderer {
 public:
@@ -126,6 +97,26 @@ public:
             ls.inverse_square = settings.falloff == Falloff::InverseSquare;
             light_samples_.push_back(ls);
         }
+        for (int c = 0; c < 3; ++c) {
+            setup_.forward[c] = forward_[c];
+            setup_.camera_origin[c] = camera_.origin()[c];
+            setup_.ambient_sum[c] = ambient_sum_[c];
+        }
+        setup_.lights = !lights_.empty();
+        setup_.aovs = settings.aovs;
+        for (const RenderInstance& inst : scene_.instances()) {
+            HitInstance h;
+            for (int r = 0; r < 3; ++r)
+                for (int c = 0; c < 3; ++c) h.normal_to_world[r][c] = inst.normal_to_world[r][c];
+            for (int r = 0; r < 4; ++r)
+                for (int c = 0; c < 4; ++c) h.object_to_world[r][c] = inst.object_to_world[r][c];
+            h.affine = inst.affine;
+            h.stretch = inst.stretch;
+            h.inverse_stretch = inst.inverse_stretch;
+            h.segment_id = static_cast<float>(inst.segment_id);
+            h.figure_id = static_cast<float>(inst.figure + 1);
+            instances_.push_back(h);
+        }
     }
 
     void render(Scratch& sc, RayLog::Tile* log, uint64_t& primary, uint64_t& shadow) const {
@@ -142,26 +133,31 @@ public:
                     inside ? pixel_pattern(settings_.frame, static_cast<uint32_t>(x), static_cast<uint32_t>(y)) : 0;
             }
         }
+        // Entries of blocks outside the image stay unlit.
+        std::fill_n(sc.hits.lit.data(), kTilePixels, 0.0f);
         for (uint32_t s = 0; s < samples_.spp; ++s) {
-            sc.hits.count = 0;
-            for (const PixelBlock& block : sc.blocks) {
+            for (int b = 0; b < kBlocksPerTile; ++b) {
+                const PixelBlock& block = sc.blocks[b];
                 if (block.x0 >= acc.x0 + acc.w || block.y0 >= acc.y0 + acc.h) continue;
-                trace_block(sc, block, s, log, primary);
+                trace_block(sc, block, static_cast<size_t>(b) * kPacketWidth, s, log, primary);
             }
             for (size_t l = 0; l < lights_.size(); ++l) shadow += light_hits(sc, l, log);
         }
     }
 
 private:
-    // Traces sample s of one block and adds what needs no light; the lit
-    // hits go to sc.hits for the lights.
-    void trace_block(Scratch& sc, const PixelBlock& block, uint32_t s, RayLog::Tile* log, uint64_t& primary) const {
+    // Traces sample s of one block, whose pixels are the tile's entries
+    // [first, first + 16), and adds what needs no light; the lit hits go
+    // to sc.hits for the lights.
+    void trace_block(Scratch& sc, const PixelBlock& block, size_t first, uint32_t s, RayLog::Tile* log,
+                     uint64_t& primary) const {
         RayPacket& rays = sc.packet;
         camera_packet(basis_, samples_, block, s, rays, sc.offset2);
         if (log) log->primary.push_back({rays, block.valid});
         scene_.device().intersect(block.valid, rays);
         TileSums& acc = sc.sums;
-        const bool data = settings_.aovs.z || settings_.aovs.ids;
+        HitBatch& batch = sc.hits;
+        std::fill_n(batch.lit.data() + first, kPacketWidth, 0.0f);
         // The hits' triangle data are scattered over the meshes: asking for
         // all of them first lets their cache misses overlap.
         for (int lane = 0; lane < kPacketWidth; ++lane) {
@@ -173,92 +169,89 @@ private:
             __builtin_prefetch(&mesh.triangle_attribute[t]);
             __builtin_prefetch(&mesh.indices[3 * t]);
         }
-        // Lane by lane in passes, each short: the lanes' chains of square
-        // roots and divisions are independent, and a short loop lets the
-        // processor overlap them where one long one would wait on each.
-        // Each lane is its own pixel, so the order of the passes changes no
-        // sum.
-        std::array<Hit, kPacketWidth>& hits = sc.lane_hits;
-        std::array<size_t, kPacketWidth> pixel;
-        std::array<bool, kPacketWidth> hit{}, lit{};
+        // What each hit's arithmetic reads, lane by lane.
+        LaneGroups groups;
+        uint32_t missed = 0;
         for (int lane = 0; lane < kPacketWidth; ++lane) {
             if (!block.valid[lane]) continue;
             ++primary;
-            pixel[lane] = static_cast<size_t>(block.y0 - acc.y0 + lane / kBlock) * acc.w +
-                          static_cast<size_t>(block.x0 - acc.x0 + lane % kBlock);
-            hit[lane] = rays.inst[lane] != kNoHit;
-            if (hit[lane]) find_hit(rays, lane, hits[lane]);
-        }
-        if (data)
-            for (int lane = 0; lane < kPacketWidth; ++lane) {
-                if (!block.valid[lane]) continue;
-                const size_t i = pixel[lane];
-                if (sc.offset2[lane] >= acc.nearest[i]) continue;
-                Hit& h = hits[lane];
-                acc.nearest[i] = sc.offset2[lane];
-                acc.z[i] = hit[lane] ? static_cast<float>(depth(h, rays, lane)) : std::numeric_limits<float>::infinity();
-                acc.segment_id[i] = hit[lane] ? static_cast<float>(h.instance->segment_id) : 0;
-                acc.figure_id[i] = hit[lane] ? static_cast<float>(h.instance->figure + 1) : 0;
-            }
-        for (int lane = 0; lane < kPacketWidth; ++lane) {
-            if (!hit[lane]) continue;
-            Hit& h = hits[lane];
-            lit[lane] = h.front && !lights_.empty() && !h.mesh->node_colored();
-            if (lit[lane] || settings_.aovs.normal) shade_normal(h);
-        }
-        for (int lane = 0; lane < kPacketWidth; ++lane)
-            if (lit[lane]) place(hits[lane]);
-        for (int lane = 0; lane < kPacketWidth; ++lane)
-            if (lit[lane]) hits[lane].to_eye = -unit(Imath::V3d(rays.dir_x[lane], rays.dir_y[lane], rays.dir_z[lane]));
-        for (int lane = 0; lane < kPacketWidth; ++lane) {
-            if (!hit[lane]) continue;
-            const Hit& h = hits[lane];
-            const size_t i = pixel[lane];
-            acc.coverage[i] += 1;
-            if (settings_.aovs.normal) add3(acc.normal, i, h.shading_normal);
-            if (h.mesh->node_colored()) {
-                const Imath::V3d c = node_color(h);
-                // Their own layer, not the ambient one: scaling the lights'
-                // ambient colours then scales the ambient layer exactly.
-                add3(acc.rgb, i, c);
-                if (settings_.aovs.unlit) add3(acc.unlit, i, c);
-                if (settings_.aovs.albedo) add3(acc.albedo, i, c);
+            if (rays.inst[lane] == kNoHit) {
+                missed |= 1u << lane;
                 continue;
             }
-            const ShadingMaterial& m =
-                scene_.materials()[h.instance->material(h.mesh->triangle_attribute[h.triangle])];
-            const Imath::V3d amb(m.ambient[0] * ambient_sum_.x, m.ambient[1] * ambient_sum_.y, m.ambient[2] * ambient_sum_.z);
-            add3(acc.rgb, i, amb);
-            if (settings_.aovs.ambient) add3(acc.ambient, i, amb);
-            if (settings_.aovs.albedo) add3(acc.albedo, i, Imath::V3d(m.diffuse[0], m.diffuse[1], m.diffuse[2]));
-            if (lit[lane]) add_lit_hit(sc, h, m, i);
+            const RenderInstance& inst = scene_.instances()[rays.inst[lane]];
+            const RenderMesh& mesh = scene_.meshes()[inst.mesh];
+            if (mesh.node_colored()) {
+                add_node_colored_hit(sc, rays, lane, first + static_cast<size_t>(lane));
+                continue;
+            }
+            fetch(mesh, scene_.materials()[inst.material(mesh.triangle_attribute[rays.prim[lane]])], rays.prim[lane],
+                  lane, sc.triangles, batch, first + static_cast<size_t>(lane));
+            groups.add(rays.inst[lane], lane);
         }
+        for (int g = 0; g < groups.count; ++g)
+            add_instance_hits(rays, sc.offset2, sc.triangles, instances_[groups.instance[g]], setup_, groups.lanes[g],
+                              first, acc, batch);
+        if (missed && (settings_.aovs.z || settings_.aovs.ids)) add_misses(sc.offset2, missed, first, acc);
     }
 
-    void add_lit_hit(Scratch& sc, const Hit& h, const ShadingMaterial& m, size_t pixel) const {
-        HitBatch& b = sc.hits;
-        const size_t k = b.count++;
-        sc.hit_pixel[k] = static_cast<uint16_t>(pixel);
-        auto put = [k](PaddedFloats& x, PaddedFloats& y, PaddedFloats& z, const Imath::V3d& v) {
-            x.data()[k] = static_cast<float>(v.x);
-            y.data()[k] = static_cast<float>(v.y);
-            z.data()[k] = static_cast<float>(v.z);
+    // Lane `lane`'s triangle t of `mesh`, with material m, into the
+    // kernel's inputs; the material's terms the lights need go straight to
+    // the batch entry.
+    static void fetch(const RenderMesh& mesh, const ShadingMaterial& m, size_t t, int lane, HitTriangles& tri,
+                      HitBatch& batch, size_t entry) {
+        const Imath::V3f& n = mesh.triangle_normal[t];
+        tri.normal[0][lane] = n.x;
+        tri.normal[1][lane] = n.y;
+        tri.normal[2][lane] = n.z;
+        const Imath::V3f* cn = &mesh.corner_normal[3 * t];
+        const uint32_t* idx = &mesh.indices[3 * t];
+        for (int k = 0; k < 3; ++k) {
+            tri.corner_normal[3 * k][lane] = cn[k].x;
+            tri.corner_normal[3 * k + 1][lane] = cn[k].y;
+            tri.corner_normal[3 * k + 2][lane] = cn[k].z;
+            const float* c = mesh.positions.data() + 3 * static_cast<size_t>(idx[k]);
+            tri.corner[3 * k][lane] = c[0];
+            tri.corner[3 * k + 1][lane] = c[1];
+            tri.corner[3 * k + 2][lane] = c[2];
+        }
+        for (int c = 0; c < 3; ++c) tri.ambient[c][lane] = m.ambient[c];
+        batch.kd_r.data()[entry] = m.diffuse[0];
+        batch.kd_g.data()[entry] = m.diffuse[1];
+        batch.kd_b.data()[entry] = m.diffuse[2];
+        batch.ks_r.data()[entry] = m.specular[0];
+        batch.ks_g.data()[entry] = m.specular[1];
+        batch.ks_b.data()[entry] = m.specular[2];
+        batch.glossiness.data()[entry] = m.glossiness;
+    }
+
+    // A hit on a node-coloured mesh: its interpolated colour, no light.
+    void add_node_colored_hit(Scratch& sc, const RayPacket& rays, int lane, size_t i) const {
+        TileSums& acc = sc.sums;
+        Hit h;
+        find_hit(rays, lane, h);
+        if (settings_.aovs.z || settings_.aovs.ids) {
+            if (!(sc.offset2[lane] >= acc.nearest[i])) {
+                acc.nearest[i] = sc.offset2[lane];
+                acc.z[i] = static_cast<float>(depth(h, rays, lane));
+                acc.segment_id[i] = static_cast<float>(h.instance->segment_id);
+                acc.figure_id[i] = static_cast<float>(h.instance->figure + 1);
+            }
+        }
+        acc.coverage[i] += 1;
+        auto add3 = [i](std::vector<double>& layer, const Imath::V3d& c) {
+            for (size_t k = 0; k < 3; ++k) layer[k * kTilePixels + i] += c[static_cast<int>(k)];
         };
-        put(b.px, b.py, b.pz, h.position);
-        // Shadow rays start pushed off the surface, on the front side (the
-        // only side lights reach): place().
-        put(b.ox, b.oy, b.oz, h.position + h.geometric_normal * h.shadow_offset);
-        put(b.gx, b.gy, b.gz, h.geometric_normal);
-        put(b.nx, b.ny, b.nz, h.shading_normal);
-        put(b.vx, b.vy, b.vz, h.to_eye);
-        b.kd_r.data()[k] = m.diffuse[0];
-        b.kd_g.data()[k] = m.diffuse[1];
-        b.kd_b.data()[k] = m.diffuse[2];
-        b.ks_r.data()[k] = m.specular[0];
-        b.ks_g.data()[k] = m.specular[1];
-        b.ks_b.data()[k] = m.specular[2];
-        b.glossiness.data()[k] = m.glossiness;
-        b.lit.data()[k] = 1;
+        if (settings_.aovs.normal) {
+            shade_normal(h);
+            add3(acc.normal, h.shading_normal);
+        }
+        const Imath::V3d c = node_color(h);
+        // Their own layer, not the ambient one: scaling the lights'
+        // ambient colours then scales the ambient layer exactly.
+        add3(acc.rgb, c);
+        if (settings_.aovs.unlit) add3(acc.unlit, c);
+        if (settings_.aovs.albedo) add3(acc.albedo, c);
     }
 
     // Shades light l at the pass's lit hits, traces their shadow rays in
@@ -272,15 +265,18 @@ private:
         TileSums& acc = sc.sums;
         const uint32_t scene = scene_.shadow_scene(l);
         const Imath::V3d& color = lights_[l].color;
+        double* rgb = acc.rgb.data();
+        double* layer = settings_.aovs.lights ? acc.light.data() + 3 * l * kTilePixels : nullptr;
         // Occlusion queries write only tfar, so the packet's other fields
         // stay as Scratch set them.
         RayPacket& rays = sc.shadow_packet;
         for (size_t j0 = 0; j0 < st.count; j0 += kPacketWidth) {
             const size_t n = std::min<size_t>(kPacketWidth, st.count - j0);
-            // The stream's arrays hold the packet's lanes side by side; a
-            // last, partial packet repeats its first ray in the idle lanes.
+            // The stream's arrays hold the packet's lanes side by side, with
+            // room for a whole packet past the last; a last, partial packet
+            // repeats its first ray in the idle lanes.
             auto copy = [&](float* to, const PaddedFloats& from) {
-                std::memcpy(to, from.data() + j0, n * sizeof(float));
+                std::memcpy(to, from.data() + j0, kPacketWidth * sizeof(float));
                 std::fill(to + n, to + kPacketWidth, from.data()[j0]);
             };
             copy(rays.org_x, st.ox);
@@ -296,10 +292,11 @@ private:
             for (size_t k = 0; k < n; ++k) {
                 if (rays.tfar[k] < 0) continue;  // occluded: tfar is -inf
                 const size_t j = j0 + k;
-                const size_t i = sc.hit_pixel[st.hit[j]];
-                const Imath::V3d c(color.x * st.r.data()[j], color.y * st.g.data()[j], color.z * st.b.data()[j]);
-                add3(acc.rgb, i, c);
-                if (settings_.aovs.lights) add3(acc.light, i * acc.lights + l, c);
+                const size_t i = st.hit[j];
+                const double c[3] = {color.x * st.r.data()[j], color.y * st.g.data()[j], color.z * st.b.data()[j]};
+                for (size_t ch = 0; ch < 3; ++ch) rgb[ch * kTilePixels + i] += c[ch];
+                if (layer)
+                    for (size_t ch = 0; ch < 3; ++ch) layer[ch * kTilePixels + i] += c[ch];
             }
         }
         return st.count;
@@ -308,19 +305,14 @@ private:
     // The unit vector along v: one division, not three.
     static Imath::V3d unit(const Imath::V3d& v) { return v * (1.0 / v.length()); }
 
-    // What every hit needs: which triangle, where on it, and which side of
-    // it the camera sees. The rest (hit point, shading normal, depth) only
-    // where it is used.
+    // Which triangle, where on it, and its unit normal in the world.
     void find_hit(const RayPacket& rays, int lane, Hit& h) const {
         h.instance = &scene_.instances()[rays.inst[lane]];
         h.mesh = &scene_.meshes()[h.instance->mesh];
         h.triangle = rays.prim[lane];
         h.u = rays.u[lane];
         h.v = rays.v[lane];
-        // The side is decided before the normal is made unit length, so the
-        // branches on it need not wait for a square root and a division.
         const Imath::V3d n = Imath::V3d(h.mesh->triangle_normal[h.triangle]) * h.instance->normal_to_world;
-        h.front = n.x * rays.dir_x[lane] + n.y * rays.dir_y[lane] + n.z * rays.dir_z[lane] < 0;
         h.geometric_normal = unit(n);
     }
 
@@ -331,32 +323,22 @@ private:
         h.shading_normal = ns.length2() > 0 ? unit(ns * h.instance->normal_to_world) : h.geometric_normal;
     }
 
-    // The hit point and where its shadow rays start.
+    // The hit point from the triangle's corners and the hit's barycentric
+    // coordinates, not as the camera's origin plus t times the ray's
+    // direction: Embree's t is a float, so that point's error grows with
+    // the distance from the camera (6e-5 cm at 6 m) and, seen from far
+    // enough, passes the shadow ray's offset and lets surfaces shadow
+    // themselves (acne). From the corners the error is a few ulps of the
+    // triangle's own coordinates, wherever the camera is. (hit_kernels.cpp
+    // does the same, and pushes shadow rays off by render/ray_offset.h.)
     void place(Hit& h) const {
-        // The hit point from the triangle's corners and the hit's barycentric
-        // coordinates, not as the camera's origin plus t times the ray's
-        // direction: Embree's t is a float, so that point's error grows with
-        // the distance from the camera (6e-5 cm at 6 m) and, seen from far
-        // enough, passes the shadow ray's offset and lets surfaces shadow
-        // themselves (acne). From the corners the error is a few ulps of the
-        // triangle's own coordinates, wherever the camera is.
         const uint32_t* idx = &h.mesh->indices[3 * static_cast<size_t>(h.triangle)];
         const float* pos = h.mesh->positions.data();
         auto corner = [&](int k) {
             const float* c = pos + 3 * static_cast<size_t>(idx[k]);
             return Imath::V3d(c[0], c[1], c[2]);
         };
-        const Imath::V3d c[3] = {corner(0), corner(1), corner(2)};
-        h.local_position = c[0] * (1 - h.u - h.v) + c[1] * h.u + c[2] * h.v;
-        h.position = h.instance->to_world(h.local_position);
-        // Where shadow rays start: pushed off the surface along the geometric
-        // normal by a bound on how far Embree, in float, may find the ray's
-        // own triangle in front of it (render/ray_offset.h): no acne, and no
-        // thin wall skipped. It grows neither with the distance to the
-        // light, so a distant "sun" shadows as well as a near lamp, nor with
-        // the camera's.
-        h.shadow_offset = shadow_ray_offset(shadow_ray_offset_input<double>(
-            c[0], c[1], c[2], h.local_position, h.position, h.instance->stretch, h.instance->inverse_stretch));
+        h.position = h.instance->to_world(corner(0) * (1 - h.u - h.v) + corner(1) * h.u + corner(2) * h.v);
     }
 
     // Camera-space depth along the view axis. Embree's t is a float quotient
@@ -386,38 +368,9 @@ private:
     SampleSetup samples_;
     std::vector<LightSample> light_samples_;
     Imath::V3d forward_, ambient_sum_;
+    HitSetup setup_;
+    std::vector<HitInstance> instances_;  // scene_.instances()' placements, as hit_kernels.h reads them
 };
-
-// Copies a tile's sums into the film, divided by the sample count.
-void store(Film& film, const TileSums& acc, int spp) {
-    const double inv = 1.0 / spp;
-    const size_t lights = film.light_names.size();
-    const AovSelection& a = film.aovs;
-    for (int y = 0; y < acc.h; ++y)
-        for (int x = 0; x < acc.w; ++x) {
-            const size_t i = static_cast<size_t>(y) * acc.w + x;
-            const size_t p = static_cast<size_t>(acc.y0 + y) * film.width + acc.x0 + x;
-            for (int c = 0; c < 3; ++c) film.rgba[4 * p + c] = static_cast<float>(acc.rgb[3 * i + c] * inv);
-            film.rgba[4 * p + 3] = static_cast<float>(acc.coverage[i] * inv);
-            if (a.z) film.z[p] = acc.z[i];
-            if (a.ids) {
-                film.segment_id[p] = acc.segment_id[i];
-                film.figure_id[p] = acc.figure_id[i];
-            }
-            auto copy3 = [&](bool on, std::vector<float>& out, const std::vector<double>& in) {
-                if (!on) return;
-                for (int c = 0; c < 3; ++c) out[3 * p + c] = static_cast<float>(in[3 * i + c] * inv);
-            };
-            copy3(a.normal, film.normal, acc.normal);
-            copy3(a.albedo, film.albedo, acc.albedo);
-            copy3(a.ambient, film.ambient, acc.ambient);
-            copy3(a.unlit, film.unlit, acc.unlit);
-            if (a.lights)
-                for (size_t l = 0; l < lights; ++l)
-                    for (int c = 0; c < 3; ++c)
-                        film.lights[3 * (p * lights + l) + c] = static_cast<float>(acc.light[3 * (i * lights + l) + c] * inv);
-        }
-}
 
 }  // namespace
 
@@ -486,7 +439,7 @@ void render_image(const EmbreeScene& scene, const std::vector<RenderLight>& ligh
                 sc.sums.reset(x0, y0, std::min(kTile, camera.width - x0), std::min(kTile, camera.height - y0),
                               lights.size(), settings.aovs);
                 tiles.render(sc, settings.ray_log ? &settings.ray_log->tiles[t] : nullptr, p, s);
-                store(film, sc.sums, settings.spp);
+                store_tile(film, sc.sums, settings.spp);
             }
             primary += p;
             shadow += s;
