@@ -22,6 +22,37 @@ namespace peabody {
 namespace {
 
 
+// One triangle per lane (triangle k for lane k, which hit it), as a
+// RenderMesh holds them, and each lane's material.
+struct Lanes {
+    float normal[3][kPacketWidth];
+    float corner_normal[9][kPacketWidth];  // [3 * corner + axis]
+    float corner[9][kPacketWidth];         // [3 * corner + axis]
+    float ambient[3][kPacketWidth];
+};
+
+struct Mesh {
+    std::vector<float> triangle_normal, corner_normal, positions;
+    std::vector<uint32_t> indices;
+
+    // Lane k's triangle is triangle k, its corners vertices 3k to 3k + 2,
+    // stored in the order a mesh stores them.
+    explicit Mesh(const Lanes& l) {
+        for (int t = 0; t < kPacketWidth; ++t) {
+            for (int a = 0; a < 3; ++a) triangle_normal.push_back(l.normal[a][t]);
+            for (int k = 0; k < 9; ++k) {
+                corner_normal.push_back(l.corner_normal[k][t]);
+                positions.push_back(l.corner[k][t]);
+            }
+            for (int k = 0; k < 3; ++k) indices.push_back(static_cast<uint32_t>(3 * t + k));
+        }
+        positions.push_back(0);  // RenderMesh's padding
+    }
+    HitMesh view() const {
+        return HitMesh{triangle_normal.data(), corner_normal.data(), indices.data(), positions.data(), kPacketWidth};
+    }
+};
+
 // The renderer's scalar hit, as it was before the kernels.
 struct ReferenceHit {
     bool front = false;
@@ -31,7 +62,7 @@ struct ReferenceHit {
 
 Imath::V3d unit(const Imath::V3d& v) { return v * (1.0 / v.length()); }
 
-ReferenceHit reference_hit(const RayPacket& rays, const HitTriangles& tri, const RenderInstance& inst,
+ReferenceHit reference_hit(const RayPacket& rays, const Lanes& tri, const RenderInstance& inst,
                            const HitSetup& setup, int lane) {
     ReferenceHit h;
     auto v3f = [lane](const float (*p)[kPacketWidth], int row) {
@@ -138,7 +169,7 @@ HitInstance hit_instance(const RenderInstance& inst) {
 
 // A lane's triangle: mostly ordinary, sometimes in a coordinate plane,
 // degenerate, with normals that cancel or are too small to square.
-void random_lane(Random& r, int lane, RayPacket& rays, HitTriangles& tri) {
+void random_lane(Random& r, int lane, RayPacket& rays, Lanes& tri) {
     const double scale = r.chance(0.2) ? 1e6 : r.chance(0.2) ? 1e-3 : 50;
     for (int k = 0; k < 9; ++k) tri.corner[k][lane] = r.f(-scale, scale);
     if (r.chance(0.2)) {  // level: one coordinate shared exactly
@@ -198,25 +229,41 @@ TEST(HitKernels, EveryLaneEqualsTheScalarCode) {
     alignas(64) float offset2[kPacketWidth];
     for (int round = 0; round < 3000; ++round) {
         RayPacket rays{};
-        HitTriangles tri{};
+        Lanes tri{};
         for (int lane = 0; lane < kPacketWidth; ++lane) {
             random_lane(r, lane, rays, tri);
             offset2[lane] = r.f(0, 2);
+            rays.prim[lane] = static_cast<uint32_t>(lane);
         }
+        const Mesh mesh(tri);
+        // Every lane its own material, or all the same one.
+        const bool uniform = r.chance(0.5);
+        std::vector<float> materials;
+        alignas(64) uint32_t material[kPacketWidth];
+        for (int lane = 0; lane < kPacketWidth; ++lane) {
+            material[lane] = static_cast<uint32_t>(uniform ? 0 : lane);
+            if (uniform && lane > 0) continue;
+            for (int k = 0; k < 3; ++k) materials.push_back(tri.ambient[k][lane]);
+            for (int k = 0; k < 7; ++k) materials.push_back(r.f(0, 1));
+        }
+        if (uniform)
+            for (int lane = 1; lane < kPacketWidth; ++lane)
+                for (int k = 0; k < 3; ++k) tri.ambient[k][lane] = tri.ambient[k][0];
         const RenderInstance inst = random_instance(r);
         const HitInstance hinst = hit_instance(inst);
-        const uint32_t lanes = static_cast<uint32_t>(r.pick(1 << kPacketWidth));
+        const uint32_t lanes = static_cast<uint32_t>(1 + r.pick((1 << kPacketWidth) - 1));
         const size_t first = static_cast<size_t>(r.pick(kBlocksPerTile)) * kPacketWidth;
         // Sums and batch entries as an earlier sample left them.
         for (std::vector<double>* layer : {&sums.rgb, &sums.coverage, &sums.normal, &sums.albedo, &sums.ambient})
             for (double& x : *layer) x = r.uniform(0, 4);
         for (float& x : sums.nearest) x = r.chance(0.2) ? std::numeric_limits<float>::infinity() : r.f(0, 2);
-        for (PaddedFloats* a : {&batch.kd_r, &batch.kd_g, &batch.kd_b, &batch.px, &batch.ox, &batch.vz, &batch.lit})
+        for (PaddedFloats* a : {&batch.kd_r, &batch.ks_b, &batch.glossiness, &batch.px, &batch.ox, &batch.vz, &batch.lit})
             for (size_t i = 0; i < kTilePixels; ++i) a->data()[i] = r.f(0, 1);
         const TileSums before = sums;
         const HitBatch batch_before = batch;
 
-        add_instance_hits(rays, offset2, tri, hinst, setup, lanes, first, sums, batch);
+        add_instance_hits(rays, offset2, mesh.view(), materials.data(), material, uniform, hinst, setup, lanes, first,
+                          sums, batch);
 
         for (int lane = 0; lane < kPacketWidth; ++lane) {
             const size_t i = first + static_cast<size_t>(lane);
@@ -242,9 +289,9 @@ TEST(HitKernels, EveryLaneEqualsTheScalarCode) {
                 ASSERT_TRUE(same(sums.ambient[c * kTilePixels + i], before.ambient[c * kTilePixels + i] + ambient));
                 ASSERT_TRUE(same(sums.normal[c * kTilePixels + i], before.normal[c * kTilePixels + i] + h.sn[a]))
                     << "axis " << c;
-                const PaddedFloats* kd[3] = {&batch.kd_r, &batch.kd_g, &batch.kd_b};
+                const float* m = &materials[kMaterialFloats * material[lane]];
                 ASSERT_TRUE(same(sums.albedo[c * kTilePixels + i],
-                                 before.albedo[c * kTilePixels + i] + static_cast<double>(kd[c]->data()[i])));
+                                 before.albedo[c * kTilePixels + i] + static_cast<double>(m[3 + c])));
             }
             const bool closer = !(offset2[lane] >= before.nearest[i]);
             ASSERT_TRUE(same(sums.nearest[i], closer ? offset2[lane] : before.nearest[i]));
@@ -255,6 +302,10 @@ TEST(HitKernels, EveryLaneEqualsTheScalarCode) {
                 continue;
             }
             ASSERT_EQ(batch.lit.data()[i], 1.0f);
+            const float* m = &materials[kMaterialFloats * material[lane]];
+            const PaddedFloats* terms[7] = {&batch.kd_r, &batch.kd_g, &batch.kd_b, &batch.ks_r,
+                                            &batch.ks_g, &batch.ks_b, &batch.glossiness};
+            for (int f = 0; f < 7; ++f) ASSERT_EQ(terms[f]->data()[i], m[3 + f]) << "material term " << f;
             auto check = [&](const PaddedFloats& x, const PaddedFloats& y, const PaddedFloats& z,
                              const Imath::V3d& want, const char* what) {
                 ASSERT_TRUE(same(x.data()[i], static_cast<float>(want.x))) << what;

@@ -136,10 +136,90 @@ HWY_INLINE MF float_mask(MD m) {
     return hn::LoadMaskBits(DF(), bytes);
 }
 
-void AddInstanceHits(const RayPacket& rays, const float* offset2, const HitTriangles& tri, const HitInstance& inst,
-                     const HitSetup& setup, uint32_t lanes, size_t first, TileSums& sums, HitBatch& batch) {
+// A packet's triangles in the instance's frame, by axis (and corner), one
+// lane each.
+struct alignas(64) LaneTriangles {
+    float normal[3][kPacketWidth];         // the face's normal
+    float corner_normal[9][kPacketWidth];  // [3 * corner + axis]
+    float corner[9][kPacketWidth];         // the corners' positions, [3 * corner + axis]
+};
+
+// Four float triples, each read as four floats from p[j] (the fourth is
+// not used), to x, y and z, four lanes each.
+HWY_INLINE void transpose_triples(const float* const* p, float* x, float* y, float* z) {
+#if HWY_TARGET == HWY_SCALAR
+    for (int j = 0; j < 4; ++j) {
+        x[j] = p[j][0];
+        y[j] = p[j][1];
+        z[j] = p[j][2];
+    }
+#else
+    const hn::Full128<float> d4;
+    const hn::Full128<uint64_t> d64;
+    const auto a = hn::LoadU(d4, p[0]), b = hn::LoadU(d4, p[1]), c = hn::LoadU(d4, p[2]), d = hn::LoadU(d4, p[3]);
+    const auto ab01 = hn::BitCast(d64, hn::InterleaveLower(d4, a, b));  // a0 b0 a1 b1
+    const auto cd01 = hn::BitCast(d64, hn::InterleaveLower(d4, c, d));  // c0 d0 c1 d1
+    const auto ab23 = hn::BitCast(d64, hn::InterleaveUpper(d4, a, b));  // a2 b2 a3 b3
+    const auto cd23 = hn::BitCast(d64, hn::InterleaveUpper(d4, c, d));  // c2 d2 c3 d3
+    hn::StoreU(hn::BitCast(d4, hn::InterleaveLower(d64, ab01, cd01)), d4, x);
+    hn::StoreU(hn::BitCast(d4, hn::InterleaveUpper(d64, ab01, cd01)), d4, y);
+    hn::StoreU(hn::BitCast(d4, hn::InterleaveLower(d64, ab23, cd23)), d4, z);
+#endif
+}
+
+// The triangles of the lanes `lanes`, four lanes at a time: each lane's
+// triples are read whole, 16 bytes at a time, and turned into lanes. A
+// lane outside `lanes` reads the first one's triangle. The last triangle of
+// the mesh is read from a copy, as its last triples end the arrays; the
+// positions have their float of padding.
+void load_triangles(const HitMesh& mesh, const uint32_t* prim, uint32_t lanes, LaneTriangles& out) {
+    const int some = __builtin_ctz(lanes);
+    alignas(16) float last[3 + 9 + 1] = {};
+    bool have_last = false;
+    for (int q = 0; q < kPacketWidth; q += 4) {
+        if (((lanes >> q) & 0xfu) == 0) continue;
+        const float* normal[4];
+        const float* corner_normal[3][4];
+        const float* corner[3][4];
+        for (int j = 0; j < 4; ++j) {
+            const int lane = (lanes >> (q + j)) & 1u ? q + j : some;
+            const size_t t = prim[lane];
+            const float* tn = mesh.triangle_normal + 3 * t;
+            const float* cn = mesh.corner_normal + 9 * t;
+            if (t + 1 >= mesh.triangles) {
+                if (!have_last) {
+                    std::memcpy(last, tn, 3 * sizeof(float));
+                    std::memcpy(last + 3, cn, 9 * sizeof(float));
+                    have_last = true;
+                }
+                tn = last;
+                cn = last + 3;
+            }
+            normal[j] = tn;
+            const uint32_t* idx = mesh.indices + 3 * t;
+            for (int k = 0; k < 3; ++k) {
+                corner_normal[k][j] = cn + 3 * k;
+                corner[k][j] = mesh.positions + 3 * static_cast<size_t>(idx[k]);
+            }
+        }
+        transpose_triples(normal, out.normal[0] + q, out.normal[1] + q, out.normal[2] + q);
+        for (int k = 0; k < 3; ++k) {
+            transpose_triples(corner_normal[k], out.corner_normal[3 * k] + q, out.corner_normal[3 * k + 1] + q,
+                              out.corner_normal[3 * k + 2] + q);
+            transpose_triples(corner[k], out.corner[3 * k] + q, out.corner[3 * k + 1] + q, out.corner[3 * k + 2] + q);
+        }
+    }
+}
+
+void AddInstanceHits(const RayPacket& rays, const float* offset2, const HitMesh& mesh, const float* materials,
+                     const uint32_t* material, bool uniform, const HitInstance& inst, const HitSetup& setup,
+                     uint32_t lanes, size_t first, TileSums& sums, HitBatch& batch) {
     const DD dd;
     const DF df;
+    const hn::Rebind<int32_t, DD> di;
+    LaneTriangles tri;
+    load_triangles(mesh, rays.prim, lanes, tri);
+    const float* uniform_material = materials + kMaterialFloats * material[__builtin_ctz(lanes)];
     const size_t n = hn::Lanes(dd);
     const VD one = hn::Set(dd, 1.0);
     const AovSelection& aovs = setup.aovs;
@@ -150,6 +230,13 @@ void AddInstanceHits(const RayPacket& rays, const float* offset2, const HitTrian
         auto wide = [&](const float* p) { return hn::PromoteTo(dd, hn::LoadU(df, p + k)); };
         auto wide3 = [&](const float (*p)[kPacketWidth], int first_row) {
             return V3{wide(p[first_row]), wide(p[first_row + 1]), wide(p[first_row + 2])};
+        };
+        // Material field f of each lane, in float.
+        auto field = [&](size_t f) {
+            if (uniform) return hn::Set(df, uniform_material[f]);
+            const auto index = hn::Mul(hn::LoadU(di, reinterpret_cast<const int32_t*>(material) + k),
+                                       hn::Set(di, static_cast<int32_t>(kMaterialFloats)));
+            return hn::GatherIndex(df, materials + f, index);
         };
         const V3 dir{wide(rays.dir_x), wide(rays.dir_y), wide(rays.dir_z)};
         const VD u = wide(rays.u), v = wide(rays.v);
@@ -214,15 +301,13 @@ void AddInstanceHits(const RayPacket& rays, const float* offset2, const HitTrian
             accumulate(sums.normal.data() + 2 * kPlane + i, sn.z);
         }
         for (size_t c = 0; c < 3; ++c) {
-            const VD ambient = hn::Mul(wide(tri.ambient[c]), hn::Set(dd, setup.ambient_sum[c]));
+            const VD ambient = hn::Mul(hn::PromoteTo(dd, field(c)), hn::Set(dd, setup.ambient_sum[c]));
             accumulate(sums.rgb.data() + c * kPlane + i, ambient);
             if (aovs.ambient) accumulate(sums.ambient.data() + c * kPlane + i, ambient);
         }
-        if (aovs.albedo) {
-            const PaddedFloats* kd[3] = {&batch.kd_r, &batch.kd_g, &batch.kd_b};
+        if (aovs.albedo)
             for (size_t c = 0; c < 3; ++c)
-                accumulate(sums.albedo.data() + c * kPlane + i, hn::PromoteTo(dd, hn::LoadU(df, kd[c]->data() + i)));
-        }
+                accumulate(sums.albedo.data() + c * kPlane + i, hn::PromoteTo(dd, field(3 + c)));
 
         // The lit hits, in float, for the lights.
         if (!setup.lights) continue;
@@ -248,6 +333,14 @@ void AddInstanceHits(const RayPacket& rays, const float* offset2, const HitTrian
         out(batch.vx, hn::Neg(to_eye.x));
         out(batch.vy, hn::Neg(to_eye.y));
         out(batch.vz, hn::Neg(to_eye.z));
+        auto copy = [&](PaddedFloats& a, size_t f) { hn::BlendedStore(field(f), litf, df, a.data() + i); };
+        copy(batch.kd_r, 3);
+        copy(batch.kd_g, 4);
+        copy(batch.kd_b, 5);
+        copy(batch.ks_r, 6);
+        copy(batch.ks_g, 7);
+        copy(batch.ks_b, 8);
+        copy(batch.glossiness, 9);
         hn::BlendedStore(hn::Set(df, 1.0f), litf, df, batch.lit.data() + i);
     }
 }
@@ -278,10 +371,11 @@ namespace peabody {
 HWY_EXPORT(AddInstanceHits);
 HWY_EXPORT(AddMisses);
 
-void add_instance_hits(const RayPacket& rays, const float* offset2, const HitTriangles& triangles,
-                       const HitInstance& instance, const HitSetup& setup, uint32_t lanes, size_t first,
-                       TileSums& sums, HitBatch& batch) {
-    HWY_DYNAMIC_DISPATCH(AddInstanceHits)(rays, offset2, triangles, instance, setup, lanes, first, sums, batch);
+void add_instance_hits(const RayPacket& rays, const float* offset2, const HitMesh& mesh, const float* materials,
+                       const uint32_t* material, bool uniform, const HitInstance& instance, const HitSetup& setup,
+                       uint32_t lanes, size_t first, TileSums& sums, HitBatch& batch) {
+    HWY_DYNAMIC_DISPATCH(AddInstanceHits)
+    (rays, offset2, mesh, materials, material, uniform, instance, setup, lanes, first, sums, batch);
 }
 
 void add_misses(const float* offset2, uint32_t lanes, size_t first, TileSums& sums) {

@@ -21,15 +21,19 @@
 
 namespace peabody {
 
-// What the renderer reads from the meshes and materials for each lane of a
-// packet that hit, before any arithmetic: the triangle in its instance's
-// frame, by axis (and corner).
-struct alignas(64) HitTriangles {
-    float normal[3][kPacketWidth];         // RenderMesh::triangle_normal
-    float corner_normal[9][kPacketWidth];  // RenderMesh::corner_normal: [3 * corner + axis]
-    float corner[9][kPacketWidth];         // the corners' positions: [3 * corner + axis]
-    float ambient[3][kPacketWidth];        // the material's ambient colour
+// The mesh a group of a packet's lanes hit, as RenderMesh holds it.
+struct HitMesh {
+    const float* triangle_normal = nullptr;  // 3 per triangle
+    const float* corner_normal = nullptr;    // 9 per triangle: 3 per corner
+    const uint32_t* indices = nullptr;       // 3 per triangle
+    const float* positions = nullptr;        // 3 per vertex, then one float of padding
+    size_t triangles = 0;
 };
+
+// The scene's materials as hits read them: ShadingMaterial's ten floats
+// (ambient, diffuse and specular colours, glossiness) one after the other,
+// material after material.
+inline constexpr size_t kMaterialFloats = 10;
 
 // An instance's placement, as hits on it need it.
 struct HitInstance {
@@ -50,17 +54,19 @@ struct HitSetup {
 };
 
 // Adds the hits of the lanes `lanes` (bit k for lane k) of `rays`, which
-// all hit triangles (`triangles`) of `instance`, to `sums` at entries
+// all hit triangles of `mesh` placed by `instance`, to `sums` at entries
 // `first` + k: coverage, the ambient term, the normal, albedo and ambient
 // layers, and the data layers where the sample is the nearest to its
-// pixel's centre yet (`offset2`, camera_packet's). Those on the front side
-// of their triangle, when there are lights, are set out in `batch` at the
-// same entries (lit = 1) for the lights; `batch`'s material entries there
-// (kd, ks, glossiness) are expected written already, and no other entry of
-// `batch` or `sums` is changed.
-void add_instance_hits(const RayPacket& rays, const float* offset2, const HitTriangles& triangles,
-                       const HitInstance& instance, const HitSetup& setup, uint32_t lanes, size_t first,
-                       TileSums& sums, HitBatch& batch);
+// pixel's centre yet (`offset2`, camera_packet's). Lane k's material is
+// entry material[k] of `materials` (every lane's must be an entry); when
+// `uniform` they are all material[first lane of `lanes`]. Those on the front
+// side of their triangle, when there are lights, are set out in `batch` at
+// the same entries for the lights (lit = 1, the material's diffuse and
+// specular colours and glossiness); no other entry of `batch` or `sums` is
+// changed.
+void add_instance_hits(const RayPacket& rays, const float* offset2, const HitMesh& mesh, const float* materials,
+                       const uint32_t* material, bool uniform, const HitInstance& instance, const HitSetup& setup,
+                       uint32_t lanes, size_t first, TileSums& sums, HitBatch& batch);
 
 // The data layers of the lanes `lanes`, which hit nothing: infinite depth
 // and no ids where the sample is the nearest to its pixel's centre yet.

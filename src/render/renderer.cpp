@@ -43,7 +43,7 @@ struct Scratch {
     RayPacket packet{};       // primary rays
     RayPacket shadow_packet;  // shadow rays: what is the same for every one set once
     alignas(64) float offset2[kPacketWidth];
-    HitTriangles triangles{};  // what each lane of the packet in hand hit
+    alignas(64) uint32_t material[kPacketWidth] = {};  // each lane's entry of EmbreeScene::materials()
     HitBatch hits;             // the lit hits of one sample pass over the tile, by TileSums entry
     ShadowStream shadow;
     LaneMask shadow_valid;
@@ -63,19 +63,24 @@ struct Scratch {
 };
 
 // The instance each lane of a packet hit: the lanes of each, in the order
-// first met (a packet of 16 neighbouring pixels mostly sees one).
+// first met (a packet of 16 neighbouring pixels mostly sees one), and
+// whether they all have the same material.
 struct LaneGroups {
-    std::array<uint32_t, kPacketWidth> instance, lanes;
+    std::array<uint32_t, kPacketWidth> instance, lanes, material;
+    std::array<bool, kPacketWidth> uniform;
     int count = 0;
 
-    void add(uint32_t inst, int lane) {
+    void add(uint32_t inst, int lane, uint32_t m) {
         for (int g = 0; g < count; ++g)
             if (instance[g] == inst) {
                 lanes[g] |= 1u << lane;
+                uniform[g] = uniform[g] && material[g] == m;
                 return;
             }
         instance[count] = inst;
-        lanes[count++] = 1u << lane;
+        lanes[count] = 1u << lane;
+        material[count] = m;
+        uniform[count++] = true;
     }
 };
 
@@ -116,6 +121,12 @@ public:
             h.segment_id = static_cast<float>(inst.segment_id);
             h.figure_id = static_cast<float>(inst.figure + 1);
             instances_.push_back(h);
+        }
+        for (const ShadingMaterial& m : scene_.materials()) {
+            materials_.insert(materials_.end(), m.ambient, m.ambient + 3);
+            materials_.insert(materials_.end(), m.diffuse, m.diffuse + 3);
+            materials_.insert(materials_.end(), m.specular, m.specular + 3);
+            materials_.push_back(m.glossiness);
         }
     }
 
@@ -158,21 +169,12 @@ private:
         TileSums& acc = sc.sums;
         HitBatch& batch = sc.hits;
         std::fill_n(batch.lit.data() + first, kPacketWidth, 0.0f);
-        // The hits' triangle data are scattered over the meshes: asking for
-        // all of them first lets their cache misses overlap.
-        for (int lane = 0; lane < kPacketWidth; ++lane) {
-            if (!block.valid[lane] || rays.inst[lane] == kNoHit) continue;
-            const RenderMesh& mesh = scene_.meshes()[scene_.instances()[rays.inst[lane]].mesh];
-            const size_t t = rays.prim[lane];
-            __builtin_prefetch(&mesh.triangle_normal[t]);
-            __builtin_prefetch(&mesh.corner_normal[3 * t]);
-            __builtin_prefetch(&mesh.triangle_attribute[t]);
-            __builtin_prefetch(&mesh.indices[3 * t]);
-        }
-        // What each hit's arithmetic reads, lane by lane.
+        // Which instance and material each lane hit; hit_kernels.h reads
+        // the triangles.
         LaneGroups groups;
         uint32_t missed = 0;
         for (int lane = 0; lane < kPacketWidth; ++lane) {
+            sc.material[lane] = 0;
             if (!block.valid[lane]) continue;
             ++primary;
             if (rays.inst[lane] == kNoHit) {
@@ -185,44 +187,19 @@ private:
                 add_node_colored_hit(sc, rays, lane, first + static_cast<size_t>(lane));
                 continue;
             }
-            fetch(mesh, scene_.materials()[inst.material(mesh.triangle_attribute[rays.prim[lane]])], rays.prim[lane],
-                  lane, sc.triangles, batch, first + static_cast<size_t>(lane));
-            groups.add(rays.inst[lane], lane);
+            sc.material[lane] = inst.material(mesh.triangle_attribute[rays.prim[lane]]);
+            groups.add(rays.inst[lane], lane, sc.material[lane]);
         }
-        for (int g = 0; g < groups.count; ++g)
-            add_instance_hits(rays, sc.offset2, sc.triangles, instances_[groups.instance[g]], setup_, groups.lanes[g],
-                              first, acc, batch);
+        for (int g = 0; g < groups.count; ++g) {
+            const RenderMesh& mesh = scene_.meshes()[scene_.instances()[groups.instance[g]].mesh];
+            static_assert(sizeof(Imath::V3f) == 3 * sizeof(float));
+            const HitMesh m{reinterpret_cast<const float*>(mesh.triangle_normal.data()),
+                            reinterpret_cast<const float*>(mesh.corner_normal.data()), mesh.indices.data(),
+                            mesh.positions.data(), mesh.triangle_count()};
+            add_instance_hits(rays, sc.offset2, m, materials_.data(), sc.material, groups.uniform[g],
+                              instances_[groups.instance[g]], setup_, groups.lanes[g], first, acc, batch);
+        }
         if (missed && (settings_.aovs.z || settings_.aovs.ids)) add_misses(sc.offset2, missed, first, acc);
-    }
-
-    // Lane `lane`'s triangle t of `mesh`, with material m, into the
-    // kernel's inputs; the material's terms the lights need go straight to
-    // the batch entry.
-    static void fetch(const RenderMesh& mesh, const ShadingMaterial& m, size_t t, int lane, HitTriangles& tri,
-                      HitBatch& batch, size_t entry) {
-        const Imath::V3f& n = mesh.triangle_normal[t];
-        tri.normal[0][lane] = n.x;
-        tri.normal[1][lane] = n.y;
-        tri.normal[2][lane] = n.z;
-        const Imath::V3f* cn = &mesh.corner_normal[3 * t];
-        const uint32_t* idx = &mesh.indices[3 * t];
-        for (int k = 0; k < 3; ++k) {
-            tri.corner_normal[3 * k][lane] = cn[k].x;
-            tri.corner_normal[3 * k + 1][lane] = cn[k].y;
-            tri.corner_normal[3 * k + 2][lane] = cn[k].z;
-            const float* c = mesh.positions.data() + 3 * static_cast<size_t>(idx[k]);
-            tri.corner[3 * k][lane] = c[0];
-            tri.corner[3 * k + 1][lane] = c[1];
-            tri.corner[3 * k + 2][lane] = c[2];
-        }
-        for (int c = 0; c < 3; ++c) tri.ambient[c][lane] = m.ambient[c];
-        batch.kd_r.data()[entry] = m.diffuse[0];
-        batch.kd_g.data()[entry] = m.diffuse[1];
-        batch.kd_b.data()[entry] = m.diffuse[2];
-        batch.ks_r.data()[entry] = m.specular[0];
-        batch.ks_g.data()[entry] = m.specular[1];
-        batch.ks_b.data()[entry] = m.specular[2];
-        batch.glossiness.data()[entry] = m.glossiness;
     }
 
     // A hit on a node-coloured mesh: its interpolated colour, no light.
@@ -370,6 +347,7 @@ private:
     Imath::V3d forward_, ambient_sum_;
     HitSetup setup_;
     std::vector<HitInstance> instances_;  // scene_.instances()' placements, as hit_kernels.h reads them
+    std::vector<float> materials_;        // scene_.materials(), kMaterialFloats each
 };
 
 }  // namespace
