@@ -188,7 +188,10 @@ void ShadeLight(const HitBatch& h, const LightSample& light, ShadowStream& out) 
         lit = hn::And(lit, hn::Gt(dist, zero));
         lit = hn::And(lit, hn::Gt(dot(load(h.gx), load(h.gy), load(h.gz), dx, dy, dz), zero));
         lit = hn::And(lit, hn::Gt(n_dot_l, zero));
-        if (hn::AllFalse(df, lit)) continue;
+        if (hn::AllFalse(df, lit)) {
+            hn::StoreU(hn::Zero(df), df, out.visible.data() + i);
+            continue;
+        }
 
         // R . V with R = L mirrored about N, clamped to 1 (rounding can put
         // it a few ulps above, where a huge glossiness would overflow).
@@ -230,13 +233,35 @@ void ShadeLight(const HitBatch& h, const LightSample& light, ShadowStream& out) 
         store(hn::Mul(sy, oinv), out.dy);
         store(hn::Mul(sz, oinv), out.dz);
         store(tfar, out.tfar);
-        store(cr, out.r);
-        store(cg, out.g);
-        store(cb, out.b);
+        hn::StoreU(cr, df, out.r.data() + i);
+        hn::StoreU(cg, df, out.g.data() + i);
+        hn::StoreU(cb, df, out.b.data() + i);
+        hn::StoreU(hn::Zero(df), df, out.visible.data() + i);
         const auto index = hn::BitCast(du, hn::Iota(di, static_cast<int32_t>(i)));
         count += hn::CompressStore(index, hn::RebindMask(du, lit), du, out.hit.data() + count);
     }
     out.count = count;
+}
+
+void AddLight(const ShadowStream& st, const double* color, size_t entries, size_t plane, double* rgb, double* layer) {
+    const hn::ScalableTag<double> dd;
+    const hn::Rebind<float, decltype(dd)> dh;
+    const size_t n = hn::Lanes(dd);
+    const PaddedFloats* terms[3] = {&st.r, &st.g, &st.b};
+    for (size_t i = 0; i < entries; i += n) {
+        const auto visible = hn::Gt(hn::PromoteTo(dd, hn::LoadU(dh, st.visible.data() + i)), hn::Zero(dd));
+        if (hn::AllFalse(dd, visible)) continue;
+        for (size_t c = 0; c < 3; ++c) {
+            const auto value = hn::Mul(hn::Set(dd, color[c]), hn::PromoteTo(dd, hn::LoadU(dh, terms[c]->data() + i)));
+            double* sum = rgb + c * plane + i;
+            const auto old = hn::LoadU(dd, sum);
+            hn::StoreU(hn::IfThenElse(visible, hn::Add(old, value), old), dd, sum);
+            if (!layer) continue;
+            double* own = layer + c * plane + i;
+            const auto before = hn::LoadU(dd, own);
+            hn::StoreU(hn::IfThenElse(visible, hn::Add(before, value), before), dd, own);
+        }
+    }
 }
 
 }  // namespace HWY_NAMESPACE
@@ -248,6 +273,7 @@ namespace peabody {
 
 HWY_EXPORT(CameraPacket);
 HWY_EXPORT(ShadeLight);
+HWY_EXPORT(AddLight);
 
 void camera_packet(const CameraBasis& camera, const SampleSetup& samples, const PixelBlock& block, uint32_t s,
                    RayPacket& rays, float* offset2) {
@@ -258,6 +284,10 @@ void shade_light(const HitBatch& hits, const LightSample& light, ShadowStream& o
     HWY_DYNAMIC_DISPATCH(ShadeLight)(hits, light, out);
 }
 
+void add_light(const ShadowStream& st, const double* color, size_t entries, size_t plane, double* rgb, double* layer) {
+    HWY_DYNAMIC_DISPATCH(AddLight)(st, color, entries, plane, rgb, layer);
+}
+
 void HitBatch::reserve(size_t n) {
     for (PaddedFloats* a : {&px, &py, &pz, &ox, &oy, &oz, &gx, &gy, &gz, &nx, &ny, &nz, &vx, &vy, &vz, &kd_r, &kd_g,
                             &kd_b, &ks_r, &ks_g, &ks_b, &glossiness, &lit})
@@ -266,7 +296,7 @@ void HitBatch::reserve(size_t n) {
 
 void ShadowStream::reserve(size_t n) {
     hit.resize(n + kPacketWidth);
-    for (PaddedFloats* a : {&ox, &oy, &oz, &dx, &dy, &dz, &tfar, &r, &g, &b}) a->resize(n);
+    for (PaddedFloats* a : {&ox, &oy, &oz, &dx, &dy, &dz, &tfar, &r, &g, &b, &visible}) a->resize(n);
 }
 
 }  // namespace peabody

@@ -73,12 +73,15 @@ struct LightSample {
 };
 
 // The shadow rays of one light over a HitBatch, compacted: entry j is for
-// hit `hit[j]`, whose shading gets the light's colour times (r, g, b)[j] if
-// nothing lies between.
+// hit `hit[j]`. What the light gives each hit of the batch if nothing lies
+// between, the light's colour times (r, g, b), is kept by batch entry, and
+// `visible` says (1, else 0) where it does reach: for the hits with a
+// shadow ray, whoever traces them sets it.
 struct ShadowStream {
     size_t count = 0;
     std::vector<uint32_t> hit;
-    PaddedFloats ox, oy, oz, dx, dy, dz, tfar, r, g, b;
+    PaddedFloats ox, oy, oz, dx, dy, dz, tfar;  // by stream entry
+    PaddedFloats r, g, b, visible;              // by batch entry
 
     void reserve(size_t n);
 };
@@ -88,5 +91,11 @@ struct ShadowStream {
 // light): appends a shadow ray and the light's contribution for each hit the
 // light would brighten, none for the others.
 void shade_light(const HitBatch& hits, const LightSample& light, ShadowStream& out);
+
+// Adds light `st` of colour `color` to the first `entries` entries of the
+// sums `rgb` and, unless null, `layer` (three planes each, `plane` doubles
+// apart: render/tile_sums.h) where it is visible: color times (r, g, b) in
+// double, as phong_direct multiplies the colour in.
+void add_light(const ShadowStream& st, const double* color, size_t entries, size_t plane, double* rgb, double* layer);
 
 }  // namespace peabody

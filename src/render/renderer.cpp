@@ -242,7 +242,6 @@ private:
         TileSums& acc = sc.sums;
         const uint32_t scene = scene_.shadow_scene(l);
         const Imath::V3d& color = lights_[l].color;
-        double* rgb = acc.rgb.data();
         double* layer = settings_.aovs.lights ? acc.light.data() + 3 * l * kTilePixels : nullptr;
         // Occlusion queries write only tfar, so the packet's other fields
         // stay as Scratch set them.
@@ -266,16 +265,11 @@ private:
             for (size_t k = 0; k < static_cast<size_t>(kPacketWidth); ++k) sc.shadow_valid[k] = k < n ? -1 : 0;
             if (log) log->shadow.push_back({rays, sc.shadow_valid, scene});
             scene_.device().occluded(sc.shadow_valid, scene, rays);
-            for (size_t k = 0; k < n; ++k) {
-                if (rays.tfar[k] < 0) continue;  // occluded: tfar is -inf
-                const size_t j = j0 + k;
-                const size_t i = st.hit[j];
-                const double c[3] = {color.x * st.r.data()[j], color.y * st.g.data()[j], color.z * st.b.data()[j]};
-                for (size_t ch = 0; ch < 3; ++ch) rgb[ch * kTilePixels + i] += c[ch];
-                if (layer)
-                    for (size_t ch = 0; ch < 3; ++ch) layer[ch * kTilePixels + i] += c[ch];
-            }
+            // Occluded rays come back with tfar = -inf.
+            for (size_t k = 0; k < n; ++k) st.visible.data()[st.hit[j0 + k]] = rays.tfar[k] < 0 ? 0.0f : 1.0f;
         }
+        const double c[3] = {color.x, color.y, color.z};
+        add_light(st, c, kTilePixels, kTilePixels, acc.rgb.data(), layer);
         return st.count;
     }
 
