@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <xmmintrin.h>
 #include <cstdint>
 #include <fstream>
 #include <set>
@@ -180,6 +181,37 @@ TEST(RenderMesh, DegenerateFacesAreNotRendered) {
     const RenderMesh m = build_render_mesh(p);
     EXPECT_EQ(m.triangle_count(), 12u);
     for (uint32_t f : m.triangle_face) EXPECT_LT(f, 6u);
+}
+
+TEST(RenderMesh, TheSameWhetherOrNotTheCallerFlushesDenormals) {
+    // A 1 cm square whose corners lie denormally close to the plane z = 0
+    // (1e-310 to 3e-310 cm off it): with denormals flushed to zero, as
+    // Embree leaves oneTBB's tasks after a build, their z would all compare
+    // as 0 and the bounds keep the first corner's alone. The build keeps
+    // denormals itself, so the mesh is the one built without the flush.
+    Psurf p;
+    const double d = 1e-310;
+    p.nodes = {{0, 0, d}, {1, 0, 2 * d}, {1, 1, 3 * d}, {0, 1, d}};
+    p.face_vertices = {0, 1, 2, 3};
+    p.face_start = {0, 4};
+    p.face_attribute = {0};
+    p.face_smooth = {0};
+    p.component_first_face = {0};
+    const RenderMesh plain = build_render_mesh(p);
+    const unsigned saved = _mm_getcsr();
+    _mm_setcsr(saved | 0x8040);  // FTZ and DAZ, as Embree leaves them
+    const RenderMesh flushed = build_render_mesh(p);
+    const unsigned after = _mm_getcsr();
+    _mm_setcsr(saved);
+    EXPECT_EQ(after, saved | 0x8040) << "the caller's mode is given back";
+    for (const Imath::V3d& n : p.nodes) EXPECT_TRUE(flushed.bounds.intersects(n)) << n;
+    EXPECT_EQ(flushed.bounds.min, plain.bounds.min);
+    EXPECT_EQ(flushed.bounds.max, plain.bounds.max);
+    EXPECT_EQ(flushed.indices, plain.indices);
+    EXPECT_EQ(flushed.triangle_normal.size(), plain.triangle_normal.size());
+    ASSERT_EQ(plain.triangle_count(), 2u);
+    EXPECT_EQ(plain.bounds.min, Imath::V3d(0, 0, d));
+    EXPECT_EQ(plain.bounds.max, Imath::V3d(1, 1, 3 * d));
 }
 
 TEST(Sampling, CorrelatedMultiJitterIsStratified) {

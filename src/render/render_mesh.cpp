@@ -3,9 +3,38 @@
 #include "core/huge_pages.h"
 #include "render/triangulate.h"
 
+#if defined(__SSE__)
+#include <xmmintrin.h>
+#endif
+
 namespace peabody {
 
+namespace {
+
+// Embree's bottom-level builds leave the oneTBB tasks that run after them
+// flushing denormals to zero (FTZ and DAZ set in MXCSR), while tasks before
+// any build keep them. A mesh is built in one kind of task or the other
+// depending on whether the process built an Embree scene before (the
+// fuzzer builds many; a second one's tiny coordinates compared as zero and
+// its bounds missed nodes), so the build sets IEEE's default itself: the
+// same mesh whenever it is built, and the one `peabody render` has always
+// built (its meshes come first).
+class DenormalsKept {
+public:
+#if defined(__SSE__)
+    DenormalsKept() : saved_(_mm_getcsr()) { _mm_setcsr(saved_ & ~(kFlushToZero | kDenormalsAreZero)); }
+    ~DenormalsKept() { _mm_setcsr(saved_); }
+
+private:
+    static constexpr unsigned kFlushToZero = 0x8000, kDenormalsAreZero = 0x0040;
+    unsigned saved_;
+#endif
+};
+
+}  // namespace
+
 RenderMesh build_render_mesh(const Psurf& psurf) {
+    const DenormalsKept ieee;
     RenderMesh mesh;
     const size_t faces = psurf.face_count();
     std::vector<Imath::V3d> polygon;
