@@ -259,6 +259,23 @@ TEST(Sampling, TheSimdKernelPlacesEverySampleAsTheScalarCode) {
     }
 }
 
+// block_patterns computes across lanes what pixel_pattern gives each pixel.
+TEST(Sampling, BlockPatternsAreEachPixelsPattern) {
+    for (uint32_t frame : {0u, 1u, 7u, 123456u}) {
+        PixelBlock block;
+        block.x0 = 1276;
+        block.y0 = 716;
+        for (int lane = 0; lane < kPacketWidth; ++lane) block.valid[lane] = lane % 4 < 3 ? -1 : 0;
+        block_patterns(frame, block);
+        for (int lane = 0; lane < kPacketWidth; ++lane)
+            EXPECT_EQ(block.pattern[lane],
+                      lane % 4 < 3 ? pixel_pattern(frame, static_cast<uint32_t>(block.x0 + lane % 4),
+                                                   static_cast<uint32_t>(block.y0 + lane / 4))
+                                   : 0u)
+                << "frame " << frame << " lane " << lane;
+    }
+}
+
 // The float table the renderer inverts the filter from stays within 1e-3
 // pixel of the exact inverse.
 TEST(Sampling, TheFilterTableIsCloseToTheExactInverse) {

@@ -26,7 +26,7 @@ struct ShadowRayOffsetInput {
     T inverse_stretch = 1;  // the same for L's inverse: 1 when rigid
     // How far the hit point itself may lie off the triangle's plane, world cm.
     // 0 for a point rebuilt in double from the triangle's float corners and
-    // the hit's barycentric coordinates (renderer.cpp, make_hit): double's
+    // the hit's barycentric coordinates (hit_kernels.cpp): double's
     // rounding there is 2^-29 of float's. A path that rebuilds it in float
     // puts that rebuilding's error here (a few u of sum |b_i c_i|, as
     // pbrt-v4 bounds its own, then the transform's to the world).

@@ -98,6 +98,31 @@ HWY_INLINE VF filter_offset(DF df, VF u, const float* table) {
     return hn::IfThenElse(upper, hn::Neg(x), x);
 }
 
+// sampling.cpp's mix(), the finaliser of MurmurHash3.
+HWY_INLINE VU mix(DU du, VU h) {
+    h = hn::Xor(h, hn::ShiftRight<16>(h));
+    h = hn::Mul(h, hn::Set(du, 0x85ebca6bu));
+    h = hn::Xor(h, hn::ShiftRight<13>(h));
+    h = hn::Mul(h, hn::Set(du, 0xc2b2ae35u));
+    return hn::Xor(h, hn::ShiftRight<16>(h));
+}
+
+void BlockPatterns(uint32_t frame, PixelBlock& block) {
+    const DU du;
+    const DI di;
+    const size_t n = hn::Lanes(du);
+    const VU keyed = mix(du, hn::Set(du, frame * 0x9e3779b9u + 0x7f4a7c15u));
+    for (size_t k = 0; k < static_cast<size_t>(kPacketWidth); k += n) {
+        // Lane k is pixel (x0 + k % 4, y0 + k / 4), as CameraPacket has it.
+        const auto lane = hn::Iota(di, static_cast<int32_t>(k));
+        const VU x = hn::BitCast(du, hn::Add(hn::Set(di, block.x0), hn::And(lane, hn::Set(di, 3))));
+        const VU y = hn::BitCast(du, hn::Add(hn::Set(di, block.y0), hn::ShiftRight<2>(lane)));
+        const VU p = mix(du, hn::Add(mix(du, hn::Xor(keyed, x)), hn::Mul(y, hn::Set(du, 0x632be5abu))));
+        const auto valid = hn::RebindMask(du, hn::Lt(hn::LoadU(di, block.valid.lane + k), hn::Zero(di)));
+        hn::StoreU(hn::IfThenElseZero(valid, p), du, block.pattern + k);
+    }
+}
+
 void CameraPacket(const CameraBasis& cam, const SampleSetup& smp, const PixelBlock& block, uint32_t s,
                   RayPacket& rays, float* offset2) {
     const DF df;
@@ -271,9 +296,12 @@ HWY_AFTER_NAMESPACE();
 #if HWY_ONCE
 namespace peabody {
 
+HWY_EXPORT(BlockPatterns);
 HWY_EXPORT(CameraPacket);
 HWY_EXPORT(ShadeLight);
 HWY_EXPORT(AddLight);
+
+void block_patterns(uint32_t frame, PixelBlock& block) { HWY_DYNAMIC_DISPATCH(BlockPatterns)(frame, block); }
 
 void camera_packet(const CameraBasis& camera, const SampleSetup& samples, const PixelBlock& block, uint32_t s,
                    RayPacket& rays, float* offset2) {

@@ -34,6 +34,10 @@ struct PixelBlock {
     int32_t x0 = 0, y0 = 0;
 };
 
+// Sets `block`'s patterns: pixel_pattern(frame, x, y) for each valid lane's
+// pixel, 0 for the others.
+void block_patterns(uint32_t frame, PixelBlock& block);
+
 // Sample `s` of every valid lane of `block` as a camera ray in `rays` (ray
 // id = lane); `offset2` gets each lane's squared distance, in pixels, from
 // its pixel's centre. The sample positions equal cmj_sample_f and

@@ -140,9 +140,8 @@ public:
                 const int x = block.x0 + lane % kBlock, y = block.y0 + lane / kBlock;
                 const bool inside = x < acc.x0 + acc.w && y < acc.y0 + acc.h;
                 block.valid[lane] = inside ? -1 : 0;
-                block.pattern[lane] =
-                    inside ? pixel_pattern(settings_.frame, static_cast<uint32_t>(x), static_cast<uint32_t>(y)) : 0;
             }
+            block_patterns(settings_.frame, block);
         }
         // Entries of blocks outside the image stay unlit.
         std::fill_n(sc.hits.lit.data(), kTilePixels, 0.0f);
