@@ -226,10 +226,22 @@ void ShadeLight(const HitBatch& h, const LightSample& light, ShadowStream& out) 
         const VF r_dot_v = hn::Min(dot(rx, ry, rz, load(h.vx), load(h.vy), load(h.vz)), one);
         // r_dot_v ^ glossiness as exp(glossiness * log(r_dot_v)); exactly 1
         // at the mirror direction and 0 where R.V <= 0.
-        const VF safe = hn::Max(r_dot_v, hn::Set(df, 1e-30f));
-        VF highlight = hn::Exp(df, hn::Mul(load(h.glossiness), hn::Log(df, safe)));
-        highlight = hn::IfThenElse(hn::Eq(r_dot_v, one), one, highlight);
-        highlight = hn::IfThenElseZero(hn::Gt(r_dot_v, zero), highlight);
+        // Where no lit hit is glossy (no specular colour, the default), the
+        // highlight is left at 0: it is then a finite value in [0, e] times
+        // a zero specular colour, which gives the same signed zero as 0
+        // would. The glossiness bound keeps it finite (exp of at most
+        // 1e6 times the logarithm's rounding near 1).
+        const VF gloss = load(h.glossiness);
+        const auto dull = hn::And(hn::And(hn::Eq(load(h.ks_r), zero), hn::Eq(load(h.ks_g), zero)),
+                                  hn::And(hn::Eq(load(h.ks_b), zero),
+                                          hn::And(hn::Ge(gloss, zero), hn::Le(gloss, hn::Set(df, 1e6f)))));
+        VF highlight = zero;
+        if (!hn::AllFalse(df, hn::AndNot(dull, lit))) {
+            const VF safe = hn::Max(r_dot_v, hn::Set(df, 1e-30f));
+            highlight = hn::Exp(df, hn::Mul(gloss, hn::Log(df, safe)));
+            highlight = hn::IfThenElse(hn::Eq(r_dot_v, one), one, highlight);
+            highlight = hn::IfThenElseZero(hn::Gt(r_dot_v, zero), highlight);
+        }
         VF scale = hn::Set(df, 1.0f);
         if (light.inverse_square) {
             const VF q = hn::Div(hn::Set(df, 100.0f), hn::Max(dist, hn::Set(df, 1e-3f)));
