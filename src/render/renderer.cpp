@@ -186,7 +186,13 @@ private:
                 add_node_colored_hit(sc, rays, lane, first + static_cast<size_t>(lane));
                 continue;
             }
-            sc.material[lane] = inst.material(mesh.triangle_attribute[rays.prim[lane]]);
+            // The kernel reads these next: asked for now, their cache misses
+            // overlap this loop's.
+            const size_t t = rays.prim[lane];
+            __builtin_prefetch(&mesh.triangle_normal[t]);
+            __builtin_prefetch(&mesh.corner_normal[3 * t]);
+            __builtin_prefetch(&mesh.indices[3 * t]);
+            sc.material[lane] = inst.material(mesh.triangle_attribute[t]);
             groups.add(rays.inst[lane], lane, sc.material[lane]);
         }
         for (int g = 0; g < groups.count; ++g) {
