@@ -140,9 +140,8 @@ public:
                 const int x = block.x0 + lane % kBlock, y = block.y0 + lane / kBlock;
                 const bool inside = x < acc.x0 + acc.w && y < acc.y0 + acc.h;
                 block.valid[lane] = inside ? -1 : 0;
-                block.pattern[lane] =
-                    inside ? pixel_pattern(settings_.frame, static_cast<uint32_t>(x), static_cast<uint32_t>(y)) : 0;
             }
+            block_patterns(settings_.frame, block);
         }
         // Entries of blocks outside the image stay unlit.
         std::fill_n(sc.hits.lit.data(), kTilePixels, 0.0f);
@@ -187,7 +186,13 @@ private:
                 add_node_colored_hit(sc, rays, lane, first + static_cast<size_t>(lane));
                 continue;
             }
-            sc.material[lane] = inst.material(mesh.triangle_attribute[rays.prim[lane]]);
+            // The kernel reads these next: asked for now, their cache misses
+            // overlap this loop's.
+            const size_t t = rays.prim[lane];
+            __builtin_prefetch(&mesh.triangle_normal[t]);
+            __builtin_prefetch(&mesh.corner_normal[3 * t]);
+            __builtin_prefetch(&mesh.indices[3 * t]);
+            sc.material[lane] = inst.material(mesh.triangle_attribute[t]);
             groups.add(rays.inst[lane], lane, sc.material[lane]);
         }
         for (int g = 0; g < groups.count; ++g) {
