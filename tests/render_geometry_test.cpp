@@ -136,6 +136,18 @@ Psurf cube(bool smooth) {
     return p;
 }
 
+// One flat face through `corners`, in order, nodes 1 to 4.
+Psurf one_quad(std::vector<Imath::V3d> corners) {
+    Psurf p;
+    p.nodes = std::move(corners);
+    p.face_vertices = {0, 1, 2, 3};
+    p.face_start = {0, 4};
+    p.face_attribute = {0};
+    p.face_smooth = {0};
+    p.component_first_face = {0};
+    return p;
+}
+
 }  // namespace
 
 TEST(RenderMesh, FlatFacesUseTheirOutwardFaceNormal) {
@@ -189,14 +201,8 @@ TEST(RenderMesh, TheSameWhetherOrNotTheCallerFlushesDenormals) {
     // Embree leaves oneTBB's tasks after a build, their z would all compare
     // as 0 and the bounds keep the first corner's alone. The build keeps
     // denormals itself, so the mesh is the one built without the flush.
-    Psurf p;
     const double d = 1e-310;
-    p.nodes = {{0, 0, d}, {1, 0, 2 * d}, {1, 1, 3 * d}, {0, 1, d}};
-    p.face_vertices = {0, 1, 2, 3};
-    p.face_start = {0, 4};
-    p.face_attribute = {0};
-    p.face_smooth = {0};
-    p.component_first_face = {0};
+    const Psurf p = one_quad({{0, 0, d}, {1, 0, 2 * d}, {1, 1, 3 * d}, {0, 1, d}});
     const RenderMesh plain = build_render_mesh(p);
     const unsigned saved = _mm_getcsr();
     _mm_setcsr(saved | 0x8040);  // FTZ and DAZ, as Embree leaves them
@@ -605,14 +611,8 @@ TEST(RenderMesh, AFaceCrossingItselfGetsVerticesOnItsEdges) {
     // along edge 3-4 (blue to white: (2/3, 2/3, 1)). X is one vertex after
     // the four nodes, whose colour is the mean of the two, (2/3, 1/2, 1/2),
     // so the lobes meet there alike; other cuts lie on one edge each.
-    Psurf p;
-    p.nodes = {{0, 0, 0}, {4, 2, 0}, {4, 0, 0}, {0, 1, 0}};
+    Psurf p = one_quad({{0, 0, 0}, {4, 2, 0}, {4, 0, 0}, {0, 1, 0}});
     p.node_colors = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 1, 1}};
-    p.face_vertices = {0, 1, 2, 3};
-    p.face_start = {0, 4};
-    p.face_attribute = {0};
-    p.face_smooth = {0};
-    p.component_first_face = {0};
     const RenderMesh m = build_render_mesh(p);
     ASSERT_GT(m.triangle_count(), 0u);
     const size_t vertices = (m.positions.size() - 1) / 3;
