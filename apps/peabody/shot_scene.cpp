@@ -42,9 +42,12 @@ Scene load_shot_scene(const SceneOptions& options, SourceManager& sources, Diagn
     // Its errors are the psurf's own: a file that cannot be read is said so
     // here, not in the text written for it.
     if (!fs::is_regular_file(path, ec) && !fs::is_regular_file(default_bps_path(options.scene), ec)) {
-        sink.file_error(options.scene, fs::exists(path, ec) ? fmt::format("'{}' is not a file", options.scene)
-                                                            : fmt::format("cannot read '{}': {}", options.scene,
-                                                                          std::make_error_code(std::errc::no_such_file_or_directory).message()));
+        const std::string message =
+            fs::exists(path, ec)
+                ? fmt::format("'{}' is not a file", options.scene)
+                : fmt::format("cannot read '{}': {}", options.scene,
+                              std::make_error_code(std::errc::no_such_file_or_directory).message());
+        sink.file_error(options.scene, message);
         return Scene{};
     }
     if (file.find_first_of("\"\\\n") != std::string::npos) {
